@@ -1,0 +1,701 @@
+//! The FMI 2.0 C ABI, written once for every model: the only unsafe code of
+//! the FMU side.
+//!
+//! Each exported function goes through [`guard`]: a null check on the
+//! component, `catch_unwind` so no panic crosses into the host, the call into
+//! the safe [`Instance`], then the status and any messages to the logger.
+//! `export_fmu!` generates the `#[no_mangle]` functions as one-line forwards.
+
+use crate::instance::{Instance, Message, Snapshot, State, Status};
+use crate::model::{CoSimModel, Definition};
+use crate::table::VarType;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+pub type Fmi2Status = c_int;
+pub type Fmi2Boolean = c_int;
+pub type Fmi2Component = *mut c_void;
+pub type Fmi2FmuState = *mut c_void;
+
+/// The variadic fmi2CallbackLogger; we always pass "%s" and the message.
+pub type LoggerFn = unsafe extern "C" fn(
+    env: *mut c_void,
+    instance_name: *const c_char,
+    status: Fmi2Status,
+    category: *const c_char,
+    message: *const c_char,
+    ...
+);
+
+/// fmi2CallbackFunctions, as the host passes it.
+#[repr(C)]
+pub struct CallbackFunctions {
+    pub logger: Option<LoggerFn>,
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
+    pub component_environment: *mut c_void,
+}
+
+/// The host's logger, with the instance name it is called with.
+struct Logger {
+    callback: Option<LoggerFn>,
+    env: *mut c_void,
+    name: CString,
+}
+
+impl Logger {
+    fn emit(&self, status: Status, category: &str, text: &str) {
+        let Some(callback) = self.callback else { return };
+        let category = CString::new(category).unwrap_or_default();
+        let text = CString::new(text.replace('\0', " ")).unwrap_or_default();
+        // SAFETY: the host gave us this logger and environment at instantiation
+        // and they stay valid until fmi2FreeInstance; every pointer passed is
+        // a NUL-terminated string that lives across the call, and "%s" makes
+        // the message a plain argument, never a format.
+        unsafe {
+            callback(
+                self.env,
+                self.name.as_ptr(),
+                status as Fmi2Status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                text.as_ptr(),
+            );
+        }
+    }
+}
+
+/// What fmi2Component points to.
+pub struct Component<M: CoSimModel> {
+    instance: Instance<M>,
+    logger: Logger,
+}
+
+impl<M: CoSimModel> Component<M> {
+    fn flush(&mut self, messages: Vec<Message>) {
+        for m in messages {
+            // Errors always reach the host; the rest only when their category is on.
+            if m.status >= Status::Error || self.instance.category_on(m.category) {
+                self.logger.emit(m.status, m.category, &m.text);
+            }
+        }
+    }
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// The one guard every call on an instance goes through.
+///
+/// # Safety
+/// `c` must be null or a pointer returned by this layer's fmi2Instantiate
+/// for model `M` and not yet freed.
+pub unsafe fn guard<M: CoSimModel>(
+    c: Fmi2Component,
+    call: &str,
+    f: impl FnOnce(&mut Instance<M>) -> Result<Status, String>,
+) -> Fmi2Status {
+    if c.is_null() {
+        return Status::Error as Fmi2Status;
+    }
+    // SAFETY: the caller guarantees `c` came from fmi2Instantiate for `M`;
+    // FMI 2.0 forbids concurrent calls on one instance, so this is the only
+    // reference while the call runs.
+    let component = unsafe { &mut *(c as *mut Component<M>) };
+    let outcome = catch_unwind(AssertUnwindSafe(|| f(&mut component.instance)));
+    let mut messages = component.instance.take_messages();
+    let status = match outcome {
+        Ok(Ok(status)) => status,
+        Ok(Err(text)) => {
+            component.instance.fail();
+            messages.push(Message {
+                status: Status::Error,
+                category: "logStatusError",
+                text: format!("{call}: {text}"),
+            });
+            Status::Error
+        }
+        Err(payload) => {
+            component.instance.fail();
+            messages.push(Message {
+                status: Status::Error,
+                category: "logStatusError",
+                text: format!("{call}: internal error: {}", panic_text(&*payload)),
+            });
+            Status::Error
+        }
+    };
+    component.flush(messages);
+    status as Fmi2Status
+}
+
+/// A slice from a C array, or an error for a null array with a non-zero length.
+///
+/// # Safety
+/// `ptr` must be null or point to `n` valid elements.
+unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+    if n == 0 {
+        Ok(&[])
+    } else if ptr.is_null() {
+        Err(format!("{what} is a null pointer"))
+    } else {
+        // SAFETY: non-null and, by the caller's contract, `n` elements long.
+        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+}
+
+/// # Safety
+/// As [`slice`], for a mutable array.
+unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+    if n == 0 {
+        Ok(&mut [])
+    } else if ptr.is_null() {
+        Err(format!("{what} is a null pointer"))
+    } else {
+        // SAFETY: non-null and, by the caller's contract, `n` elements long.
+        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+    }
+}
+
+/// # Safety
+/// `s` must be null or a NUL-terminated string.
+unsafe fn string(s: *const c_char) -> Option<String> {
+    // SAFETY: non-null strings are NUL-terminated by the caller's contract.
+    (!s.is_null()).then(|| unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned())
+}
+
+pub fn types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
+/// Pointers as the FMI 2.0 standard defines them for fmi2Instantiate.
+pub unsafe fn instantiate<M: CoSimModel>(
+    def: &'static Definition<M>,
+    instance_name: *const c_char,
+    fmu_type: c_int,
+    guid: *const c_char,
+    functions: *const CallbackFunctions,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: the host passes a valid fmi2CallbackFunctions or null.
+        let callbacks = unsafe { functions.as_ref() };
+        // SAFETY: strings from the host are NUL-terminated or null.
+        let name = unsafe { string(instance_name) };
+        let logger = Logger {
+            callback: callbacks.and_then(|f| f.logger),
+            env: callbacks.map_or(std::ptr::null_mut(), |f| f.component_environment),
+            name: CString::new(name.clone().unwrap_or_default().replace('\0', " "))
+                .unwrap_or_default(),
+        };
+        let refuse = |text: String| {
+            logger.emit(
+                Status::Error,
+                "logStatusError",
+                &format!("fmi2Instantiate: {text}"),
+            );
+            std::ptr::null_mut()
+        };
+        if callbacks.is_none() {
+            return std::ptr::null_mut();
+        }
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            return refuse("instanceName must be a non-empty string".into());
+        };
+        if fmu_type != 1 {
+            return refuse(format!(
+                "{name}: this FMU supports co-simulation (fmi2CoSimulation = 1) only, not fmuType {fmu_type}"
+            ));
+        }
+        // SAFETY: as above.
+        let given = unsafe { string(guid) }.unwrap_or_default();
+        if given != def.guid {
+            return refuse(format!(
+                "{name}: GUID {given} does not match this FMU's {}; the modelDescription.xml and binary are from different builds",
+                def.guid
+            ));
+        }
+        let component = Component {
+            instance: Instance::new(def, logging_on != 0),
+            logger,
+        };
+        Box::into_raw(Box::new(component)) as Fmi2Component
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+/// # Safety
+/// `c` as for [`guard`]; it is invalid afterwards.
+pub unsafe fn free_instance<M: CoSimModel>(c: Fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    // SAFETY: `c` came from Box::into_raw in `instantiate` and is freed once.
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(c as *mut Component<M>) })));
+}
+
+/// # Safety
+/// Pointers as the standard defines them for fmi2SetDebugLogging.
+pub unsafe fn set_debug_logging<M: CoSimModel>(
+    c: Fmi2Component,
+    on: Fmi2Boolean,
+    n: usize,
+    categories: *const *const c_char,
+) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, "fmi2SetDebugLogging", |inst| {
+            let raw = slice(categories, n, "categories")?;
+            let mut names = Vec::with_capacity(n);
+            for &p in raw {
+                names.push(string(p).ok_or("a category name is a null pointer")?);
+            }
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            inst.set_debug_logging(on != 0, &names)
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`guard`].
+pub unsafe fn setup_experiment<M: CoSimModel>(
+    c: Fmi2Component,
+    tolerance_defined: Fmi2Boolean,
+    tolerance: f64,
+    start: f64,
+    stop_defined: Fmi2Boolean,
+    stop: f64,
+) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, "fmi2SetupExperiment", |inst| {
+            inst.setup_experiment(
+                (tolerance_defined != 0).then_some(tolerance),
+                start,
+                (stop_defined != 0).then_some(stop),
+            )
+        })
+    }
+}
+
+/// The calls that take only the instance.
+#[derive(Clone, Copy)]
+pub enum Transition {
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    CancelStep,
+}
+
+/// # Safety
+/// `c` as for [`guard`].
+pub unsafe fn transition<M: CoSimModel>(c: Fmi2Component, which: Transition) -> Fmi2Status {
+    let call = match which {
+        Transition::EnterInitializationMode => "fmi2EnterInitializationMode",
+        Transition::ExitInitializationMode => "fmi2ExitInitializationMode",
+        Transition::Terminate => "fmi2Terminate",
+        Transition::Reset => "fmi2Reset",
+        Transition::CancelStep => "fmi2CancelStep",
+    };
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, call, |inst| match which {
+            Transition::EnterInitializationMode => inst.enter_initialization_mode(),
+            Transition::ExitInitializationMode => inst.exit_initialization_mode(),
+            Transition::Terminate => inst.terminate(),
+            Transition::Reset => inst.reset(),
+            Transition::CancelStep => {
+                Err("doStep never runs asynchronously, so there is nothing to cancel".into())
+            }
+        })
+    }
+}
+
+/// The C element types of the getters and setters.
+pub trait CValue: Copy {
+    const TYPE: VarType;
+    const CALL_GET: &'static str;
+    const CALL_SET: &'static str;
+    fn to_f64(self) -> f64;
+    fn from_f64(v: f64) -> Self;
+}
+
+impl CValue for f64 {
+    const TYPE: VarType = VarType::Real;
+    const CALL_GET: &'static str = "fmi2GetReal";
+    const CALL_SET: &'static str = "fmi2SetReal";
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+}
+
+/// fmi2Integer and fmi2Boolean are both C int; the marker picks the FMI type.
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct CInteger(pub c_int);
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct CBoolean(pub c_int);
+
+impl CValue for CInteger {
+    const TYPE: VarType = VarType::Integer;
+    const CALL_GET: &'static str = "fmi2GetInteger";
+    const CALL_SET: &'static str = "fmi2SetInteger";
+    fn to_f64(self) -> f64 {
+        f64::from(self.0)
+    }
+    fn from_f64(v: f64) -> Self {
+        CInteger(v as c_int)
+    }
+}
+
+impl CValue for CBoolean {
+    const TYPE: VarType = VarType::Boolean;
+    const CALL_GET: &'static str = "fmi2GetBoolean";
+    const CALL_SET: &'static str = "fmi2SetBoolean";
+    fn to_f64(self) -> f64 {
+        if self.0 != 0 { 1.0 } else { 0.0 }
+    }
+    fn from_f64(v: f64) -> Self {
+        CBoolean(c_int::from(v != 0.0))
+    }
+}
+
+/// # Safety
+/// `vr` and `value` must be null or arrays of `nvr` elements.
+pub unsafe fn get<M: CoSimModel, T: CValue>(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut T,
+) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, T::CALL_GET, |inst| {
+            let vrs = slice(vr, nvr, "the value reference array")?;
+            let out = slice_mut(value, nvr, "the value array")?;
+            inst.get(T::CALL_GET, vrs, T::TYPE, |i, v| out[i] = T::from_f64(v))
+        })
+    }
+}
+
+/// # Safety
+/// `vr` and `value` must be null or arrays of `nvr` elements.
+pub unsafe fn set<M: CoSimModel, T: CValue>(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *const T,
+) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, T::CALL_SET, |inst| {
+            let vrs = slice(vr, nvr, "the value reference array")?;
+            let values = slice(value, nvr, "the value array")?;
+            inst.set(T::CALL_SET, vrs, T::TYPE, |i| values[i].to_f64())
+        })
+    }
+}
+
+/// fmi2GetString / fmi2SetString: these FMUs have no String variables.
+///
+/// # Safety
+/// `c` as for [`guard`].
+pub unsafe fn strings<M: CoSimModel>(c: Fmi2Component, call: &str, nvr: usize) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, call, |_| {
+            if nvr == 0 {
+                Ok(Status::Ok)
+            } else {
+                Err("this FMU has no String variables".into())
+            }
+        })
+    }
+}
+
+/// Calls a standard function the FMU does not provide (its capability flag is false).
+///
+/// # Safety
+/// `c` as for [`guard`].
+pub unsafe fn unsupported<M: CoSimModel>(c: Fmi2Component, call: &str, why: &str) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { guard::<M>(c, call, |_| Err(why.to_string())) }
+}
+
+/// # Safety
+/// `c` as for [`guard`].
+pub unsafe fn do_step<M: CoSimModel>(c: Fmi2Component, t: f64, h: f64) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { guard::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h)) }
+}
+
+/// fmi2GetStatus / GetRealStatus / ...; `kind` is fmi2StatusKind.
+///
+/// # Safety
+/// `value` must be null or point to one element of the call's type.
+pub unsafe fn get_status<M: CoSimModel, T>(
+    c: Fmi2Component,
+    call: &str,
+    kind: c_int,
+    value: *mut T,
+    answer: impl FnOnce(&Instance<M>, c_int) -> Result<T, String>,
+) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, call, |inst| {
+            let out = value.as_mut().ok_or("value is a null pointer")?;
+            match answer(inst, kind) {
+                Ok(v) => {
+                    *out = v;
+                    Ok(Status::Ok)
+                }
+                // Asking for a status this FMU never has is a discard, not an error.
+                Err(text) => {
+                    let _ = text;
+                    Ok(Status::Discard)
+                }
+            }
+        })
+    }
+}
+
+/// fmi2GetRealStatus: only fmi2LastSuccessfulTime (2) is known.
+pub fn real_status<M: CoSimModel>(inst: &Instance<M>, kind: c_int) -> Result<f64, String> {
+    match kind {
+        2 => Ok(inst.last_successful_time()),
+        _ => Err(format!("status kind {kind} is not a Real status")),
+    }
+}
+
+/// fmi2GetBooleanStatus: fmi2Terminated (3) is never asked by the slave.
+pub fn boolean_status<M: CoSimModel>(inst: &Instance<M>, kind: c_int) -> Result<c_int, String> {
+    match kind {
+        3 => Ok(c_int::from(inst.state() == State::Terminated)),
+        _ => Err(format!("status kind {kind} is not a Boolean status")),
+    }
+}
+
+/// # Safety
+/// `state` must be null or point to an fmi2FMUstate that is null or was made by this layer for `M`.
+pub unsafe fn get_fmu_state<M: CoSimModel>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, "fmi2GetFMUstate", |inst| {
+            let slot = state.as_mut().ok_or("FMUstate is a null pointer")?;
+            inst.snapshot()?;
+            let snap = inst.to_snapshot();
+            if let Some(existing) = (*slot as *mut Snapshot<M>).as_mut() {
+                *existing = snap; // the standard lets a master reuse a state
+            } else {
+                *slot = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+            }
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// `state` must be null or an fmi2FMUstate made by this layer for `M`.
+pub unsafe fn set_fmu_state<M: CoSimModel>(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, "fmi2SetFMUstate", |inst| {
+            let snap = (state as *const Snapshot<M>).as_ref().ok_or("FMUstate is a null pointer")?;
+            inst.restore(snap)
+        })
+    }
+}
+
+/// # Safety
+/// `state` must be null or point to an fmi2FMUstate that is null or made by this layer for `M`.
+pub unsafe fn free_fmu_state<M: CoSimModel>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, "fmi2FreeFMUstate", |_| {
+            if let Some(slot) = state.as_mut()
+                && !slot.is_null()
+            {
+                drop(Box::from_raw(*slot as *mut Snapshot<M>));
+                *slot = std::ptr::null_mut();
+            }
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// `state` as for [`set_fmu_state`]; `size` null or valid.
+pub unsafe fn serialized_size<M: CoSimModel>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut usize,
+) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, "fmi2SerializedFMUstateSize", |_| {
+            let snap = (state as *const Snapshot<M>).as_ref().ok_or("FMUstate is a null pointer")?;
+            let out = size.as_mut().ok_or("size is a null pointer")?;
+            *out = Instance::serialize(snap)?.len();
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// `state` as for [`set_fmu_state`]; `bytes` null or `size` bytes long.
+pub unsafe fn serialize<M: CoSimModel>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    bytes: *mut u8,
+    size: usize,
+) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, "fmi2SerializeFMUstate", |_| {
+            let snap = (state as *const Snapshot<M>).as_ref().ok_or("FMUstate is a null pointer")?;
+            let data = Instance::serialize(snap)?;
+            if data.len() > size {
+                return Err(format!(
+                    "the buffer holds {size} bytes, the state needs {}",
+                    data.len()
+                ));
+            }
+            slice_mut(bytes, data.len(), "serializedState")?.copy_from_slice(&data);
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// `bytes` null or `size` bytes long; `state` as for [`get_fmu_state`].
+pub unsafe fn deserialize<M: CoSimModel>(
+    c: Fmi2Component,
+    bytes: *const u8,
+    size: usize,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
+            let data = slice(bytes, size, "serializedState")?;
+            let slot = state.as_mut().ok_or("FMUstate is a null pointer")?;
+            let snap = inst.deserialize(data)?;
+            if let Some(existing) = (*slot as *mut Snapshot<M>).as_mut() {
+                *existing = snap;
+            } else {
+                *slot = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+            }
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// Export every FMI 2.0 co-simulation function for a model type, plus
+/// `definition()` and `model_description_xml()` for the crate's own use.
+#[macro_export]
+macro_rules! export_fmu {
+    ($model:ty) => {
+        mod fmi2_exports {
+            use super::*;
+            use $crate::abi::{self, CBoolean, CInteger, Fmi2Boolean, Fmi2Component, Fmi2FmuState, Fmi2Status, Transition};
+            use std::ffi::{c_char, c_int, c_void};
+            type M = $model;
+
+            static DEFINITION: std::sync::OnceLock<$crate::Definition<M>> = std::sync::OnceLock::new();
+
+            /// The model's table, value references, GUID and description.
+            pub fn definition() -> &'static $crate::Definition<M> {
+                DEFINITION.get_or_init($crate::Definition::new)
+            }
+
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char { abi::types_platform() }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetVersion() -> *const c_char { abi::version() }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, n: usize, cats: *const *const c_char) -> Fmi2Status { unsafe { abi::set_debug_logging::<M>(c, on, n, cats) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Instantiate(name: *const c_char, ty: c_int, guid: *const c_char, _resources: *const c_char, functions: *const abi::CallbackFunctions, _visible: Fmi2Boolean, logging_on: Fmi2Boolean) -> Fmi2Component { unsafe { abi::instantiate::<M>(definition(), name, ty, guid, functions, logging_on) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) { unsafe { abi::free_instance::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetupExperiment(c: Fmi2Component, tol_defined: Fmi2Boolean, tol: f64, start: f64, stop_defined: Fmi2Boolean, stop: f64) -> Fmi2Status { unsafe { abi::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::EnterInitializationMode) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::ExitInitializationMode) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::Terminate) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::Reset) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const u32, n: usize, v: *mut f64) -> Fmi2Status { unsafe { abi::get::<M, f64>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const u32, n: usize, v: *mut CInteger) -> Fmi2Status { unsafe { abi::get::<M, CInteger>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const u32, n: usize, v: *mut CBoolean) -> Fmi2Status { unsafe { abi::get::<M, CBoolean>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, _vr: *const u32, n: usize, _v: *mut *const c_char) -> Fmi2Status { unsafe { abi::strings::<M>(c, "fmi2GetString", n) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const u32, n: usize, v: *const f64) -> Fmi2Status { unsafe { abi::set::<M, f64>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const u32, n: usize, v: *const CInteger) -> Fmi2Status { unsafe { abi::set::<M, CInteger>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const u32, n: usize, v: *const CBoolean) -> Fmi2Status { unsafe { abi::set::<M, CBoolean>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, _vr: *const u32, n: usize, _v: *const *const c_char) -> Fmi2Status { unsafe { abi::strings::<M>(c, "fmi2SetString", n) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status { unsafe { abi::get_fmu_state::<M>(c, s) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: Fmi2FmuState) -> Fmi2Status { unsafe { abi::set_fmu_state::<M>(c, s) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status { unsafe { abi::free_fmu_state::<M>(c, s) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, s: Fmi2FmuState, size: *mut usize) -> Fmi2Status { unsafe { abi::serialized_size::<M>(c, s, size) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, s: Fmi2FmuState, bytes: *mut u8, size: usize) -> Fmi2Status { unsafe { abi::serialize::<M>(c, s, bytes, size) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const u8, size: usize, s: *mut Fmi2FmuState) -> Fmi2Status { unsafe { abi::deserialize::<M>(c, bytes, size, s) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: Fmi2Component, _u: *const u32, _nu: usize, _k: *const u32, _nk: usize, _dk: *const f64, _du: *mut f64) -> Fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetDirectionalDerivative", "directional derivatives are not provided (providesDirectionalDerivative=false)") } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, _vr: *const u32, _n: usize, _o: *const c_int, _v: *const f64) -> Fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2SetRealInputDerivatives", "inputs are not interpolated (canInterpolateInputs=false)") } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const u32, _n: usize, _o: *const c_int, _v: *mut f64) -> Fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder=0)") } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, t: f64, h: f64, _no_set_prior: Fmi2Boolean) -> Fmi2Status { unsafe { abi::do_step::<M>(c, t, h) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::CancelStep) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Status) -> Fmi2Status { unsafe { abi::get_status::<M, Fmi2Status>(c, "fmi2GetStatus", kind, v, |_, k| if k == 0 { Ok(0) } else { Err(String::new()) }) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, v: *mut f64) -> Fmi2Status { unsafe { abi::get_status::<M, f64>(c, "fmi2GetRealStatus", kind, v, abi::real_status::<M>) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, v: *mut c_int) -> Fmi2Status { unsafe { abi::get_status::<M, c_int>(c, "fmi2GetIntegerStatus", kind, v, |_, _| Err(String::new())) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Boolean) -> Fmi2Status { unsafe { abi::get_status::<M, Fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, v, abi::boolean_status::<M>) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, v: *mut *const c_char) -> Fmi2Status { unsafe { abi::get_status::<M, *const c_char>(c, "fmi2GetStringStatus", kind, v, |_, _| Err(String::new())) } }
+
+            #[allow(dead_code)]
+            fn _assert_types(_: *mut c_void) {}
+        }
+        pub use fmi2_exports::definition;
+    };
+}

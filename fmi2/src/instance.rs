@@ -1,0 +1,383 @@
+//! One FMU instance and the FMI 2.0 co-simulation state machine, in safe Rust.
+//!
+//! Every method returns the FMI status to report, or an error message; the ABI
+//! layer (`abi.rs`) turns errors into fmi2Error and forwards messages to the
+//! logger. Any error puts the instance in the error state, from which only
+//! getters, fmi2SetFMUstate, fmi2Reset and fmi2FreeInstance are accepted.
+
+use crate::model::{CoSimModel, Definition, Experiment, LOG_CATEGORIES, Log};
+use crate::table::{SetPhase, Values, VarType};
+use fmi2_schema::Causality;
+use serde::{Deserialize, Serialize};
+
+/// The status values of the standard (fmi2Status).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+    Pending = 5,
+}
+
+/// The states of the FMI 2.0 co-simulation state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    Terminated,
+    Error,
+}
+
+pub type CallResult = Result<Status, String>;
+
+/// A message for the logger: status, category, text.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Message {
+    pub status: Status,
+    pub category: &'static str,
+    pub text: String,
+}
+
+/// Everything an FMU state (fmi2GetFMUstate) must restore.
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct Snapshot<M: CoSimModel> {
+    guid: String,
+    state: State,
+    values: Values,
+    model: Option<M>,
+    experiment: Experiment,
+    time: f64,
+    dirty: bool,
+}
+
+pub struct Instance<M: CoSimModel> {
+    def: &'static Definition<M>,
+    state: State,
+    values: Values,
+    /// The model exists from initialization mode on.
+    model: Option<M>,
+    experiment: Experiment,
+    time: f64,
+    /// A parameter changed in initialization mode: rebuild the model before use.
+    dirty: bool,
+    /// Which log categories are on, in the order of [`LOG_CATEGORIES`].
+    categories: [bool; LOG_CATEGORIES.len()],
+    outbox: Vec<Message>,
+}
+
+fn expect_state(call: &str, state: State, allowed: &[State]) -> Result<(), String> {
+    if allowed.contains(&state) {
+        Ok(())
+    } else {
+        Err(format!("{call} is not allowed in state {state:?}"))
+    }
+}
+
+/// Relative tolerance on communication points: the master and the FMU may sum
+/// step sizes in different orders.
+fn same_time(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+}
+
+impl<M: CoSimModel> Instance<M> {
+    pub fn new(def: &'static Definition<M>, logging_on: bool) -> Self {
+        Instance {
+            def,
+            state: State::Instantiated,
+            values: def.table.start_values(),
+            model: None,
+            experiment: Experiment::default(),
+            time: 0.0,
+            dirty: false,
+            categories: [logging_on; LOG_CATEGORIES.len()],
+            outbox: Vec::new(),
+        }
+    }
+
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Enter the error state (after any failed call).
+    pub fn fail(&mut self) {
+        self.state = State::Error;
+    }
+
+    /// Messages produced since the last call, to be sent to the logger.
+    pub fn take_messages(&mut self) -> Vec<Message> {
+        std::mem::take(&mut self.outbox)
+    }
+
+    /// Whether the logger should receive messages of this category.
+    pub fn category_on(&self, category: &str) -> bool {
+        LOG_CATEGORIES
+            .iter()
+            .position(|(name, _)| *name == category)
+            .is_some_and(|i| self.categories[i] || self.categories[LOG_CATEGORIES.len() - 1])
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> CallResult {
+        if categories.is_empty() {
+            self.categories = [on; LOG_CATEGORIES.len()];
+            return Ok(Status::Ok);
+        }
+        for name in categories {
+            let i = LOG_CATEGORIES
+                .iter()
+                .position(|(c, _)| c == name)
+                .ok_or_else(|| {
+                    let known: Vec<_> = LOG_CATEGORIES.iter().map(|(c, _)| *c).collect();
+                    format!("unknown log category '{name}' (known: {})", known.join(", "))
+                })?;
+            self.categories[i] = on;
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> CallResult {
+        expect_state("fmi2SetupExperiment", self.state, &[State::Instantiated])?;
+        if !start.is_finite() {
+            return Err(format!("startTime = {start} must be finite"));
+        }
+        if let Some(tol) = tolerance
+            && !(tol.is_finite() && tol > 0.0)
+        {
+            return Err(format!("tolerance = {tol} must be a positive number"));
+        }
+        if let Some(stop) = stop
+            && !(stop.is_finite() && stop >= start)
+        {
+            return Err(format!("stopTime = {stop} must be finite and >= startTime = {start}"));
+        }
+        self.experiment = Experiment {
+            start_time: start,
+            stop_time: stop,
+            tolerance,
+        };
+        self.time = start;
+        Ok(Status::Ok)
+    }
+
+    fn rebuild_model(&mut self) -> Result<(), String> {
+        let model = M::initialize(&self.def.vars, &self.values, &self.experiment)
+            .map_err(|e| format!("bad parameters: {e}"))?;
+        model.outputs(&self.def.vars, &mut self.values);
+        self.model = Some(model);
+        self.dirty = false;
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
+        expect_state("fmi2EnterInitializationMode", self.state, &[State::Instantiated])?;
+        self.time = self.experiment.start_time;
+        self.rebuild_model()?;
+        self.state = State::InitializationMode;
+        Ok(Status::Ok)
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
+        expect_state(
+            "fmi2ExitInitializationMode",
+            self.state,
+            &[State::InitializationMode],
+        )?;
+        if self.dirty {
+            self.rebuild_model()?;
+        }
+        self.state = State::StepComplete;
+        Ok(Status::Ok)
+    }
+
+    pub fn terminate(&mut self) -> CallResult {
+        expect_state("fmi2Terminate", self.state, &[State::StepComplete])?;
+        self.state = State::Terminated;
+        Ok(Status::Ok)
+    }
+
+    pub fn reset(&mut self) -> CallResult {
+        let categories = self.categories;
+        *self = Instance::new(self.def, false);
+        self.categories = categories;
+        Ok(Status::Ok)
+    }
+
+    /// Read variables of type `ty`; `out(i, value)` receives the i-th value.
+    pub fn get(&mut self, call: &str, vrs: &[u32], ty: VarType, mut out: impl FnMut(usize, f64)) -> CallResult {
+        expect_state(
+            call,
+            self.state,
+            &[
+                State::InitializationMode,
+                State::StepComplete,
+                State::Terminated,
+                State::Error,
+            ],
+        )?;
+        if self.dirty && self.state == State::InitializationMode {
+            self.rebuild_model()?;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            let var = self.variable(vr, ty)?;
+            let _ = var;
+            out(i, self.values.0[vr as usize]);
+        }
+        Ok(Status::Ok)
+    }
+
+    /// Write variables of type `ty`; `value(i)` gives the i-th value.
+    pub fn set(&mut self, call: &str, vrs: &[u32], ty: VarType, value: impl Fn(usize) -> f64) -> CallResult {
+        let phase = match self.state {
+            State::Instantiated => SetPhase::Instantiated,
+            State::InitializationMode => SetPhase::Initialization,
+            State::StepComplete => SetPhase::Stepping,
+            other => return Err(format!("{call} is not allowed in state {other:?}")),
+        };
+        // Check everything first, so a rejected call changes nothing.
+        for (i, &vr) in vrs.iter().enumerate() {
+            let var = self.variable(vr, ty)?;
+            if !var.settable(phase) {
+                return Err(format!(
+                    "{} ({} {}, {}) cannot be set in state {:?}",
+                    var.name, var.causality, var.variability, ty.name(), self.state
+                ));
+            }
+            var.check(value(i))?;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            let v = value(i);
+            let slot = &mut self.values.0[vr as usize];
+            if *slot != v && self.def.table.get(vr).is_some_and(|var| var.causality == Causality::Parameter) {
+                self.dirty = true;
+            }
+            *slot = v;
+        }
+        Ok(Status::Ok)
+    }
+
+    fn variable(&self, vr: u32, ty: VarType) -> Result<&'static crate::table::Variable, String> {
+        let var = self
+            .def
+            .table
+            .get(vr)
+            .ok_or_else(|| format!("unknown value reference {vr}"))?;
+        if var.ty != ty {
+            return Err(format!(
+                "{} (value reference {vr}) is {}, not {}",
+                var.name,
+                var.ty.name(),
+                ty.name()
+            ));
+        }
+        Ok(var)
+    }
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
+        expect_state("fmi2DoStep", self.state, &[State::StepComplete])?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!("communicationStepSize = {h} must be > 0"));
+        }
+        if !same_time(t, self.time) {
+            return Err(format!(
+                "currentCommunicationPoint = {t} does not match the FMU's time {}",
+                self.time
+            ));
+        }
+        if let Some(stop) = self.experiment.stop_time
+            && t + h > stop
+            && !same_time(t + h, stop)
+        {
+            return Err(format!("the step to {} goes past stopTime = {stop}", t + h));
+        }
+        let model = self.model.as_mut().ok_or("no model: initialization did not run")?;
+        let mut log = Log::default();
+        let result = model.do_step(&self.def.vars, &mut self.values, t, h, &mut log);
+        for text in log.events {
+            self.outbox.push(Message { status: Status::Ok, category: "logEvents", text });
+        }
+        let warned = !log.warnings.is_empty();
+        for text in log.warnings {
+            self.outbox.push(Message { status: Status::Warning, category: "logStatusWarning", text });
+        }
+        result.map_err(|e| format!("step from t = {t} failed: {e}"))?;
+        if let Some((_, var)) = self
+            .def
+            .table
+            .iter()
+            .find(|(vr, var)| var.causality == Causality::Output && !self.values[*vr].is_finite())
+        {
+            return Err(format!(
+                "step from t = {t} diverged: output {} is not finite",
+                var.name
+            ));
+        }
+        self.time = t + h;
+        Ok(if warned { Status::Warning } else { Status::Ok })
+    }
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    pub fn last_successful_time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn snapshot(&self) -> CallResult {
+        // only validates the state; the ABI layer stores the snapshot
+        expect_state(
+            "fmi2GetFMUstate",
+            self.state,
+            &[State::Instantiated, State::InitializationMode, State::StepComplete, State::Terminated],
+        )?;
+        Ok(Status::Ok)
+    }
+
+    pub fn to_snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            guid: self.def.guid.clone(),
+            state: self.state,
+            values: self.values.clone(),
+            model: self.model.clone(),
+            experiment: self.experiment,
+            time: self.time,
+            dirty: self.dirty,
+        }
+    }
+
+    pub fn restore(&mut self, snap: &Snapshot<M>) -> CallResult {
+        if snap.guid != self.def.guid || snap.values.0.len() != self.values.0.len() {
+            return Err("the FMU state belongs to another model".into());
+        }
+        self.state = snap.state;
+        self.values = snap.values.clone();
+        self.model = snap.model.clone();
+        self.experiment = snap.experiment;
+        self.time = snap.time;
+        self.dirty = snap.dirty;
+        Ok(Status::Ok)
+    }
+
+    pub fn serialize(snap: &Snapshot<M>) -> Result<Vec<u8>, String> {
+        postcard::to_allocvec(snap).map_err(|e| format!("cannot serialize the FMU state: {e}"))
+    }
+
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, String> {
+        let snap: Snapshot<M> = postcard::from_bytes(bytes)
+            .map_err(|e| format!("not a serialized state of this FMU: {e}"))?;
+        if snap.guid != self.def.guid {
+            return Err("the serialized state belongs to another model".into());
+        }
+        Ok(snap)
+    }
+}

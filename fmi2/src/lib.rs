@@ -1,0 +1,14 @@
+//! The FMI 2.0 co-simulation export layer, written once for every FMU.
+//!
+//! A model implements [`CoSimModel`] (pure Rust, no FMI types) and calls
+//! [`export_fmu!`] once; this crate supplies the variable table, the
+//! modelDescription, the GUID, the state machine and the C ABI.
+
+pub mod abi;
+pub mod instance;
+pub mod model;
+pub mod table;
+
+pub use instance::{Instance, State, Status};
+pub use model::{CoSimModel, Definition, Experiment, Log, ModelInfo};
+pub use table::{Values, VarType, Variable, VariableTable, Vr};

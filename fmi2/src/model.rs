@@ -1,0 +1,207 @@
+//! What a model implements, and the description the layer derives from it.
+//! A model never sees FMI types: it reads and writes [`Values`] by [`Vr`].
+
+use crate::table::{Values, VariableTable, base_unit};
+use fmi2_schema::{
+    Category, CoSimulation, DefaultExperiment, LogCategories, ModelDescription, ModelStructure,
+    ModelVariables, Unit, UnitDefinitions, Unknown, Unknowns,
+};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+/// Identity and defaults of a model.
+#[derive(Debug, Clone)]
+pub struct ModelInfo {
+    /// modelIdentifier: the binary is `binaries/<platform>/<identifier>.so`.
+    pub identifier: &'static str,
+    pub name: &'static str,
+    pub description: &'static str,
+    /// DefaultExperiment: start, stop, communication step.
+    pub default_start: f64,
+    pub default_stop: f64,
+    pub default_step: f64,
+}
+
+/// What `fmi2SetupExperiment` said.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Experiment {
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub tolerance: Option<f64>,
+}
+
+/// Log categories every FMU of this layer declares.
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    ("logEvents", "Events of the model (e.g. a hopper running empty)"),
+    ("logStatusWarning", "Calls that returned fmi2Warning"),
+    ("logStatusError", "Calls that returned fmi2Error"),
+    ("logAll", "Everything, including each call"),
+];
+
+/// Messages a model emits during a call; the layer forwards them to the logger.
+#[derive(Debug, Default)]
+pub struct Log {
+    pub(crate) events: Vec<String>,
+    pub(crate) warnings: Vec<String>,
+}
+
+impl Log {
+    /// Something happened that a user should know (category logEvents).
+    pub fn event(&mut self, message: impl Into<String>) {
+        self.events.push(message.into());
+    }
+
+    /// Something is doubtful but the step went on (fmi2Warning).
+    pub fn warning(&mut self, message: impl Into<String>) {
+        self.warnings.push(message.into());
+    }
+}
+
+/// A co-simulation model behind the FMI 2.0 layer.
+///
+/// The instance keeps a [`Values`] array of every variable. Parameters and
+/// inputs arrive there through fmi2Set*; the model writes its outputs there.
+pub trait CoSimModel: Clone + Send + Serialize + DeserializeOwned + 'static {
+    /// Value references of the variables the model uses, made by [`CoSimModel::declare`].
+    type Vars: Send + Sync + 'static;
+
+    fn info() -> ModelInfo;
+
+    /// Register every variable in the table.
+    fn declare(table: &mut VariableTable) -> Self::Vars;
+
+    /// Build the initial state from parameters and inputs; reject inconsistent
+    /// parameters with a message naming them. Called when initialization mode
+    /// starts, and again whenever a parameter changes during it.
+    fn initialize(vars: &Self::Vars, values: &Values, experiment: &Experiment)
+    -> Result<Self, String>;
+
+    /// Write the outputs for the current state.
+    fn outputs(&self, vars: &Self::Vars, values: &mut Values);
+
+    /// Advance the state from `time` by `step` with the inputs in `values`, then
+    /// write the outputs. An error (e.g. a state that diverged) fails the step.
+    fn do_step(
+        &mut self,
+        vars: &Self::Vars,
+        values: &mut Values,
+        time: f64,
+        step: f64,
+        log: &mut Log,
+    ) -> Result<(), String>;
+}
+
+/// Everything derived once from a model type: its table, value references,
+/// modelDescription and GUID.
+pub struct Definition<M: CoSimModel> {
+    pub info: ModelInfo,
+    pub table: VariableTable,
+    pub vars: M::Vars,
+    pub guid: String,
+    pub description: ModelDescription,
+}
+
+impl<M: CoSimModel> Definition<M> {
+    pub fn new() -> Self {
+        let info = M::info();
+        let mut table = VariableTable::new();
+        let vars = M::declare(&mut table);
+        let mut description = model_description(&info, &table);
+        // The GUID is a name-based UUID of the interface itself, so it changes
+        // exactly when the interface does, and never from one build to the next.
+        let interface = description.to_xml().expect("model description serializes");
+        let guid = uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, interface.as_bytes());
+        description.guid = format!("{{{guid}}}");
+        Definition {
+            guid: description.guid.clone(),
+            info,
+            table,
+            vars,
+            description,
+        }
+    }
+
+    /// The modelDescription.xml text.
+    pub fn xml(&self) -> String {
+        self.description.to_xml().expect("model description serializes")
+    }
+}
+
+impl<M: CoSimModel> Default for Definition<M> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn model_description(info: &ModelInfo, table: &VariableTable) -> ModelDescription {
+    let units = table
+        .units()
+        .into_iter()
+        .map(|name| Unit {
+            name: name.to_string(),
+            base_unit: Some(
+                base_unit(name).unwrap_or_else(|| panic!("unit {name} has no base-unit entry")),
+            ),
+        })
+        .collect();
+    let outputs: Vec<Unknown> = table
+        .iter()
+        .filter(|(_, v)| v.causality == fmi2_schema::Causality::Output)
+        .map(|(vr, _)| Unknown {
+            index: vr.0 + 1,
+            dependencies: None,
+        })
+        .collect();
+    ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: info.name.into(),
+        guid: String::new(),
+        description: Some(info.description.into()),
+        author: Some("sowing-unit-fmi contributors".into()),
+        version: Some(env!("CARGO_PKG_VERSION").into()),
+        license: Some("MIT OR Apache-2.0".into()),
+        generation_tool: Some("fmi2 export layer (Rust)".into()),
+        variable_naming_convention: Some("structured".into()),
+        number_of_event_indicators: Some(0),
+        model_exchange: None,
+        co_simulation: Some(CoSimulation {
+            model_identifier: info.identifier.into(),
+            needs_execution_tool: false,
+            can_handle_variable_communication_step_size: true,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }),
+        unit_definitions: Some(UnitDefinitions { units }),
+        log_categories: Some(LogCategories {
+            categories: LOG_CATEGORIES
+                .iter()
+                .map(|(name, description)| Category {
+                    name: (*name).into(),
+                    description: Some((*description).into()),
+                })
+                .collect(),
+        }),
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(info.default_start),
+            stop_time: Some(info.default_stop),
+            tolerance: None,
+            step_size: Some(info.default_step),
+        }),
+        model_variables: ModelVariables {
+            variables: table.scalar_variables(),
+        },
+        model_structure: ModelStructure {
+            initial_unknowns: Some(Unknowns {
+                unknowns: outputs.clone(),
+            }),
+            outputs: Some(Unknowns { unknowns: outputs }),
+            derivatives: None,
+        },
+    }
+}

@@ -1,0 +1,499 @@
+//! A rigid body on four wheels: the mechanics every element shares.
+//!
+//! State: centre-of-mass position and velocity (world), orientation
+//! (quaternion), angular velocity (body), per wheel a longitudinal and a
+//! lateral slip state, and up to four wheel-spin coordinates `q`. Wheel spin
+//! rates are `omega = G q`: a free wheel has its own coordinate (G = I); a
+//! tractor maps a drivetrain coordinate and differential coordinates onto its
+//! wheels, which is how front and rear of a mechanical front-wheel drive stay
+//! geared together.
+//!
+//! Newton-Euler with the full inertia tensor: m dv/dt = F,
+//! I dw/dt + w x (I w) = tau (body frame), dq/dt = q (0, w) / 2.
+
+use crate::GRAVITY;
+use crate::ground::Ground;
+use crate::integrator::{rk4_step, substeps};
+use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
+use crate::tire::{ContactKinematics, Tire, TireForces};
+use nalgebra::Quaternion;
+use serde::{Deserialize, Serialize};
+
+pub const WHEELS: usize = 4;
+const STATE: usize = 25;
+type State = SVector<f64, STATE>;
+
+// Offsets into the state vector.
+const POS: usize = 0;
+const QUAT: usize = 3; // w, x, y, z
+const VEL: usize = 7;
+const OMEGA: usize = 10;
+const SLIP: usize = 13;
+const LAT: usize = 17;
+const SPIN: usize = 21;
+
+/// One wheel: where its hub sits and what tire it carries.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WheelSpec {
+    /// Hub position in the body frame, relative to the reference point, m.
+    pub position: Vec3,
+    pub tire: Tire,
+}
+
+/// How the spin coordinates drive the wheels: `omega_wheels = g * q`, with
+/// extra (drivetrain) inertia on each coordinate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpinMap {
+    pub g: Matrix4<f64>,
+    /// Inertia added on each coordinate (engine and gearbox), kg m^2.
+    pub inertia: Vector4<f64>,
+}
+
+impl SpinMap {
+    /// Every wheel rolls freely on its own bearing.
+    pub fn independent() -> Self {
+        SpinMap {
+            g: Matrix4::identity(),
+            inertia: Vector4::zeros(),
+        }
+    }
+}
+
+/// Everything fixed about a chassis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChassisParams {
+    /// Total mass, kg.
+    pub mass: f64,
+    /// Inertia tensor about the centre of mass, body axes, kg m^2.
+    pub inertia: Mat3,
+    /// Centre of mass relative to the reference point (body frame), m.
+    /// Zero for bodies whose mass does not move; the hopper's moves with its product.
+    pub com: Vec3,
+    pub wheels: [WheelSpec; WHEELS],
+    pub spin: SpinMap,
+    pub ground: Ground,
+    /// False when the body rides on another one (a carried hopper): no tire contact.
+    pub ground_contact: bool,
+    /// Hinge points D_hf, D_hr relative to the reference point (body frame), m.
+    pub ports: [Vec3; 2],
+    /// Largest internal integration step, s.
+    pub max_step: f64,
+}
+
+/// A force and a moment, world frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Wrench {
+    pub force: Vec3,
+    pub moment: Vec3,
+}
+
+/// Inputs held constant over a step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Inputs {
+    /// Steer angle of each wheel about the body z axis, rad.
+    pub steer: [f64; WHEELS],
+    /// Generalized torque on each spin coordinate (e.g. the drive), N m.
+    pub spin_torque: Vector4<f64>,
+    /// Wrench applied at D_hf and D_hr.
+    pub ports: [Wrench; 2],
+}
+
+/// Pose and velocity of the body, for force laws that depend on them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kinematics {
+    /// Centre of mass, world, m.
+    pub position: Vec3,
+    pub rotation: Quat,
+    /// Velocity of the centre of mass, world, m/s.
+    pub velocity: Vec3,
+    /// Angular velocity, world, rad/s.
+    pub angular_velocity: Vec3,
+    /// Centre of mass relative to the reference point, body frame.
+    com: Vec3,
+}
+
+impl Kinematics {
+    /// World position of a body point given relative to the reference point.
+    pub fn point(&self, r: &Vec3) -> Vec3 {
+        self.position + self.rotation * (r - self.com)
+    }
+
+    /// World velocity of a body point given relative to the reference point.
+    pub fn point_velocity(&self, r: &Vec3) -> Vec3 {
+        self.velocity + self.angular_velocity.cross(&(self.rotation * (r - self.com)))
+    }
+
+    /// Speed along the body's heading (x axis projected on the ground), m/s.
+    pub fn forward_speed(&self) -> f64 {
+        let x = self.rotation * Vec3::x();
+        let heading = Vec3::new(x.x, x.y, 0.0);
+        let n = heading.norm();
+        if n > 1e-9 { self.velocity.dot(&heading) / n } else { 0.0 }
+    }
+}
+
+/// What a wheel reports after a step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct WheelOutput {
+    pub omega: f64,
+    pub deflection: f64,
+    pub r_dyn: f64,
+    /// Longitudinal ground force (traction + rolling resistance), N.
+    pub fx: f64,
+    pub fy: f64,
+    pub fz: f64,
+    pub slip: f64,
+}
+
+/// A chassis and its state.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Chassis {
+    params: ChassisParams,
+    y: State,
+    inertia_inv: Mat3,
+    spin_mass_inv: Matrix4<f64>,
+    /// Yaw without jumps of 2 pi, rad.
+    yaw: f64,
+    wheels: [WheelOutput; WHEELS],
+}
+
+impl Chassis {
+    pub fn new(params: ChassisParams) -> Result<Self, String> {
+        if !(params.mass > 0.0) {
+            return Err(format!("mass = {} must be positive", params.mass));
+        }
+        let inertia_inv = params
+            .inertia
+            .try_inverse()
+            .filter(|_| params.inertia.symmetric_eigenvalues().iter().all(|&e| e > 0.0))
+            .ok_or("the inertia tensor must be symmetric positive definite")?;
+        let m = Matrix4::from_diagonal(&params.spin.inertia)
+            + params.spin.g.transpose()
+                * Matrix4::from_diagonal(&Vector4::from_fn(|i, _| {
+                    params.wheels[i].tire.spin_inertia
+                }))
+                * params.spin.g;
+        let spin_mass_inv = m
+            .try_inverse()
+            .ok_or("the wheel-spin mass matrix is singular (a spin coordinate has no inertia)")?;
+        for (i, w) in params.wheels.iter().enumerate() {
+            let t = &w.tire;
+            let positive = [
+                t.radius, t.width, t.section_height, t.stiffness, t.spin_inertia,
+                t.relaxation_long, t.relaxation_lat,
+            ];
+            if positive.iter().any(|v| !(*v > 0.0)) || t.damping < 0.0 {
+                return Err(format!("wheel[{}]: tire parameters must be positive", i + 1));
+            }
+        }
+        if !(params.max_step > 0.0) {
+            return Err("the internal step must be positive".into());
+        }
+        let mut y = State::zeros();
+        y[QUAT] = 1.0;
+        Ok(Chassis {
+            params,
+            y,
+            inertia_inv,
+            spin_mass_inv,
+            yaw: 0.0,
+            wheels: [WheelOutput::default(); WHEELS],
+        })
+    }
+
+    pub fn params(&self) -> &ChassisParams {
+        &self.params
+    }
+
+    /// Put the body at rest (or rolling straight at `speed`) on the ground at
+    /// (x, y) with heading `yaw`, at its static ride height: heave, pitch and
+    /// roll solve the linear equilibrium of the four radial springs.
+    /// Without ground contact the centre of mass is put at height `z`.
+    pub fn place(&mut self, x: f64, y: f64, yaw: f64, speed: f64, z: f64) {
+        let (height, pitch, roll) = if self.params.ground_contact {
+            self.static_ride()
+        } else {
+            (z, 0.0, 0.0)
+        };
+        let q = Quat::from_euler_angles(roll, pitch, yaw);
+        let mut s = State::zeros();
+        s.fixed_rows_mut::<3>(POS).copy_from(&Vec3::new(x, y, height));
+        s[QUAT] = q.w;
+        s[QUAT + 1] = q.i;
+        s[QUAT + 2] = q.j;
+        s[QUAT + 3] = q.k;
+        s.fixed_rows_mut::<3>(VEL)
+            .copy_from(&(Vec3::new(yaw.cos(), yaw.sin(), 0.0) * speed));
+        self.y = s;
+        self.yaw = yaw;
+        if speed != 0.0 {
+            // wheels rolling without slip: solve G q = v / r_dyn in the least-squares sense
+            let omega = Vector4::from_fn(|i, _| {
+                let w = &self.params.wheels[i];
+                let delta = self.static_deflection(i, height, pitch, roll);
+                speed / (w.tire.radius - delta / 3.0)
+            });
+            let g = self.params.spin.g;
+            let q = (g.transpose() * g)
+                .try_inverse()
+                .map(|m| m * g.transpose() * omega)
+                .unwrap_or_else(Vector4::zeros);
+            self.y.fixed_rows_mut::<4>(SPIN).copy_from(&q);
+        }
+        self.refresh_outputs(&Inputs::default(), |_| Wrench::default());
+    }
+
+    fn static_deflection(&self, i: usize, z: f64, pitch: f64, roll: f64) -> f64 {
+        let r = self.params.wheels[i].position - self.params.com;
+        self.params.wheels[i].tire.radius - z - r.z + pitch * r.x - roll * r.y
+    }
+
+    /// Static ride height, pitch and roll on flat ground.
+    fn static_ride(&self) -> (f64, f64, f64) {
+        // Loads F_i = k_i delta_i must carry m g with no pitch or roll moment.
+        // With small angles, delta_i = c_i - z + pitch x_i - roll y_i is linear
+        // in (z, pitch, roll): that system's matrix is the Jacobian for a few
+        // Newton steps on the exact geometry.
+        let com = self.params.com;
+        let mut jac = Mat3::zeros();
+        for w in &self.params.wheels {
+            let r = w.position - com;
+            let row = Vec3::new(-1.0, r.x, -r.y) * w.tire.stiffness;
+            for (eq, weight) in [(0, 1.0), (1, r.x), (2, r.y)] {
+                for j in 0..3 {
+                    jac[(eq, j)] += weight * row[j];
+                }
+            }
+        }
+        let Some(jac_inv) = jac.try_inverse() else {
+            return (self.params.wheels[0].tire.radius, 0.0, 0.0);
+        };
+        let residual = |sol: &Vec3| {
+            let rot = Quat::from_euler_angles(sol[2], sol[1], 0.0);
+            let mut res = Vec3::new(-self.params.mass * GRAVITY, 0.0, 0.0);
+            for w in &self.params.wheels {
+                let r = rot * (w.position - com);
+                let load = w.tire.stiffness * (w.tire.radius - sol[0] - r.z).max(0.0);
+                res += Vec3::new(load, load * r.x, load * r.y);
+            }
+            res
+        };
+        let mut sol = Vec3::new(self.params.wheels[0].tire.radius, 0.0, 0.0);
+        for _ in 0..20 {
+            let step = jac_inv * residual(&sol);
+            sol -= step;
+            if step.norm() < 1e-13 {
+                break;
+            }
+        }
+        (sol[0], sol[1], sol[2])
+    }
+
+    /// Change mass, inertia and centre of mass (the hopper's product); the
+    /// body stays where it is, so the centre of mass moves within it.
+    pub fn set_mass_properties(&mut self, mass: f64, inertia: Mat3, com: Vec3) -> Result<(), String> {
+        let inertia_inv = inertia
+            .try_inverse()
+            .ok_or("the inertia tensor became singular")?;
+        let kin = self.kinematics();
+        let shift = kin.rotation * (com - self.params.com);
+        let new_pos = kin.position + shift;
+        let new_vel = kin.velocity + kin.angular_velocity.cross(&shift);
+        self.y.fixed_rows_mut::<3>(POS).copy_from(&new_pos);
+        self.y.fixed_rows_mut::<3>(VEL).copy_from(&new_vel);
+        self.params.mass = mass;
+        self.params.inertia = inertia;
+        self.params.com = com;
+        self.inertia_inv = inertia_inv;
+        Ok(())
+    }
+
+    pub fn kinematics(&self) -> Kinematics {
+        kinematics(&self.y, self.params.com)
+    }
+
+    /// Roll, pitch (Z-Y-X) and continuous yaw, rad.
+    pub fn euler(&self) -> (f64, f64, f64) {
+        let (roll, pitch, _) = self.kinematics().rotation.euler_angles();
+        (roll, pitch, self.yaw)
+    }
+
+    pub fn wheels(&self) -> &[WheelOutput; WHEELS] {
+        &self.wheels
+    }
+
+    /// Spin coordinates q.
+    pub fn spin(&self) -> Vector4<f64> {
+        self.y.fixed_rows::<4>(SPIN).into_owned()
+    }
+
+    /// World position, velocity of hinge point `i` (0 = D_hf, 1 = D_hr).
+    pub fn port(&self, i: usize) -> (Vec3, Vec3) {
+        let kin = self.kinematics();
+        let r = self.params.ports[i];
+        (kin.point(&r), kin.point_velocity(&r))
+    }
+
+    /// Advance by `h` with inputs held; `extra` gives any further wrench at
+    /// the centre of mass (soil forces of a seeder), evaluated at every stage.
+    pub fn step(&mut self, h: f64, inputs: &Inputs, extra: impl Fn(&Kinematics) -> Wrench) -> Result<(), String> {
+        let n = substeps(h, self.params.max_step);
+        let dt = h / n as f64;
+        for _ in 0..n {
+            let next = rk4_step(&self.y, dt, |y| self.derivative(y, inputs, &extra, None));
+            self.y = next;
+            self.normalize();
+        }
+        if self.y.iter().any(|v| !v.is_finite()) {
+            return Err("the body state is no longer finite (diverged)".into());
+        }
+        self.refresh_outputs(inputs, extra);
+        let (_, _, wrapped) = self.kinematics().rotation.euler_angles();
+        // unwrap: add the change of yaw, taken in (-pi, pi]
+        let pi = std::f64::consts::PI;
+        self.yaw += (wrapped - self.yaw + pi).rem_euclid(2.0 * pi) - pi;
+        Ok(())
+    }
+
+    fn normalize(&mut self) {
+        let n = self.y.fixed_rows::<4>(QUAT).norm();
+        self.y.fixed_rows_mut::<4>(QUAT).unscale_mut(n);
+    }
+
+    fn refresh_outputs(&mut self, inputs: &Inputs, extra: impl Fn(&Kinematics) -> Wrench) {
+        let mut wheels = [WheelOutput::default(); WHEELS];
+        let y = self.y;
+        self.derivative(&y, inputs, &extra, Some(&mut wheels));
+        self.wheels = wheels;
+    }
+
+    fn derivative(
+        &self,
+        y: &State,
+        inputs: &Inputs,
+        extra: &impl Fn(&Kinematics) -> Wrench,
+        mut report: Option<&mut [WheelOutput; WHEELS]>,
+    ) -> State {
+        let p = &self.params;
+        let kin = kinematics(y, p.com);
+        let rot = kin.rotation.to_rotation_matrix();
+        let w_body = y.fixed_rows::<3>(OMEGA).into_owned();
+        let q_spin = y.fixed_rows::<4>(SPIN).into_owned();
+        let omega_wheels = p.spin.g * q_spin;
+
+        let mut force = Vec3::new(0.0, 0.0, -p.mass * GRAVITY);
+        let mut moment = Vec3::zeros(); // world, about the centre of mass
+        let mut dy = State::zeros();
+        let mut rim_torque = Vector4::zeros(); // ground on each wheel, about its axle
+        let mut traction_arm = [(0.0, Vec3::zeros()); WHEELS]; // (r_dyn * traction, axle axis)
+
+        for i in 0..WHEELS {
+            if !p.ground_contact {
+                dy[SLIP + i] = -y[SLIP + i] / 0.1;
+                dy[LAT + i] = -y[LAT + i] / 0.1;
+                continue;
+            }
+            let wheel = &p.wheels[i];
+            let r = rot * (wheel.position - p.com);
+            let hub = kin.position + r;
+            let hub_vel = kin.velocity + kin.angular_velocity.cross(&r);
+            let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
+            let deflection = wheel.tire.radius - (hub.z - ground_z);
+            let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
+            let (sin_s, cos_s) = inputs.steer[i].sin_cos();
+            let heading = rot * Vec3::new(cos_s, sin_s, 0.0);
+            let ex = Vec3::new(heading.x, heading.y, 0.0).normalize();
+            let ey = Vec3::new(-ex.y, ex.x, 0.0);
+            let contact = Vec3::new(hub.x, hub.y, ground_z) - kin.position;
+            // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
+            let c = ContactKinematics {
+                deflection,
+                deflection_rate,
+                vx: hub_vel.dot(&ex),
+                vy: hub_vel.dot(&ey),
+                omega: omega_wheels[i],
+                slip_state: y[SLIP + i],
+                lateral_state: y[LAT + i],
+            };
+            let tf: TireForces = wheel.tire.forces(&p.ground, &c);
+            let f = ex * (tf.traction + tf.rolling) + ey * tf.lateral + Vec3::z() * tf.normal;
+            force += f;
+            moment += contact.cross(&f);
+            rim_torque[i] = -tf.traction * tf.r_dyn;
+            traction_arm[i] = (tf.traction * tf.r_dyn, rot * Vec3::new(-sin_s, cos_s, 0.0));
+            dy[SLIP + i] = tf.slip_state_rate;
+            dy[LAT + i] = tf.lateral_state_rate;
+            if let Some(out) = report.as_deref_mut() {
+                out[i] = WheelOutput {
+                    omega: omega_wheels[i],
+                    deflection: deflection.max(0.0),
+                    r_dyn: tf.r_dyn,
+                    fx: tf.traction + tf.rolling,
+                    fy: tf.lateral,
+                    fz: tf.normal,
+                    slip: tf.slip,
+                };
+            }
+        }
+        if let Some(out) = report.as_deref_mut()
+            && !p.ground_contact
+        {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = WheelOutput {
+                    omega: omega_wheels[i],
+                    r_dyn: p.wheels[i].tire.radius,
+                    ..WheelOutput::default()
+                };
+            }
+        }
+
+        for (j, wrench) in inputs.ports.iter().enumerate() {
+            let r = rot * (p.ports[j] - p.com);
+            force += wrench.force;
+            moment += r.cross(&wrench.force) + wrench.moment;
+        }
+        let e = extra(&kin);
+        force += e.force;
+        moment += e.moment;
+
+        // Wheel spin: M q'' = Q; the body carries the reaction of whatever
+        // torque its drivetrain puts on each wheel, I_w w' + r Fx.
+        let q_dot = self.spin_mass_inv * (inputs.spin_torque + p.spin.g.transpose() * rim_torque);
+        let omega_dot = p.spin.g * q_dot;
+        if p.ground_contact {
+            for i in 0..WHEELS {
+                let (arm, axle) = traction_arm[i];
+                let drive = p.wheels[i].tire.spin_inertia * omega_dot[i] + arm;
+                moment -= axle * drive;
+            }
+        }
+
+        let w = w_body;
+        let torque_body = rot.transpose() * moment;
+        let w_dot = self.inertia_inv * (torque_body - w.cross(&(p.inertia * w)));
+        let q = Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
+        let q_rate = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
+
+        dy.fixed_rows_mut::<3>(POS).copy_from(&kin.velocity);
+        dy[QUAT] = q_rate.w;
+        dy[QUAT + 1] = q_rate.i;
+        dy[QUAT + 2] = q_rate.j;
+        dy[QUAT + 3] = q_rate.k;
+        dy.fixed_rows_mut::<3>(VEL).copy_from(&(force / p.mass));
+        dy.fixed_rows_mut::<3>(OMEGA).copy_from(&w_dot);
+        dy.fixed_rows_mut::<4>(SPIN).copy_from(&q_dot);
+        dy
+    }
+}
+
+fn kinematics(y: &State, com: Vec3) -> Kinematics {
+    let q = Quat::from_quaternion(Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]));
+    let w_body = Vec3::new(y[OMEGA], y[OMEGA + 1], y[OMEGA + 2]);
+    Kinematics {
+        position: Vec3::new(y[POS], y[POS + 1], y[POS + 2]),
+        rotation: q,
+        velocity: Vec3::new(y[VEL], y[VEL + 1], y[VEL + 2]),
+        angular_velocity: q * w_body,
+        com,
+    }
+}

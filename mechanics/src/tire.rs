@@ -1,0 +1,301 @@
+//! One tire on the ground.
+//!
+//! - Vertical: linear radial spring and damper in parallel (Taylor, Bashford &
+//!   Schrock 2000), no tension: Fz = max(0, k*delta + c*delta_dot).
+//! - Rolling radius: r_dyn = R0 - delta/3 (PHYSICS.md section 2).
+//! - Longitudinal: the Brixius (ASAE D497) gross-traction curve
+//!   mu(s) = 0.88 (1 - exp(-0.1 Bn)) (1 - exp(-7.5 s)), odd in s, driven by a
+//!   slip state with relaxation length sigma_x (Pacejka, *Tire and Vehicle
+//!   Dynamics*, ch. 7): sigma_x ds/dt + |vx| s = omega r_dyn - vx. At speed it
+//!   settles to the usual slip (omega r - v)/v in a travelled distance sigma_x;
+//!   at standstill it is a spring, so a wheel can start from rest and the wheel
+//!   spin mode stays slow enough for an explicit step of 1 ms.
+//!   A carcass damper d_x acts on the same transient (zero in steady state).
+//! - Rolling resistance: f * Fz, as a force at the contact opposing motion
+//!   (seed 001's coefficient f replaces Brixius' motion-resistance ratio, so
+//!   the soil is one number the user chooses).
+//! - Lateral: mu_y * Fz * tanh(C * alpha / mu_y) with alpha from a lateral
+//!   relaxation state, saturating at mu_y * Fz; the sum of both horizontal
+//!   forces is capped by the friction ellipse.
+
+use crate::GRAVITY;
+use crate::ground::Ground;
+use serde::{Deserialize, Serialize};
+
+/// Parameters of one tire (doc comment per field, physical defaults of a large
+/// agricultural radial, 710/70R42 class).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Tire {
+    /// Free (unloaded) radius R0, m.
+    pub radius: f64,
+    /// Section width b, m.
+    pub width: f64,
+    /// Section height h, m.
+    pub section_height: f64,
+    /// Radial stiffness k, N/m (measured rolling, not standing).
+    pub stiffness: f64,
+    /// Radial damping c, N s/m.
+    pub damping: f64,
+    /// Spin inertia of wheel and tire about the axle, kg m^2.
+    pub spin_inertia: f64,
+    /// Cornering stiffness per unit load, 1/rad (C_alpha / Fz; 0 for a caster).
+    pub cornering_coefficient: f64,
+    /// Peak lateral friction coefficient.
+    pub lateral_friction: f64,
+    /// Longitudinal relaxation length, m.
+    pub relaxation_long: f64,
+    /// Lateral relaxation length, m.
+    pub relaxation_lat: f64,
+    /// Damping ratio of the tread transients (longitudinal and lateral).
+    pub transient_damping: f64,
+}
+
+impl Default for Tire {
+    fn default() -> Self {
+        Tire {
+            radius: 1.03,
+            width: 0.71,
+            section_height: 0.497,
+            stiffness: 700e3,
+            damping: 3.0e3,
+            spin_inertia: 120.0,
+            cornering_coefficient: 5.0,
+            lateral_friction: 0.8,
+            relaxation_long: 0.5,
+            relaxation_lat: 0.6,
+            transient_damping: 0.3,
+        }
+    }
+}
+
+/// Where the tire meets the ground, in the wheel's ground-plane axes.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ContactKinematics {
+    /// Radial deflection delta (positive = compressed), m.
+    pub deflection: f64,
+    /// d(delta)/dt, m/s.
+    pub deflection_rate: f64,
+    /// Velocity of the contact point along the wheel heading, m/s.
+    pub vx: f64,
+    /// Velocity of the contact point across the wheel heading, m/s.
+    pub vy: f64,
+    /// Wheel spin rate, rad/s.
+    pub omega: f64,
+    /// Longitudinal slip state s (dimensionless).
+    pub slip_state: f64,
+    /// Lateral slip state (tan of the slip angle, dimensionless).
+    pub lateral_state: f64,
+}
+
+/// Forces of the ground on the tire, and the rates of the slip states.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TireForces {
+    /// Traction along the heading from the slip curve (acts on the wheel rim), N.
+    pub traction: f64,
+    /// Rolling resistance along the heading (acts on the body at the contact), N.
+    pub rolling: f64,
+    /// Lateral force, N.
+    pub lateral: f64,
+    /// Normal force, N.
+    pub normal: f64,
+    /// Dynamic rolling radius, m.
+    pub r_dyn: f64,
+    /// Kinematic traction slip 1 - v / (omega r_dyn), bounded to [-1, 1].
+    pub slip: f64,
+    pub slip_state_rate: f64,
+    pub lateral_state_rate: f64,
+}
+
+/// Speed below which rolling resistance fades to zero (keeps it continuous at rest), m/s.
+const ROLLING_FADE_SPEED: f64 = 0.05;
+
+impl Tire {
+    /// Brixius mobility number Bn at load `w` and deflection `delta`.
+    pub fn mobility_number(&self, ground: &Ground, w: f64, delta: f64) -> f64 {
+        let d = 2.0 * self.radius;
+        let b = self.width;
+        (ground.cone_index * b * d / w.max(1.0)) * (1.0 + 5.0 * delta / self.section_height)
+            / (1.0 + 3.0 * b / d)
+    }
+
+    /// Peak gross traction coefficient 0.88 (1 - exp(-0.1 Bn)).
+    pub fn traction_limit(&self, bn: f64) -> f64 {
+        0.88 * (1.0 - (-0.1 * bn).exp())
+    }
+
+    /// Normal force and dynamic radius for a deflection and its rate.
+    pub fn normal_force(&self, delta: f64, delta_rate: f64) -> f64 {
+        if delta <= 0.0 {
+            0.0
+        } else {
+            (self.stiffness * delta + self.damping * delta_rate).max(0.0)
+        }
+    }
+
+    /// Contact forces and slip-state rates.
+    pub fn forces(&self, ground: &Ground, c: &ContactKinematics) -> TireForces {
+        let r_dyn = self.radius - c.deflection.max(0.0) / 3.0;
+        let rim_speed = c.omega * r_dyn;
+        let speed = c.vx.abs();
+        let slip_state_rate = (rim_speed - c.vx - speed * c.slip_state) / self.relaxation_long;
+        let lateral_state_rate = (-c.vy - speed * c.lateral_state) / self.relaxation_lat;
+        let slip_reference = rim_speed.abs().max(speed);
+        let slip = if slip_reference > 1e-3 {
+            ((rim_speed - c.vx) / slip_reference).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        };
+        let normal = self.normal_force(c.deflection, c.deflection_rate);
+        if normal <= 0.0 {
+            return TireForces {
+                r_dyn: self.radius,
+                slip,
+                slip_state_rate,
+                lateral_state_rate,
+                ..TireForces::default()
+            };
+        }
+        let bn = self.mobility_number(ground, normal, c.deflection);
+        let mu = self.traction_limit(bn);
+        // Brixius slip is relative to the rim speed: s_b = s / (1 + s).
+        let s = c.slip_state;
+        let s_b = s.abs() / (1.0 + s.abs());
+        let mut traction = s.signum() * mu * (1.0 - (-7.5 * s_b).exp()) * normal;
+        // Carcass damping of the transient: critically scaled to the spin
+        // inertia, zero once the slip state is steady.
+        let k_long = normal * 7.5 * mu / self.relaxation_long;
+        let m_spin = self.spin_inertia / (r_dyn * r_dyn);
+        traction += 2.0 * self.transient_damping * (k_long * m_spin).sqrt()
+            * self.relaxation_long
+            * slip_state_rate;
+
+        let mu_y = self.lateral_friction.max(1e-6);
+        let mut lateral = if self.cornering_coefficient > 0.0 {
+            let a = c.lateral_state;
+            let f = mu_y * (self.cornering_coefficient * a / mu_y).tanh() * normal;
+            // Lateral tread damping, scaled to the load carried by this wheel.
+            let k_lat = normal * self.cornering_coefficient / self.relaxation_lat;
+            let m_corner = normal / GRAVITY;
+            f + 2.0 * self.transient_damping * (k_lat * m_corner).sqrt()
+                * self.relaxation_lat
+                * lateral_state_rate
+        } else {
+            0.0
+        };
+        // Friction ellipse on the horizontal force.
+        let limit = mu.max(mu_y) * normal;
+        let total = traction.hypot(lateral);
+        if total > limit {
+            traction *= limit / total;
+            lateral *= limit / total;
+        }
+        let rolling = -ground.rolling_resistance * normal * (c.vx / ROLLING_FADE_SPEED).tanh();
+        TireForces {
+            traction,
+            rolling,
+            lateral,
+            normal,
+            r_dyn,
+            slip,
+            slip_state_rate,
+            lateral_state_rate,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn contact(deflection: f64) -> ContactKinematics {
+        ContactKinematics {
+            deflection,
+            ..ContactKinematics::default()
+        }
+    }
+
+    #[test]
+    fn normal_force_is_stiffness_times_deflection_and_never_pulls() {
+        let t = Tire::default();
+        let f = t.forces(&Ground::default(), &contact(0.07));
+        assert_relative_eq!(f.normal, 700e3 * 0.07, max_relative = 1e-12);
+        assert_relative_eq!(f.r_dyn, 1.03 - 0.07 / 3.0, max_relative = 1e-12);
+        // lifting off fast: the damper would pull, the tire does not
+        assert_eq!(t.normal_force(0.01, -10.0), 0.0);
+        assert_eq!(t.forces(&Ground::default(), &contact(-0.01)).normal, 0.0);
+    }
+
+    #[test]
+    fn steady_traction_matches_hand_computed_brixius() {
+        // Hand computation: CI = 1 MPa, b = 0.71, d = 2.06, W = 49 kN, delta = 0.07, h = 0.497
+        // Bn = (1e6*0.71*2.06/49000)*(1+5*0.07/0.497)/(1+3*0.71/2.06) = 29.849*1.70423/2.03398 = 25.010
+        // mu = 0.88*(1-exp(-2.5010)) = 0.80785; s = 0.10 -> s_b = 0.090909
+        // F = 0.80785*(1-exp(-0.681818))*49000 = 0.80785*0.49430*49000 = 19567 N
+        let t = Tire::default();
+        let g = Ground::default();
+        let delta = 0.07;
+        let bn = t.mobility_number(&g, 49_000.0, delta);
+        assert_relative_eq!(bn, 25.010, max_relative = 1e-4);
+        let r = t.radius - delta / 3.0;
+        let v = 2.8;
+        // steady state: slip state equals (omega r - v)/v, so the transient terms vanish
+        let c = ContactKinematics {
+            deflection: delta,
+            vx: v,
+            omega: v * 1.1 / r,
+            slip_state: 0.1,
+            ..ContactKinematics::default()
+        };
+        let f = t.forces(&g, &c);
+        assert_relative_eq!(f.normal, 49_000.0, max_relative = 1e-12);
+        assert!(f.slip_state_rate.abs() < 1e-9);
+        assert_relative_eq!(f.traction, 19567.0, max_relative = 1e-3);
+        // rolling resistance f*Fz against the motion
+        assert_relative_eq!(f.rolling, -0.10 * 49_000.0, max_relative = 1e-9);
+        // kinematic slip 1 - v/(omega r) = 1 - 1/1.1
+        assert_relative_eq!(f.slip, 1.0 - 1.0 / 1.1, max_relative = 1e-9);
+    }
+
+    #[test]
+    fn lateral_force_is_linear_then_saturates() {
+        let t = Tire::default();
+        let g = Ground::default();
+        let small = ContactKinematics {
+            deflection: 0.07,
+            vx: 3.0,
+            omega: 3.0 / (1.03 - 0.07 / 3.0), // rolling freely
+            vy: -0.006,
+            lateral_state: 0.002,
+            ..ContactKinematics::default()
+        };
+        let f = t.forces(&g, &small);
+        // steady (rate zero): Fy = C * alpha * Fz for small alpha; tanh(x)/x = 1 - x^2/3
+        // with x = C alpha / mu_y = 0.0125 leaves 5e-5 of nonlinearity
+        assert!(f.lateral_state_rate.abs() < 1e-12);
+        assert_relative_eq!(f.lateral, 5.0 * 0.002 * f.normal, max_relative = 1e-4);
+        let big = ContactKinematics {
+            lateral_state: 2.0,
+            vy: -6.0,
+            ..small
+        };
+        let f = t.forces(&g, &big);
+        assert!(f.lateral <= 0.8 * f.normal + 1e-9 && f.lateral > 0.79 * f.normal);
+    }
+
+    #[test]
+    fn caster_has_no_side_force() {
+        let t = Tire {
+            cornering_coefficient: 0.0,
+            ..Tire::default()
+        };
+        let c = ContactKinematics {
+            deflection: 0.05,
+            vx: 2.0,
+            vy: 0.5,
+            lateral_state: -0.2,
+            ..ContactKinematics::default()
+        };
+        assert_eq!(t.forces(&Ground::default(), &c).lateral, 0.0);
+    }
+}
