@@ -46,7 +46,9 @@ struct Logger {
 
 impl Logger {
     fn emit(&self, status: Status, category: &str, text: &str) {
-        let Some(callback) = self.callback else { return };
+        let Some(callback) = self.callback else {
+            return;
+        };
         let category = CString::new(category).unwrap_or_default();
         let text = CString::new(text.replace('\0', " ")).unwrap_or_default();
         // SAFETY: the host gave us this logger and environment at instantiation
@@ -242,7 +244,9 @@ pub unsafe fn free_instance<M: CoSimModel>(c: Fmi2Component) {
         return;
     }
     // SAFETY: `c` came from Box::into_raw in `instantiate` and is freed once.
-    let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(c as *mut Component<M>) })));
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        drop(unsafe { Box::from_raw(c as *mut Component<M>) })
+    }));
 }
 
 /// # Safety
@@ -493,7 +497,10 @@ pub fn boolean_status<M: CoSimModel>(inst: &Instance<M>, kind: c_int) -> Result<
 
 /// # Safety
 /// `state` must be null or point to an fmi2FMUstate that is null or was made by this layer for `M`.
-pub unsafe fn get_fmu_state<M: CoSimModel>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+pub unsafe fn get_fmu_state<M: CoSimModel>(
+    c: Fmi2Component,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2GetFMUstate", |inst| {
@@ -516,7 +523,9 @@ pub unsafe fn set_fmu_state<M: CoSimModel>(c: Fmi2Component, state: Fmi2FmuState
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2SetFMUstate", |inst| {
-            let snap = (state as *const Snapshot<M>).as_ref().ok_or("FMUstate is a null pointer")?;
+            let snap = (state as *const Snapshot<M>)
+                .as_ref()
+                .ok_or("FMUstate is a null pointer")?;
             inst.restore(snap)
         })
     }
@@ -524,7 +533,10 @@ pub unsafe fn set_fmu_state<M: CoSimModel>(c: Fmi2Component, state: Fmi2FmuState
 
 /// # Safety
 /// `state` must be null or point to an fmi2FMUstate that is null or made by this layer for `M`.
-pub unsafe fn free_fmu_state<M: CoSimModel>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+pub unsafe fn free_fmu_state<M: CoSimModel>(
+    c: Fmi2Component,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2FreeFMUstate", |_| {
@@ -549,7 +561,9 @@ pub unsafe fn serialized_size<M: CoSimModel>(
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2SerializedFMUstateSize", |_| {
-            let snap = (state as *const Snapshot<M>).as_ref().ok_or("FMUstate is a null pointer")?;
+            let snap = (state as *const Snapshot<M>)
+                .as_ref()
+                .ok_or("FMUstate is a null pointer")?;
             let out = size.as_mut().ok_or("size is a null pointer")?;
             *out = Instance::serialize(snap)?.len();
             Ok(Status::Ok)
@@ -568,7 +582,9 @@ pub unsafe fn serialize<M: CoSimModel>(
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2SerializeFMUstate", |_| {
-            let snap = (state as *const Snapshot<M>).as_ref().ok_or("FMUstate is a null pointer")?;
+            let snap = (state as *const Snapshot<M>)
+                .as_ref()
+                .ok_or("FMUstate is a null pointer")?;
             let data = Instance::serialize(snap)?;
             if data.len() > size {
                 return Err(format!(

@@ -136,7 +136,10 @@ impl<M: CoSimModel> Instance<M> {
                 .position(|(c, _)| c == name)
                 .ok_or_else(|| {
                     let known: Vec<_> = LOG_CATEGORIES.iter().map(|(c, _)| *c).collect();
-                    format!("unknown log category '{name}' (known: {})", known.join(", "))
+                    format!(
+                        "unknown log category '{name}' (known: {})",
+                        known.join(", ")
+                    )
                 })?;
             self.categories[i] = on;
         }
@@ -161,7 +164,9 @@ impl<M: CoSimModel> Instance<M> {
         if let Some(stop) = stop
             && !(stop.is_finite() && stop >= start)
         {
-            return Err(format!("stopTime = {stop} must be finite and >= startTime = {start}"));
+            return Err(format!(
+                "stopTime = {stop} must be finite and >= startTime = {start}"
+            ));
         }
         self.experiment = Experiment {
             start_time: start,
@@ -182,7 +187,11 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     pub fn enter_initialization_mode(&mut self) -> CallResult {
-        expect_state("fmi2EnterInitializationMode", self.state, &[State::Instantiated])?;
+        expect_state(
+            "fmi2EnterInitializationMode",
+            self.state,
+            &[State::Instantiated],
+        )?;
         self.time = self.experiment.start_time;
         self.rebuild_model()?;
         self.state = State::InitializationMode;
@@ -216,7 +225,13 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     /// Read variables of type `ty`; `out(i, value)` receives the i-th value.
-    pub fn get(&mut self, call: &str, vrs: &[u32], ty: VarType, mut out: impl FnMut(usize, f64)) -> CallResult {
+    pub fn get(
+        &mut self,
+        call: &str,
+        vrs: &[u32],
+        ty: VarType,
+        mut out: impl FnMut(usize, f64),
+    ) -> CallResult {
         expect_state(
             call,
             self.state,
@@ -239,7 +254,13 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     /// Write variables of type `ty`; `value(i)` gives the i-th value.
-    pub fn set(&mut self, call: &str, vrs: &[u32], ty: VarType, value: impl Fn(usize) -> f64) -> CallResult {
+    pub fn set(
+        &mut self,
+        call: &str,
+        vrs: &[u32],
+        ty: VarType,
+        value: impl Fn(usize) -> f64,
+    ) -> CallResult {
         let phase = match self.state {
             State::Instantiated => SetPhase::Instantiated,
             State::InitializationMode => SetPhase::Initialization,
@@ -252,7 +273,11 @@ impl<M: CoSimModel> Instance<M> {
             if !var.settable(phase) {
                 return Err(format!(
                     "{} ({} {}, {}) cannot be set in state {:?}",
-                    var.name, var.causality, var.variability, ty.name(), self.state
+                    var.name,
+                    var.causality,
+                    var.variability,
+                    ty.name(),
+                    self.state
                 ));
             }
             var.check(value(i))?;
@@ -260,7 +285,13 @@ impl<M: CoSimModel> Instance<M> {
         for (i, &vr) in vrs.iter().enumerate() {
             let v = value(i);
             let slot = &mut self.values.0[vr as usize];
-            if *slot != v && self.def.table.get(vr).is_some_and(|var| var.causality == Causality::Parameter) {
+            if *slot != v
+                && self
+                    .def
+                    .table
+                    .get(vr)
+                    .is_some_and(|var| var.causality == Causality::Parameter)
+            {
                 self.dirty = true;
             }
             *slot = v;
@@ -302,22 +333,32 @@ impl<M: CoSimModel> Instance<M> {
         {
             return Err(format!("the step to {} goes past stopTime = {stop}", t + h));
         }
-        let model = self.model.as_mut().ok_or("no model: initialization did not run")?;
+        let model = self
+            .model
+            .as_mut()
+            .ok_or("no model: initialization did not run")?;
         let mut log = Log::default();
         let result = model.do_step(&self.def.vars, &mut self.values, t, h, &mut log);
         for text in log.events {
-            self.outbox.push(Message { status: Status::Ok, category: "logEvents", text });
+            self.outbox.push(Message {
+                status: Status::Ok,
+                category: "logEvents",
+                text,
+            });
         }
         let warned = !log.warnings.is_empty();
         for text in log.warnings {
-            self.outbox.push(Message { status: Status::Warning, category: "logStatusWarning", text });
+            self.outbox.push(Message {
+                status: Status::Warning,
+                category: "logStatusWarning",
+                text,
+            });
         }
         result.map_err(|e| format!("step from t = {t} failed: {e}"))?;
-        if let Some((_, var)) = self
-            .def
-            .table
-            .iter()
-            .find(|(vr, var)| var.causality == Causality::Output && !self.values[*vr].is_finite())
+        if let Some((_, var)) =
+            self.def.table.iter().find(|(vr, var)| {
+                var.causality == Causality::Output && !self.values[*vr].is_finite()
+            })
         {
             return Err(format!(
                 "step from t = {t} diverged: output {} is not finite",
@@ -338,7 +379,12 @@ impl<M: CoSimModel> Instance<M> {
         expect_state(
             "fmi2GetFMUstate",
             self.state,
-            &[State::Instantiated, State::InitializationMode, State::StepComplete, State::Terminated],
+            &[
+                State::Instantiated,
+                State::InitializationMode,
+                State::StepComplete,
+                State::Terminated,
+            ],
         )?;
         Ok(Status::Ok)
     }

@@ -32,7 +32,10 @@ pub struct Experiment {
 
 /// Log categories every FMU of this layer declares.
 pub const LOG_CATEGORIES: [(&str, &str); 4] = [
-    ("logEvents", "Events of the model (e.g. a hopper running empty)"),
+    (
+        "logEvents",
+        "Events of the model (e.g. a hopper running empty)",
+    ),
     ("logStatusWarning", "Calls that returned fmi2Warning"),
     ("logStatusError", "Calls that returned fmi2Error"),
     ("logAll", "Everything, including each call"),
@@ -73,8 +76,11 @@ pub trait CoSimModel: Clone + Send + Serialize + DeserializeOwned + 'static {
     /// Build the initial state from parameters and inputs; reject inconsistent
     /// parameters with a message naming them. Called when initialization mode
     /// starts, and again whenever a parameter changes during it.
-    fn initialize(vars: &Self::Vars, values: &Values, experiment: &Experiment)
-    -> Result<Self, String>;
+    fn initialize(
+        vars: &Self::Vars,
+        values: &Values,
+        experiment: &Experiment,
+    ) -> Result<Self, String>;
 
     /// Write the outputs for the current state.
     fn outputs(&self, vars: &Self::Vars, values: &mut Values);
@@ -123,7 +129,9 @@ impl<M: CoSimModel> Definition<M> {
 
     /// The modelDescription.xml text.
     pub fn xml(&self) -> String {
-        self.description.to_xml().expect("model description serializes")
+        self.description
+            .to_xml()
+            .expect("model description serializes")
     }
 }
 

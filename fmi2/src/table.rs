@@ -5,8 +5,8 @@
 //! the modelDescription.xml is generated from the same table.
 
 use fmi2_schema::{
-    BaseUnit, BooleanType, Causality, Initial, IntegerType, RealType, ScalarVariable,
-    Variability, VariableKind,
+    BaseUnit, BooleanType, Causality, Initial, IntegerType, RealType, ScalarVariable, Variability,
+    VariableKind,
 };
 use serde::{Deserialize, Serialize};
 
@@ -66,7 +66,12 @@ impl Variable {
 
     /// A fixed Real parameter with a start value and unit ("" for none).
     pub fn param(name: &str, start: f64, unit: &'static str, description: &str) -> Self {
-        let mut v = Self::new(name, VarType::Real, Causality::Parameter, Variability::Fixed);
+        let mut v = Self::new(
+            name,
+            VarType::Real,
+            Causality::Parameter,
+            Variability::Fixed,
+        );
         v.initial = Some(Initial::Exact);
         v.start = Some(start);
         v.unit = (!unit.is_empty()).then_some(unit);
@@ -76,7 +81,12 @@ impl Variable {
 
     /// A fixed Boolean parameter.
     pub fn bool_param(name: &str, start: bool, description: &str) -> Self {
-        let mut v = Self::new(name, VarType::Boolean, Causality::Parameter, Variability::Fixed);
+        let mut v = Self::new(
+            name,
+            VarType::Boolean,
+            Causality::Parameter,
+            Variability::Fixed,
+        );
         v.initial = Some(Initial::Exact);
         v.start = Some(f64::from(u8::from(start)));
         v.description = description.to_string();
@@ -85,7 +95,12 @@ impl Variable {
 
     /// A continuous Real input with a start value.
     pub fn input(name: &str, start: f64, unit: &'static str, description: &str) -> Self {
-        let mut v = Self::new(name, VarType::Real, Causality::Input, Variability::Continuous);
+        let mut v = Self::new(
+            name,
+            VarType::Real,
+            Causality::Input,
+            Variability::Continuous,
+        );
         v.start = Some(start);
         v.unit = (!unit.is_empty()).then_some(unit);
         v.description = description.to_string();
@@ -94,7 +109,12 @@ impl Variable {
 
     /// A discrete Boolean input.
     pub fn bool_input(name: &str, start: bool, description: &str) -> Self {
-        let mut v = Self::new(name, VarType::Boolean, Causality::Input, Variability::Discrete);
+        let mut v = Self::new(
+            name,
+            VarType::Boolean,
+            Causality::Input,
+            Variability::Discrete,
+        );
         v.start = Some(f64::from(u8::from(start)));
         v.description = description.to_string();
         v
@@ -102,7 +122,12 @@ impl Variable {
 
     /// A continuous Real output computed by the model.
     pub fn output(name: &str, unit: &'static str, description: &str) -> Self {
-        let mut v = Self::new(name, VarType::Real, Causality::Output, Variability::Continuous);
+        let mut v = Self::new(
+            name,
+            VarType::Real,
+            Causality::Output,
+            Variability::Continuous,
+        );
         v.initial = Some(Initial::Calculated);
         v.unit = (!unit.is_empty()).then_some(unit);
         v.description = description.to_string();
@@ -149,12 +174,18 @@ impl Variable {
         if let Some(min) = self.min
             && value < min
         {
-            return Err(format!("{} = {value} is below its minimum {min}", self.name));
+            return Err(format!(
+                "{} = {value} is below its minimum {min}",
+                self.name
+            ));
         }
         if let Some(max) = self.max
             && value > max
         {
-            return Err(format!("{} = {value} is above its maximum {max}", self.name));
+            return Err(format!(
+                "{} = {value} is above its maximum {max}",
+                self.name
+            ));
         }
         Ok(())
     }
@@ -245,7 +276,10 @@ impl VariableTable {
     }
 
     pub fn find(&self, name: &str) -> Option<Vr> {
-        self.vars.iter().position(|v| v.name == name).map(|i| Vr(i as u32))
+        self.vars
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| Vr(i as u32))
     }
 
     /// Start values of every variable (outputs start at 0).
@@ -340,6 +374,7 @@ pub fn base_unit(name: &str) -> Option<BaseUnit> {
         },
         "kg/m2" => b(1, -2, 0, 0),
         "Hz" => b(0, 0, -1, 0),
+        "1/s2" => b(0, 0, -2, 0),
         _ => return None,
     })
 }
@@ -364,7 +399,10 @@ mod tests {
         let i = Variable::input("i", 0.0, "", "");
         let o = Variable::output("o", "", "");
         assert!(p.settable(SetPhase::Instantiated) && p.settable(SetPhase::Initialization));
-        assert!(!p.settable(SetPhase::Stepping), "fixed parameter after init");
+        assert!(
+            !p.settable(SetPhase::Stepping),
+            "fixed parameter after init"
+        );
         assert!(i.settable(SetPhase::Stepping));
         assert!(!o.settable(SetPhase::Instantiated) && !o.settable(SetPhase::Stepping));
     }
@@ -373,7 +411,11 @@ mod tests {
     fn check_names_the_variable_and_the_bound() {
         let v = Variable::param("mass", 1.0, "kg", "").min(1.0);
         assert!(v.check(2.0).is_ok());
-        assert!(v.check(-5.0).unwrap_err().contains("mass = -5 is below its minimum 1"));
+        assert!(
+            v.check(-5.0)
+                .unwrap_err()
+                .contains("mass = -5 is below its minimum 1")
+        );
         assert!(v.check(f64::NAN).unwrap_err().contains("mass"));
     }
 

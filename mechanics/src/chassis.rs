@@ -88,7 +88,7 @@ pub struct Wrench {
 }
 
 /// Inputs held constant over a step.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Inputs {
     /// Steer angle of each wheel about the body z axis, rad.
     pub steer: [f64; WHEELS],
@@ -120,7 +120,10 @@ impl Kinematics {
 
     /// World velocity of a body point given relative to the reference point.
     pub fn point_velocity(&self, r: &Vec3) -> Vec3 {
-        self.velocity + self.angular_velocity.cross(&(self.rotation * (r - self.com)))
+        self.velocity
+            + self
+                .angular_velocity
+                .cross(&(self.rotation * (r - self.com)))
     }
 
     /// Speed along the body's heading (x axis projected on the ground), m/s.
@@ -128,7 +131,11 @@ impl Kinematics {
         let x = self.rotation * Vec3::x();
         let heading = Vec3::new(x.x, x.y, 0.0);
         let n = heading.norm();
-        if n > 1e-9 { self.velocity.dot(&heading) / n } else { 0.0 }
+        if n > 1e-9 {
+            self.velocity.dot(&heading) / n
+        } else {
+            0.0
+        }
     }
 }
 
@@ -165,7 +172,13 @@ impl Chassis {
         let inertia_inv = params
             .inertia
             .try_inverse()
-            .filter(|_| params.inertia.symmetric_eigenvalues().iter().all(|&e| e > 0.0))
+            .filter(|_| {
+                params
+                    .inertia
+                    .symmetric_eigenvalues()
+                    .iter()
+                    .all(|&e| e > 0.0)
+            })
             .ok_or("the inertia tensor must be symmetric positive definite")?;
         let m = Matrix4::from_diagonal(&params.spin.inertia)
             + params.spin.g.transpose()
@@ -179,11 +192,19 @@ impl Chassis {
         for (i, w) in params.wheels.iter().enumerate() {
             let t = &w.tire;
             let positive = [
-                t.radius, t.width, t.section_height, t.stiffness, t.spin_inertia,
-                t.relaxation_long, t.relaxation_lat,
+                t.radius,
+                t.width,
+                t.section_height,
+                t.stiffness,
+                t.spin_inertia,
+                t.relaxation_long,
+                t.relaxation_lat,
             ];
             if positive.iter().any(|v| !(*v > 0.0)) || t.damping < 0.0 {
-                return Err(format!("wheel[{}]: tire parameters must be positive", i + 1));
+                return Err(format!(
+                    "wheel[{}]: tire parameters must be positive",
+                    i + 1
+                ));
             }
         }
         if !(params.max_step > 0.0) {
@@ -217,7 +238,8 @@ impl Chassis {
         };
         let q = Quat::from_euler_angles(roll, pitch, yaw);
         let mut s = State::zeros();
-        s.fixed_rows_mut::<3>(POS).copy_from(&Vec3::new(x, y, height));
+        s.fixed_rows_mut::<3>(POS)
+            .copy_from(&Vec3::new(x, y, height));
         s[QUAT] = q.w;
         s[QUAT + 1] = q.i;
         s[QUAT + 2] = q.j;
@@ -291,7 +313,12 @@ impl Chassis {
 
     /// Change mass, inertia and centre of mass (the hopper's product); the
     /// body stays where it is, so the centre of mass moves within it.
-    pub fn set_mass_properties(&mut self, mass: f64, inertia: Mat3, com: Vec3) -> Result<(), String> {
+    pub fn set_mass_properties(
+        &mut self,
+        mass: f64,
+        inertia: Mat3,
+        com: Vec3,
+    ) -> Result<(), String> {
         let inertia_inv = inertia
             .try_inverse()
             .ok_or("the inertia tensor became singular")?;
@@ -336,7 +363,12 @@ impl Chassis {
 
     /// Advance by `h` with inputs held; `extra` gives any further wrench at
     /// the centre of mass (soil forces of a seeder), evaluated at every stage.
-    pub fn step(&mut self, h: f64, inputs: &Inputs, extra: impl Fn(&Kinematics) -> Wrench) -> Result<(), String> {
+    pub fn step(
+        &mut self,
+        h: f64,
+        inputs: &Inputs,
+        extra: impl Fn(&Kinematics) -> Wrench,
+    ) -> Result<(), String> {
         let n = substeps(h, self.params.max_step);
         let dt = h / n as f64;
         for _ in 0..n {
@@ -487,7 +519,12 @@ impl Chassis {
 }
 
 fn kinematics(y: &State, com: Vec3) -> Kinematics {
-    let q = Quat::from_quaternion(Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]));
+    let q = Quat::from_quaternion(Quaternion::new(
+        y[QUAT],
+        y[QUAT + 1],
+        y[QUAT + 2],
+        y[QUAT + 3],
+    ));
     let w_body = Vec3::new(y[OMEGA], y[OMEGA + 1], y[OMEGA + 2]);
     Kinematics {
         position: Vec3::new(y[POS], y[POS + 1], y[POS + 2]),

@@ -165,7 +165,9 @@ impl Tire {
         // inertia, zero once the slip state is steady.
         let k_long = normal * 7.5 * mu / self.relaxation_long;
         let m_spin = self.spin_inertia / (r_dyn * r_dyn);
-        traction += 2.0 * self.transient_damping * (k_long * m_spin).sqrt()
+        traction += 2.0
+            * self.transient_damping
+            * (k_long * m_spin).sqrt()
             * self.relaxation_long
             * slip_state_rate;
 
@@ -176,7 +178,9 @@ impl Tire {
             // Lateral tread damping, scaled to the load carried by this wheel.
             let k_lat = normal * self.cornering_coefficient / self.relaxation_lat;
             let m_corner = normal / GRAVITY;
-            f + 2.0 * self.transient_damping * (k_lat * m_corner).sqrt()
+            f + 2.0
+                * self.transient_damping
+                * (k_lat * m_corner).sqrt()
                 * self.relaxation_lat
                 * lateral_state_rate
         } else {

@@ -19,7 +19,12 @@ fn box_body(ground_contact: bool, damping: f64) -> ChassisParams {
         mass: 12_000.0,
         inertia: Mat3::from_diagonal(&Vec3::new(9_000.0, 30_000.0, 34_000.0)),
         com: Vec3::zeros(),
-        wheels: [wheel(1.8, 1.0), wheel(1.8, -1.0), wheel(-1.2, 1.0), wheel(-1.2, -1.0)],
+        wheels: [
+            wheel(1.8, 1.0),
+            wheel(1.8, -1.0),
+            wheel(-1.2, 1.0),
+            wheel(-1.2, -1.0),
+        ],
         spin: SpinMap::independent(),
         ground: Ground::default(),
         ground_contact,
@@ -37,7 +42,8 @@ fn static_equilibrium_loads_each_tire_by_weight_share_and_holds_still() {
     c.place(0.0, 0.0, 0.3, 0.0, 0.0);
     let z0 = c.kinematics().position.z;
     for _ in 0..2000 {
-        c.step(1e-3, &Inputs::default(), |_| Wrench::default()).unwrap();
+        c.step(1e-3, &Inputs::default(), |_| Wrench::default())
+            .unwrap();
     }
     let w = c.wheels();
     let total: f64 = w.iter().map(|w| w.fz).sum();
@@ -78,17 +84,26 @@ fn energy_is_conserved_without_dissipation() {
         let k = c.kinematics();
         let p = c.params();
         let w_body = k.rotation.inverse() * k.angular_velocity;
-        let kinetic = 0.5 * p.mass * k.velocity.norm_squared() + 0.5 * w_body.dot(&(p.inertia * w_body));
-        let spring: f64 = c.wheels().iter().map(|w| 0.5 * 700e3 * w.deflection.powi(2)).sum();
+        let kinetic =
+            0.5 * p.mass * k.velocity.norm_squared() + 0.5 * w_body.dot(&(p.inertia * w_body));
+        let spring: f64 = c
+            .wheels()
+            .iter()
+            .map(|w| 0.5 * 700e3 * w.deflection.powi(2))
+            .sum();
         kinetic + p.mass * 9.81 * k.position.z + spring
     };
     let e0 = energy(&c);
     let mut worst: f64 = 0.0;
     for _ in 0..5000 {
-        c.step(1e-3, &Inputs::default(), |_| Wrench::default()).unwrap();
+        c.step(1e-3, &Inputs::default(), |_| Wrench::default())
+            .unwrap();
         worst = worst.max((energy(&c) - e0).abs() / e0.abs());
     }
-    assert!(c.wheels().iter().all(|w| w.fz > 0.0), "must stay in contact for the energy check");
+    assert!(
+        c.wheels().iter().all(|w| w.fz > 0.0),
+        "must stay in contact for the energy check"
+    );
     assert!(worst < 1e-5, "relative energy drift {worst}");
 }
 
@@ -98,7 +113,9 @@ fn free_rigid_body_keeps_energy_and_angular_momentum() {
     // equations conserve kinetic energy and world angular momentum exactly;
     // RK4 at 1 ms keeps both within 1e-8 over 10 s.
     let mut p = box_body(false, 0.0);
-    p.inertia = Mat3::new(9_000.0, 300.0, -500.0, 300.0, 30_000.0, 800.0, -500.0, 800.0, 34_000.0);
+    p.inertia = Mat3::new(
+        9_000.0, 300.0, -500.0, 300.0, 30_000.0, 800.0, -500.0, 800.0, 34_000.0,
+    );
     let mut c = Chassis::new(p).unwrap();
     c.place(0.0, 0.0, 0.0, 0.0, 5.0);
     // spin it up with a moment for 0.1 s, then let go (gravity acts at the CoM: no torque)
@@ -116,7 +133,8 @@ fn free_rigid_body_keeps_energy_and_angular_momentum() {
     };
     let (e0, l0) = inv(&c);
     for _ in 0..10_000 {
-        c.step(1e-3, &Inputs::default(), |_| Wrench::default()).unwrap();
+        c.step(1e-3, &Inputs::default(), |_| Wrench::default())
+            .unwrap();
     }
     let (e1, l1) = inv(&c);
     assert_relative_eq!(e1, e0, max_relative = 1e-8);

@@ -1,0 +1,526 @@
+//! The variables every element has (DESIGN.md), and their mapping to the chassis.
+
+use fmi2::{Values, Variable, VariableTable, Vr};
+use mechanics::chassis::WHEELS;
+use mechanics::math::{Mat3, Vec3};
+use mechanics::{Chassis, ChassisParams, Ground, SpinMap, Tire, WheelSpec, Wrench};
+
+/// One axle: position, track and tire.
+#[derive(Debug, Clone)]
+pub struct AxleDefaults {
+    /// Axle position along body x from the centre of mass, m.
+    pub x: f64,
+    /// Track width (centre to centre of the wheels), m.
+    pub track: f64,
+    pub tire: Tire,
+}
+
+/// Default parameters of an element (its machine's data).
+#[derive(Debug, Clone)]
+pub struct Defaults {
+    pub mass: f64,
+    /// Jxx, Jyy, Jzz, Jxz about the centre of mass, kg m^2.
+    pub inertia: [f64; 4],
+    /// Height of the centre of mass over the ground with unloaded tires, m.
+    pub h_cg: f64,
+    /// Front and rear axle.
+    pub axles: [AxleDefaults; 2],
+    /// D_hf and D_hr in the body frame, m.
+    pub ports: [Vec3; 2],
+    pub ground: Ground,
+}
+
+const PORTS: [&str; 2] = ["D_hf", "D_hr"];
+const AXLES: [(&str, &str); 2] = [("axle_f", "tire_f"), ("axle_r", "tire_r")];
+
+/// Tire parameters as variables: suffix, unit, description, read, write, minimum.
+type TireField = (
+    &'static str,
+    &'static str,
+    &'static str,
+    fn(&Tire) -> f64,
+    fn(&mut Tire, f64),
+    f64,
+);
+const TIRE_FIELDS: [TireField; 11] = [
+    (
+        "radius",
+        "m",
+        "free radius R0",
+        |t| t.radius,
+        |t, v| t.radius = v,
+        0.05,
+    ),
+    (
+        "width",
+        "m",
+        "section width b",
+        |t| t.width,
+        |t, v| t.width = v,
+        0.01,
+    ),
+    (
+        "section_height",
+        "m",
+        "section height h",
+        |t| t.section_height,
+        |t, v| t.section_height = v,
+        0.01,
+    ),
+    (
+        "stiffness",
+        "N/m",
+        "radial stiffness k (rolling)",
+        |t| t.stiffness,
+        |t, v| t.stiffness = v,
+        1.0,
+    ),
+    (
+        "damping",
+        "N.s/m",
+        "radial damping c",
+        |t| t.damping,
+        |t, v| t.damping = v,
+        0.0,
+    ),
+    (
+        "spin_inertia",
+        "kg.m2",
+        "spin inertia of wheel and tire",
+        |t| t.spin_inertia,
+        |t, v| t.spin_inertia = v,
+        1e-3,
+    ),
+    (
+        "cornering",
+        "1/rad",
+        "cornering stiffness per unit load C_alpha/Fz (0 = caster)",
+        |t| t.cornering_coefficient,
+        |t, v| t.cornering_coefficient = v,
+        0.0,
+    ),
+    (
+        "lateral_friction",
+        "",
+        "peak lateral friction coefficient",
+        |t| t.lateral_friction,
+        |t, v| t.lateral_friction = v,
+        0.01,
+    ),
+    (
+        "relaxation_long",
+        "m",
+        "longitudinal relaxation length",
+        |t| t.relaxation_long,
+        |t, v| t.relaxation_long = v,
+        0.01,
+    ),
+    (
+        "relaxation_lat",
+        "m",
+        "lateral relaxation length",
+        |t| t.relaxation_lat,
+        |t, v| t.relaxation_lat = v,
+        0.01,
+    ),
+    (
+        "transient_damping",
+        "",
+        "damping ratio of the tread transients",
+        |t| t.transient_damping,
+        |t, v| t.transient_damping = v,
+        0.0,
+    ),
+];
+
+/// Port outputs: suffix, unit, description.
+const PORT_OUTPUTS: [(&str, &str, &str); 13] = [
+    ("x", "m", "position X (world)"),
+    ("y", "m", "position Y (world)"),
+    ("z", "m", "position Z (world)"),
+    ("vx", "m/s", "velocity X (world)"),
+    ("vy", "m/s", "velocity Y (world)"),
+    ("vz", "m/s", "velocity Z (world)"),
+    ("qw", "", "body orientation quaternion, scalar part"),
+    ("qx", "", "body orientation quaternion, x"),
+    ("qy", "", "body orientation quaternion, y"),
+    ("qz", "", "body orientation quaternion, z"),
+    ("wx", "rad/s", "body angular velocity X (world)"),
+    ("wy", "rad/s", "body angular velocity Y (world)"),
+    ("wz", "rad/s", "body angular velocity Z (world)"),
+];
+const PORT_INPUTS: [(&str, &str); 6] = [
+    ("Fx", "N"),
+    ("Fy", "N"),
+    ("Fz", "N"),
+    ("Mx", "N.m"),
+    ("My", "N.m"),
+    ("Mz", "N.m"),
+];
+
+/// Body outputs: name, unit, description.
+const BODY_OUTPUTS: [(&str, &str, &str); 12] = [
+    ("x", "m", "centre of mass X (world)"),
+    ("y", "m", "centre of mass Y (world)"),
+    ("z", "m", "centre of mass Z (world)"),
+    ("vx", "m/s", "velocity of the centre of mass X (world)"),
+    ("vy", "m/s", "velocity of the centre of mass Y (world)"),
+    ("vz", "m/s", "velocity of the centre of mass Z (world)"),
+    ("roll", "rad", "roll angle alpha (Z-Y-X)"),
+    ("pitch", "rad", "pitch angle beta (Z-Y-X)"),
+    (
+        "yaw",
+        "rad",
+        "yaw angle gamma (Z-Y-X), continuous across +-pi",
+    ),
+    ("yaw_rate", "rad/s", "angular velocity about world Z"),
+    ("speed", "m/s", "forward speed along the heading"),
+    (
+        "lateral_speed",
+        "m/s",
+        "speed across the heading (positive to the left)",
+    ),
+];
+
+/// Wheel outputs: suffix, unit, description.
+const WHEEL_OUTPUTS: [(&str, &str, &str); 7] = [
+    ("omega", "rad/s", "spin rate"),
+    ("deflection", "m", "radial tire deflection"),
+    ("r_dyn", "m", "dynamic rolling radius"),
+    (
+        "Fx",
+        "N",
+        "longitudinal ground force (traction + rolling resistance)",
+    ),
+    ("Fy", "N", "lateral ground force"),
+    ("Fz", "N", "normal ground force"),
+    ("slip", "", "traction slip 1 - v/(omega r_dyn)"),
+];
+
+const WHEEL_NAMES: [&str; WHEELS] = ["front left", "front right", "rear left", "rear right"];
+
+/// Value references of the common variables.
+pub struct ChassisVars {
+    x0: Vr,
+    y0: Vr,
+    yaw0: Vr,
+    v0: Vr,
+    mass: Vr,
+    inertia: [Vr; 4],
+    h_cg: Vr,
+    axle_x: [Vr; 2],
+    track: [Vr; 2],
+    tires: [[Vr; TIRE_FIELDS.len()]; 2],
+    port_position: [[Vr; 3]; 2],
+    ground: [Vr; 4],
+    max_step: Vr,
+    port_inputs: [[Vr; 6]; 2],
+    body: [Vr; BODY_OUTPUTS.len()],
+    port_outputs: [[Vr; PORT_OUTPUTS.len()]; 2],
+    wheel_outputs: [[Vr; WHEEL_OUTPUTS.len()]; WHEELS],
+}
+
+fn vrs<const N: usize>(mut f: impl FnMut(usize) -> Vr) -> [Vr; N] {
+    std::array::from_fn(|i| f(i))
+}
+
+impl ChassisVars {
+    pub fn declare(t: &mut VariableTable, d: &Defaults) -> Self {
+        let x0 = t.add(Variable::param(
+            "x0",
+            0.0,
+            "m",
+            "initial X of the centre of mass (world)",
+        ));
+        let y0 = t.add(Variable::param(
+            "y0",
+            0.0,
+            "m",
+            "initial Y of the centre of mass (world)",
+        ));
+        let yaw0 = t.add(Variable::param("yaw0", 0.0, "rad", "initial heading"));
+        let v0 = t.add(
+            Variable::param("v0", 0.0, "m/s", "initial forward speed (0 = at rest)")
+                .min(-20.0)
+                .max(20.0),
+        );
+        let mass = t.add(Variable::param("mass", d.mass, "kg", "total mass").min(1.0));
+        let names = ["Jxx", "Jyy", "Jzz", "Jxz"];
+        let inertia = vrs(|i| {
+            let v = Variable::param(
+                names[i],
+                d.inertia[i],
+                "kg.m2",
+                "inertia tensor about the centre of mass, body axes",
+            );
+            t.add(if i < 3 { v.min(1e-3) } else { v })
+        });
+        let h_cg = t.add(
+            Variable::param("h_cg", d.h_cg, "m", "height of the centre of mass over the ground with unloaded tires (or, with no ground contact, its height)")
+                .min(0.0),
+        );
+        let axle_x = vrs(|a| {
+            t.add(Variable::param(
+                &format!("{}.x", AXLES[a].0),
+                d.axles[a].x,
+                "m",
+                "axle position along body x from the centre of mass",
+            ))
+        });
+        let track = vrs(|a| {
+            t.add(
+                Variable::param(
+                    &format!("{}.track", AXLES[a].0),
+                    d.axles[a].track,
+                    "m",
+                    "track width",
+                )
+                .min(0.1),
+            )
+        });
+        let tires = std::array::from_fn(|a| {
+            vrs(|f| {
+                let (suffix, unit, desc, read, _, min) = TIRE_FIELDS[f];
+                let axle = if a == 0 { "front" } else { "rear" };
+                t.add(
+                    Variable::param(
+                        &format!("{}.{suffix}", AXLES[a].1),
+                        read(&d.axles[a].tire),
+                        unit,
+                        &format!("{axle} tires: {desc}"),
+                    )
+                    .min(min),
+                )
+            })
+        });
+        let port_position = std::array::from_fn(|p| {
+            vrs(|k| {
+                let axis = ["px", "py", "pz"][k];
+                t.add(Variable::param(
+                    &format!("{}.{axis}", PORTS[p]),
+                    d.ports[p][k],
+                    "m",
+                    "hinge point in the body frame",
+                ))
+            })
+        });
+        let ground = [
+            t.add(
+                Variable::param(
+                    "ground.f",
+                    d.ground.rolling_resistance,
+                    "",
+                    "rolling resistance coefficient f (0.10 firm ... 0.16 loose soil)",
+                )
+                .min(0.0)
+                .max(1.0),
+            ),
+            t.add(
+                Variable::param(
+                    "ground.cone_index",
+                    d.ground.cone_index,
+                    "Pa",
+                    "soil cone index CI (Brixius mobility number)",
+                )
+                .min(1e3),
+            ),
+            t.add(
+                Variable::param(
+                    "ground.amplitude",
+                    d.ground.profile_amplitude,
+                    "m",
+                    "amplitude of the field micro-profile (0 = flat)",
+                )
+                .min(0.0)
+                .max(0.5),
+            ),
+            t.add(
+                Variable::param(
+                    "ground.wavelength",
+                    d.ground.profile_wavelength,
+                    "m",
+                    "wavelength of the field micro-profile",
+                )
+                .min(0.1),
+            ),
+        ];
+        let max_step = t.add(
+            Variable::param("max_step", 1e-3, "s", "largest internal RK4 step")
+                .min(1e-6)
+                .max(0.01),
+        );
+        let port_inputs = std::array::from_fn(|p| {
+            vrs(|k| {
+                let (suffix, unit) = PORT_INPUTS[k];
+                let what = if k < 3 { "force" } else { "moment" };
+                t.add(Variable::input(
+                    &format!("{}.{suffix}", PORTS[p]),
+                    0.0,
+                    unit,
+                    &format!("{what} applied to this body at the hinge (world)"),
+                ))
+            })
+        });
+        let body = vrs(|k| {
+            let (name, unit, desc) = BODY_OUTPUTS[k];
+            t.add(Variable::output(name, unit, desc))
+        });
+        let port_outputs = std::array::from_fn(|p| {
+            vrs(|k| {
+                let (suffix, unit, desc) = PORT_OUTPUTS[k];
+                t.add(Variable::output(
+                    &format!("{}.{suffix}", PORTS[p]),
+                    unit,
+                    &format!("hinge point {desc}"),
+                ))
+            })
+        });
+        let wheel_outputs = std::array::from_fn(|w| {
+            vrs(|k| {
+                let (suffix, unit, desc) = WHEEL_OUTPUTS[k];
+                t.add(Variable::output(
+                    &format!("wheel[{}].{suffix}", w + 1),
+                    unit,
+                    &format!("{} wheel: {desc}", WHEEL_NAMES[w]),
+                ))
+            })
+        });
+        ChassisVars {
+            x0,
+            y0,
+            yaw0,
+            v0,
+            mass,
+            inertia,
+            h_cg,
+            axle_x,
+            track,
+            tires,
+            port_position,
+            ground,
+            max_step,
+            port_inputs,
+            body,
+            port_outputs,
+            wheel_outputs,
+        }
+    }
+
+    /// The chassis the parameters describe (free-rolling wheels, on the ground).
+    pub fn chassis_params(&self, v: &Values) -> Result<ChassisParams, String> {
+        let [jxx, jyy, jzz, jxz] = self.inertia.map(|vr| v[vr]);
+        let inertia = Mat3::new(jxx, 0.0, -jxz, 0.0, jyy, 0.0, -jxz, 0.0, jzz);
+        if jxx * jzz <= jxz * jxz {
+            return Err(format!(
+                "Jxz = {jxz} is too large for Jxx = {jxx}, Jzz = {jzz} (inertia must be positive definite)"
+            ));
+        }
+        let h_cg = v[self.h_cg];
+        let tire = |a: usize| {
+            let mut tire = Tire::default();
+            for (f, field) in TIRE_FIELDS.iter().enumerate() {
+                (field.4)(&mut tire, v[self.tires[a][f]]);
+            }
+            tire
+        };
+        let tires = [tire(0), tire(1)];
+        let wheels = std::array::from_fn(|w| {
+            let axle = w / 2;
+            let side = if w % 2 == 0 { 0.5 } else { -0.5 };
+            let tire = tires[axle].clone();
+            WheelSpec {
+                position: Vec3::new(
+                    v[self.axle_x[axle]],
+                    side * v[self.track[axle]],
+                    tire.radius - h_cg,
+                ),
+                tire,
+            }
+        });
+        Ok(ChassisParams {
+            mass: v[self.mass],
+            inertia,
+            com: Vec3::zeros(),
+            wheels,
+            spin: SpinMap::independent(),
+            ground: Ground {
+                rolling_resistance: v[self.ground[0]],
+                cone_index: v[self.ground[1]],
+                profile_amplitude: v[self.ground[2]],
+                profile_wavelength: v[self.ground[3]],
+            },
+            ground_contact: true,
+            ports: self
+                .port_position
+                .map(|p| Vec3::new(v[p[0]], v[p[1]], v[p[2]])),
+            max_step: v[self.max_step],
+        })
+    }
+
+    /// Put the chassis at its initial pose.
+    pub fn place(&self, chassis: &mut Chassis, v: &Values) {
+        chassis.place(
+            v[self.x0],
+            v[self.y0],
+            v[self.yaw0],
+            v[self.v0],
+            v[self.h_cg],
+        );
+    }
+
+    pub fn port_wrenches(&self, v: &Values) -> [Wrench; 2] {
+        self.port_inputs.map(|p| Wrench {
+            force: Vec3::new(v[p[0]], v[p[1]], v[p[2]]),
+            moment: Vec3::new(v[p[3]], v[p[4]], v[p[5]]),
+        })
+    }
+
+    pub fn write_outputs(&self, chassis: &Chassis, v: &mut Values) {
+        let kin = chassis.kinematics();
+        let (roll, pitch, yaw) = chassis.euler();
+        let heading = Vec3::new(yaw.cos(), yaw.sin(), 0.0);
+        let left = Vec3::new(-yaw.sin(), yaw.cos(), 0.0);
+        let body = [
+            kin.position.x,
+            kin.position.y,
+            kin.position.z,
+            kin.velocity.x,
+            kin.velocity.y,
+            kin.velocity.z,
+            roll,
+            pitch,
+            yaw,
+            kin.angular_velocity.z,
+            kin.velocity.dot(&heading),
+            kin.velocity.dot(&left),
+        ];
+        for (vr, value) in self.body.iter().zip(body) {
+            v[*vr] = value;
+        }
+        let q = kin.rotation;
+        for (p, vrs) in self.port_outputs.iter().enumerate() {
+            let (pos, vel) = chassis.port(p);
+            let w = kin.angular_velocity;
+            let values = [
+                pos.x, pos.y, pos.z, vel.x, vel.y, vel.z, q.w, q.i, q.j, q.k, w.x, w.y, w.z,
+            ];
+            for (vr, value) in vrs.iter().zip(values) {
+                v[*vr] = value;
+            }
+        }
+        for (wheel, vrs) in chassis.wheels().iter().zip(&self.wheel_outputs) {
+            let values = [
+                wheel.omega,
+                wheel.deflection,
+                wheel.r_dyn,
+                wheel.fx,
+                wheel.fy,
+                wheel.fz,
+                wheel.slip,
+            ];
+            for (vr, value) in vrs.iter().zip(values) {
+                v[*vr] = value;
+            }
+        }
+    }
+}

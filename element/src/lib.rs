@@ -1,0 +1,137 @@
+//! The part of an FMU that is the same for tractor, hopper and seeder.
+//!
+//! An element crate implements [`Physics`] (its own parameters, variables and
+//! forces) and exports `Element<ItsPhysics>`; this crate declares the common
+//! variables of DESIGN.md (pose, body outputs, both hinge ports, four wheels,
+//! ground, tires), builds the chassis from them, and runs the step.
+
+mod common;
+
+pub use common::{AxleDefaults, ChassisVars, Defaults};
+
+use fmi2::{CoSimModel, Experiment, Log, ModelInfo, Values, VariableTable};
+use mechanics::{Chassis, ChassisParams, Inputs, Kinematics, Wrench};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+/// What makes an element itself.
+pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
+    /// Value references of the element's own variables.
+    type Vars: Send + Sync + 'static;
+
+    fn info() -> ModelInfo;
+
+    /// Default geometry, mass and tires of the element.
+    fn defaults() -> Defaults;
+
+    /// Register the element's own variables (the common ones come first).
+    fn declare(table: &mut VariableTable) -> Self::Vars;
+
+    /// Adjust the chassis to the element (drivetrain, contact, mass) and
+    /// build its own state; reject bad parameters with a message naming them.
+    fn configure(
+        vars: &Self::Vars,
+        values: &Values,
+        chassis: &mut ChassisParams,
+    ) -> Result<Self, String>;
+
+    /// Before each step: read own inputs, set steer and drive torques.
+    fn prepare(
+        &mut self,
+        vars: &Self::Vars,
+        values: &Values,
+        chassis: &mut Chassis,
+        inputs: &mut Inputs,
+        step: f64,
+        log: &mut Log,
+    ) -> Result<(), String>;
+
+    /// Further forces on the body (soil forces), evaluated at every stage.
+    fn body_wrench(&self, _kin: &Kinematics) -> Wrench {
+        Wrench::default()
+    }
+
+    /// Write the element's own outputs.
+    fn outputs(&self, vars: &Self::Vars, chassis: &Chassis, values: &mut Values);
+}
+
+/// An element FMU: chassis plus the element's own physics.
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct Element<P: Physics> {
+    chassis: Chassis,
+    physics: P,
+    inputs: Inputs,
+}
+
+/// Reference tolerance: with no tolerance from fmi2SetupExperiment the
+/// internal step is `max_step`; a tighter tolerance shrinks it as RK4's
+/// h^4 error requires.
+const REFERENCE_TOLERANCE: f64 = 1e-4;
+
+impl<P: Physics> Element<P> {
+    pub fn chassis(&self) -> &Chassis {
+        &self.chassis
+    }
+
+    pub fn physics(&self) -> &P {
+        &self.physics
+    }
+}
+
+impl<P: Physics> CoSimModel for Element<P> {
+    type Vars = (ChassisVars, P::Vars);
+
+    fn info() -> ModelInfo {
+        P::info()
+    }
+
+    fn declare(table: &mut VariableTable) -> Self::Vars {
+        let common = ChassisVars::declare(table, &P::defaults());
+        (common, P::declare(table))
+    }
+
+    fn initialize(
+        vars: &Self::Vars,
+        values: &Values,
+        experiment: &Experiment,
+    ) -> Result<Self, String> {
+        let (common, own) = vars;
+        let mut params = common.chassis_params(values)?;
+        if let Some(tol) = experiment.tolerance {
+            params.max_step *= (tol / REFERENCE_TOLERANCE).powf(0.25).clamp(0.05, 1.0);
+        }
+        let physics = P::configure(own, values, &mut params)?;
+        let mut chassis = Chassis::new(params)?;
+        common.place(&mut chassis, values);
+        Ok(Element {
+            chassis,
+            physics,
+            inputs: Inputs::default(),
+        })
+    }
+
+    fn outputs(&self, vars: &Self::Vars, values: &mut Values) {
+        vars.0.write_outputs(&self.chassis, values);
+        self.physics.outputs(&vars.1, &self.chassis, values);
+    }
+
+    fn do_step(
+        &mut self,
+        vars: &Self::Vars,
+        values: &mut Values,
+        _time: f64,
+        step: f64,
+        log: &mut Log,
+    ) -> Result<(), String> {
+        let (common, own) = vars;
+        self.inputs.ports = common.port_wrenches(values);
+        self.physics
+            .prepare(own, values, &mut self.chassis, &mut self.inputs, step, log)?;
+        let physics = &self.physics;
+        self.chassis
+            .step(step, &self.inputs, |kin| physics.body_wrench(kin))?;
+        self.outputs(vars, values);
+        Ok(())
+    }
+}

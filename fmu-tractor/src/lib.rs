@@ -1,0 +1,298 @@
+//! The tractor: seed 000's John Deere 8345R.
+//!
+//! What makes it a tractor: Ackermann steering of the front wheels from the
+//! `steer` input; a mechanical front-wheel drive whose front axle is geared to
+//! the rear one with a lead (front tires run a few per cent faster); and a
+//! ground-speed governor that holds `speed_ref` within the engine's power and
+//! the tires' traction.
+//!
+//! Default figures are estimates [E] where PHYSICS.md has no source: mass,
+//! inertia, wheelbase, track and hitch positions are to be checked against the
+//! 8345R spec sheet / Nebraska test.
+
+use element::{AxleDefaults, Defaults, Element, Physics};
+use fmi2::{Log, ModelInfo, Values, Variable, VariableTable, Vr};
+use mechanics::math::{Matrix4, Vec3, Vector4};
+use mechanics::{Chassis, ChassisParams, Ground, Inputs, SpinMap, Tire};
+use serde::{Deserialize, Serialize};
+
+/// Value references of the tractor's own variables.
+pub struct TractorVars {
+    steer: Vr,
+    speed_ref: Vr,
+    engine_power: Vr,
+    efficiency: Vr,
+    max_drive_force: Vr,
+    kp: Vr,
+    ki: Vr,
+    lead: Vr,
+    drivetrain_inertia: Vr,
+    drive_force: Vr,
+    drive_power: Vr,
+}
+
+/// The tractor's own state: the governor.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Tractor {
+    mass: f64,
+    wheelbase: f64,
+    track_front: f64,
+    engine_power: f64,
+    efficiency: f64,
+    max_drive_force: f64,
+    kp: f64,
+    ki: f64,
+    /// Integral of the speed error, m.
+    integral: f64,
+    /// Torque on the drivetrain coordinate (rear-axle equivalent), N m.
+    torque: f64,
+    /// Commanded drive force, N.
+    drive_force: f64,
+    drive_power: f64,
+}
+
+impl Physics for Tractor {
+    type Vars = TractorVars;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            identifier: "tractor",
+            name: "Tractor (John Deere 8345R)",
+            description: "Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr",
+            default_start: 0.0,
+            default_stop: 30.0,
+            default_step: 1e-3,
+        }
+    }
+
+    fn defaults() -> Defaults {
+        // 710/70R42 rear (group 48, R0 = 1.03 m) and 600/70R30 front (group 43,
+        // R0 = 0.80 m): PHYSICS.md section 1. Stiffness from k = W/delta with the
+        // ~0.07 m deflection seed 000 reports under these loads [D].
+        let rear = Tire {
+            radius: 1.03,
+            width: 0.71,
+            section_height: 0.497,
+            stiffness: 620e3,
+            damping: 4.0e3,
+            spin_inertia: 110.0,
+            ..Tire::default()
+        };
+        let front = Tire {
+            radius: 0.80,
+            width: 0.60,
+            section_height: 0.42,
+            stiffness: 500e3,
+            damping: 3.5e3,
+            spin_inertia: 45.0,
+            ..Tire::default()
+        };
+        Defaults {
+            mass: 16_000.0,
+            inertia: [14_000.0, 40_000.0, 44_000.0, 0.0],
+            h_cg: 1.25,
+            // wheelbase 3.05 m, 45 % of the weight on the front axle [E]
+            axles: [
+                AxleDefaults {
+                    x: 1.68,
+                    track: 2.3,
+                    tire: front,
+                },
+                AxleDefaults {
+                    x: -1.37,
+                    track: 2.3,
+                    tire: rear,
+                },
+            ],
+            // front hitch ahead of the front axle; drawbar 1.2 m behind the rear axle, 0.5 m high
+            ports: [Vec3::new(3.2, 0.0, -0.6), Vec3::new(-2.57, 0.0, -0.75)],
+            ground: Ground::default(),
+        }
+    }
+
+    fn declare(t: &mut VariableTable) -> TractorVars {
+        TractorVars {
+            steer: t.add(
+                Variable::input(
+                    "steer",
+                    0.0,
+                    "rad",
+                    "front wheel angle (bicycle-equivalent; Ackermann per wheel)",
+                )
+                .min(-0.7)
+                .max(0.7),
+            ),
+            speed_ref: t.add(
+                Variable::input("speed_ref", 0.0, "m/s", "ground speed the governor holds")
+                    .min(-10.0)
+                    .max(15.0),
+            ),
+            engine_power: t.add(
+                Variable::param("engine_power", 257e3, "W", "rated engine power (345 hp)").min(1.0),
+            ),
+            efficiency: t.add(
+                Variable::param(
+                    "drivetrain_efficiency",
+                    0.85,
+                    "",
+                    "engine-to-axle efficiency",
+                )
+                .min(0.05)
+                .max(1.0),
+            ),
+            max_drive_force: t.add(
+                Variable::param(
+                    "max_drive_force",
+                    140e3,
+                    "N",
+                    "largest drive force the transmission delivers (low-speed torque limit)",
+                )
+                .min(1.0),
+            ),
+            kp: t.add(
+                Variable::param(
+                    "governor.kp",
+                    1.2,
+                    "Hz",
+                    "proportional gain: drive force per speed error, per unit tractor mass",
+                )
+                .min(0.0),
+            ),
+            ki: t.add(
+                Variable::param(
+                    "governor.ki",
+                    0.4,
+                    "1/s2",
+                    "integral gain per unit tractor mass",
+                )
+                .min(0.0),
+            ),
+            lead: t.add(
+                Variable::param(
+                    "mfwd_lead",
+                    0.03,
+                    "",
+                    "front-axle lead of the mechanical front-wheel drive (0 ... 0.05)",
+                )
+                .min(-0.1)
+                .max(0.1),
+            ),
+            drivetrain_inertia: t.add(
+                Variable::param(
+                    "drivetrain_inertia",
+                    6_000.0,
+                    "kg.m2",
+                    "engine and gearbox inertia seen at the rear axle",
+                )
+                .min(1e-3),
+            ),
+            drive_force: t.add(Variable::output(
+                "drive_force",
+                "N",
+                "drive force the governor commands (rear-axle torque / rear radius)",
+            )),
+            drive_power: t.add(Variable::output(
+                "drive_power",
+                "W",
+                "power delivered to the axles",
+            )),
+        }
+    }
+
+    fn configure(
+        v: &TractorVars,
+        values: &Values,
+        chassis: &mut ChassisParams,
+    ) -> Result<Self, String> {
+        let [fl, _, rl, _] = &chassis.wheels;
+        let wheelbase = fl.position.x - rl.position.x;
+        if wheelbase <= 0.1 {
+            return Err(format!(
+                "axle_f.x - axle_r.x = {wheelbase} m: the front axle must be ahead of the rear"
+            ));
+        }
+        // Spin coordinates q = (rear carrier, rear differential, front differential, unused):
+        // rear wheels spin at q0 +- q1, front wheels at i q0 +- q2 with the MFWD
+        // ratio i = (R_rear / R_front)(1 + lead): front and rear geared together.
+        let ratio = rl.tire.radius / fl.tire.radius * (1.0 + values[v.lead]);
+        #[rustfmt::skip]
+        let g = Matrix4::new(
+            ratio, 0.0, 1.0, 0.0,
+            ratio, 0.0, -1.0, 0.0,
+            1.0, 1.0, 0.0, 0.0,
+            1.0, -1.0, 0.0, 0.0,
+        );
+        chassis.spin = SpinMap {
+            g,
+            inertia: Vector4::new(values[v.drivetrain_inertia], 0.0, 0.0, 1.0),
+        };
+        Ok(Tractor {
+            mass: chassis.mass,
+            wheelbase,
+            track_front: (fl.position.y - chassis.wheels[1].position.y).abs(),
+            engine_power: values[v.engine_power],
+            efficiency: values[v.efficiency],
+            max_drive_force: values[v.max_drive_force],
+            kp: values[v.kp],
+            ki: values[v.ki],
+            integral: 0.0,
+            torque: 0.0,
+            drive_force: 0.0,
+            drive_power: 0.0,
+        })
+    }
+
+    fn prepare(
+        &mut self,
+        v: &TractorVars,
+        values: &Values,
+        chassis: &mut Chassis,
+        inputs: &mut Inputs,
+        step: f64,
+        _log: &mut Log,
+    ) -> Result<(), String> {
+        // Ackermann: each front wheel points at the turn centre on the rear-axle line.
+        let steer = values[v.steer];
+        let t = steer.tan();
+        let l = self.wheelbase;
+        let half = 0.5 * self.track_front;
+        // (the inner wheel turns more, for either sign of steer)
+        inputs.steer = [
+            (l * t).atan2(l - half * t),
+            (l * t).atan2(l + half * t),
+            0.0,
+            0.0,
+        ];
+
+        // Governor: PI on ground speed, limited by traction force and engine power.
+        let speed = chassis.kinematics().forward_speed();
+        let error = values[v.speed_ref] - speed;
+        let wheels = chassis.wheels();
+        let r_rear = 0.5 * (wheels[2].r_dyn + wheels[3].r_dyn);
+        let omega_axle = chassis.spin()[0];
+        let demand = self.mass * (self.kp * error + self.ki * self.integral);
+        let mut force = demand.clamp(-self.max_drive_force, self.max_drive_force);
+        let available = self.efficiency * self.engine_power;
+        if force * omega_axle * r_rear > available {
+            force = available / (omega_axle * r_rear);
+        }
+        // anti-windup: integrate only while the command is not limited, or the error unwinds it
+        if force == demand || error * self.integral < 0.0 {
+            self.integral += error * step;
+        }
+        self.torque = force * r_rear;
+        self.drive_force = force;
+        self.drive_power = self.torque * omega_axle;
+        inputs.spin_torque = Vector4::new(self.torque, 0.0, 0.0, 0.0);
+        Ok(())
+    }
+
+    fn outputs(&self, v: &TractorVars, _chassis: &Chassis, values: &mut Values) {
+        values[v.drive_force] = self.drive_force;
+        values[v.drive_power] = self.drive_power;
+    }
+}
+
+pub type TractorModel = Element<Tractor>;
+
+fmi2::export_fmu!(TractorModel);
