@@ -18,7 +18,6 @@ pub enum SchemaError {
     Invalid(String),
 }
 
-
 /// `<fmiModelDescription>`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "fmiModelDescription")]
@@ -29,7 +28,11 @@ pub struct ModelDescription {
     pub model_name: String,
     #[serde(rename = "@guid")]
     pub guid: String,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
     #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
     pub author: Option<String>,
@@ -37,7 +40,11 @@ pub struct ModelDescription {
     pub version: Option<String>,
     #[serde(rename = "@license", default, skip_serializing_if = "Option::is_none")]
     pub license: Option<String>,
-    #[serde(rename = "@generationTool", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@generationTool",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub generation_tool: Option<String>,
     #[serde(
         rename = "@variableNamingConvention",
@@ -53,13 +60,29 @@ pub struct ModelDescription {
     pub number_of_event_indicators: Option<u32>,
     #[serde(rename = "ModelExchange", default, skip_serializing)]
     pub model_exchange: Option<ModelExchange>,
-    #[serde(rename = "CoSimulation", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "CoSimulation",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub co_simulation: Option<CoSimulation>,
-    #[serde(rename = "UnitDefinitions", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "UnitDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub unit_definitions: Option<UnitDefinitions>,
-    #[serde(rename = "LogCategories", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "LogCategories",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub log_categories: Option<LogCategories>,
-    #[serde(rename = "DefaultExperiment", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "DefaultExperiment",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub default_experiment: Option<DefaultExperiment>,
     #[serde(rename = "ModelVariables")]
     pub model_variables: ModelVariables,
@@ -155,17 +178,29 @@ pub struct LogCategories {
 pub struct Category {
     #[serde(rename = "@name")]
     pub name: String,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct DefaultExperiment {
-    #[serde(rename = "@startTime", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@startTime",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub start_time: Option<f64>,
     #[serde(rename = "@stopTime", default, skip_serializing_if = "Option::is_none")]
     pub stop_time: Option<f64>,
-    #[serde(rename = "@tolerance", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@tolerance",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub tolerance: Option<f64>,
     #[serde(rename = "@stepSize", default, skip_serializing_if = "Option::is_none")]
     pub step_size: Option<f64>,
@@ -184,7 +219,11 @@ pub struct ScalarVariable {
     pub name: String,
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
     #[serde(rename = "@causality", default)]
     pub causality: Causality,
@@ -192,9 +231,16 @@ pub struct ScalarVariable {
     pub variability: Variability,
     #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
     pub initial: Option<Initial>,
+    /// Tool-specific `<Annotations>`: read past, never written.
+    #[serde(rename = "Annotations", default, skip_serializing)]
+    pub annotations: Option<Annotations>,
     #[serde(rename = "$value")]
     pub kind: VariableKind,
 }
+
+/// `<Annotations>` of a variable; its content belongs to other tools.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Annotations {}
 
 impl ScalarVariable {
     /// The type element's name: `Real`, `Integer`, `Boolean`, `String` or `Enumeration`.
@@ -239,7 +285,11 @@ pub enum VariableKind {
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RealType {
-    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub declared_type: Option<String>,
     #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
@@ -251,13 +301,21 @@ pub struct RealType {
     pub max: Option<f64>,
     #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
     pub nominal: Option<f64>,
-    #[serde(rename = "@derivative", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@derivative",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub derivative: Option<u32>,
 }
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct IntegerType {
-    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub declared_type: Option<String>,
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<i32>,
@@ -283,9 +341,17 @@ pub struct StringType {
 pub struct ModelStructure {
     #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
     pub outputs: Option<Unknowns>,
-    #[serde(rename = "Derivatives", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "Derivatives",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub derivatives: Option<Unknowns>,
-    #[serde(rename = "InitialUnknowns", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "InitialUnknowns",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub initial_unknowns: Option<Unknowns>,
 }
 
@@ -300,7 +366,11 @@ pub struct Unknowns {
 pub struct Unknown {
     #[serde(rename = "@index")]
     pub index: u32,
-    #[serde(rename = "@dependencies", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@dependencies",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub dependencies: Option<String>,
 }
 
@@ -391,12 +461,17 @@ impl ModelDescription {
         ser.indent(' ', 2);
         self.serialize(ser)
             .map_err(|e| SchemaError::Xml(e.to_string()))?;
-        Ok(format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"))
+        Ok(format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
+        ))
     }
 
     /// The variable with this name.
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
-        self.model_variables.variables.iter().find(|v| v.name == name)
+        self.model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
     }
 
     /// The unit definition with this name.
@@ -426,7 +501,7 @@ mod tests {
     <ScalarVariable name="h" valueReference="1" causality="output" initial="exact"><Real start="1" unit="m"/></ScalarVariable>
     <ScalarVariable name="n" valueReference="2" causality="parameter" variability="fixed"><Integer start="3"/></ScalarVariable>
     <ScalarVariable name="on" valueReference="3" causality="input" variability="discrete"><Boolean start="true"/></ScalarVariable>
-    <ScalarVariable name="s" valueReference="4" causality="parameter" variability="fixed"><String start="x"/></ScalarVariable>
+    <ScalarVariable name="s" valueReference="4" causality="parameter" variability="fixed"><String start="x"/><Annotations><Tool name="x"><a b="1"/></Tool></Annotations></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs><Unknown index="2"/></Outputs>
@@ -438,7 +513,10 @@ mod tests {
     fn reads_a_reference_style_description() {
         let md = ModelDescription::from_xml(SAMPLE).unwrap();
         assert_eq!(md.model_name, "BouncingBall");
-        assert_eq!(md.co_simulation.as_ref().unwrap().model_identifier, "BouncingBall");
+        assert_eq!(
+            md.co_simulation.as_ref().unwrap().model_identifier,
+            "BouncingBall"
+        );
         assert!(md.co_simulation.as_ref().unwrap().can_get_and_set_fmu_state);
         let vars = &md.model_variables.variables;
         assert_eq!(vars.len(), 5);
@@ -450,13 +528,17 @@ mod tests {
         assert_eq!(vars[2].start_value(), Some(3.0));
         assert_eq!(vars[3].start_value(), Some(1.0));
         assert_eq!(md.unit("m/s2").unwrap().base_unit.as_ref().unwrap().s, -2);
-        assert_eq!(md.model_structure.outputs.as_ref().unwrap().unknowns[0].index, 2);
+        assert_eq!(
+            md.model_structure.outputs.as_ref().unwrap().unknowns[0].index,
+            2
+        );
     }
 
     #[test]
     fn round_trips_through_xml() {
         let mut md = ModelDescription::from_xml(SAMPLE).unwrap();
         md.model_exchange = None; // not written by this crate
+        md.model_variables.variables[4].annotations = None;
         let text = md.to_xml().unwrap();
         let back = ModelDescription::from_xml(&text).unwrap();
         assert_eq!(md, back);
@@ -465,7 +547,12 @@ mod tests {
     #[test]
     fn rejects_other_versions_and_garbage() {
         let v3 = SAMPLE.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"");
-        assert!(ModelDescription::from_xml(&v3).unwrap_err().to_string().contains("3.0"));
+        assert!(
+            ModelDescription::from_xml(&v3)
+                .unwrap_err()
+                .to_string()
+                .contains("3.0")
+        );
         assert!(ModelDescription::from_xml("<fmiModelDescription").is_err());
     }
 }

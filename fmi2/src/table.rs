@@ -216,6 +216,7 @@ impl Variable {
             causality: self.causality,
             variability: self.variability,
             initial: self.initial,
+            annotations: None,
             kind,
         }
     }

@@ -371,8 +371,9 @@ impl Chassis {
     ) -> Result<(), String> {
         let n = substeps(h, self.params.max_step);
         let dt = h / n as f64;
+        let steer = steer_trig(inputs);
         for _ in 0..n {
-            let next = rk4_step(&self.y, dt, |y| self.derivative(y, inputs, &extra, None));
+            let next = rk4_step(&self.y, dt, |y| self.derivative(y, inputs, &steer, &extra, None));
             self.y = next;
             self.normalize();
         }
@@ -395,7 +396,7 @@ impl Chassis {
     fn refresh_outputs(&mut self, inputs: &Inputs, extra: impl Fn(&Kinematics) -> Wrench) {
         let mut wheels = [WheelOutput::default(); WHEELS];
         let y = self.y;
-        self.derivative(&y, inputs, &extra, Some(&mut wheels));
+        self.derivative(&y, inputs, &steer_trig(inputs), &extra, Some(&mut wheels));
         self.wheels = wheels;
     }
 
@@ -403,6 +404,7 @@ impl Chassis {
         &self,
         y: &State,
         inputs: &Inputs,
+        steer: &[(f64, f64); WHEELS],
         extra: &impl Fn(&Kinematics) -> Wrench,
         mut report: Option<&mut [WheelOutput; WHEELS]>,
     ) -> State {
@@ -432,7 +434,7 @@ impl Chassis {
             let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
             let deflection = wheel.tire.radius - (hub.z - ground_z);
             let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
-            let (sin_s, cos_s) = inputs.steer[i].sin_cos();
+            let (sin_s, cos_s) = steer[i];
             let heading = rot * Vec3::new(cos_s, sin_s, 0.0);
             let ex = Vec3::new(heading.x, heading.y, 0.0).normalize();
             let ey = Vec3::new(-ex.y, ex.x, 0.0);
@@ -516,6 +518,11 @@ impl Chassis {
         dy.fixed_rows_mut::<4>(SPIN).copy_from(&q_dot);
         dy
     }
+}
+
+/// sin and cos of each wheel's steer angle, once per step.
+fn steer_trig(inputs: &Inputs) -> [(f64, f64); WHEELS] {
+    inputs.steer.map(f64::sin_cos)
 }
 
 fn kinematics(y: &State, com: Vec3) -> Kinematics {
