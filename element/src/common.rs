@@ -220,12 +220,36 @@ pub struct ChassisVars {
     wheel_outputs: [[Vr; WHEEL_OUTPUTS.len()]; WHEELS],
 }
 
-fn vrs<const N: usize>(mut f: impl FnMut(usize) -> Vr) -> [Vr; N] {
-    std::array::from_fn(|i| f(i))
+fn vrs<const N: usize>(f: impl FnMut(usize) -> Vr) -> [Vr; N] {
+    std::array::from_fn(f)
+}
+
+/// Adds variables to a table, letting the element reword the description of
+/// a common variable whose meaning it refines (the hopper's `mass` is its
+/// empty mass).
+struct Declarer<'a> {
+    table: &'a mut VariableTable,
+    describe: fn(&str) -> Option<&'static str>,
+}
+
+impl Declarer<'_> {
+    fn add(&mut self, mut var: Variable) -> Vr {
+        if let Some(text) = (self.describe)(&var.name) {
+            var.description = text.to_string();
+        }
+        self.table.add(var)
+    }
 }
 
 impl ChassisVars {
-    pub fn declare(t: &mut VariableTable, d: &Defaults) -> Self {
+    /// Declare the common variables with the element's defaults; `describe`
+    /// may replace the description of a common variable, by name.
+    pub fn declare(
+        table: &mut VariableTable,
+        d: &Defaults,
+        describe: fn(&str) -> Option<&'static str>,
+    ) -> Self {
+        let t = &mut Declarer { table, describe };
         let x0 = t.add(Variable::param(
             "x0",
             0.0,

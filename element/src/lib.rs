@@ -6,13 +6,51 @@
 //! ground, tires), builds the chassis from them, and runs the step.
 
 mod common;
+pub mod testing;
 
 pub use common::{AxleDefaults, ChassisVars, Defaults};
 
-use fmi2::{CoSimModel, Experiment, Log, ModelInfo, Values, VariableTable};
+use fmi2::{CoSimModel, Experiment, Log, ModelInfo, Values, Variable, VariableTable, Vr};
 use mechanics::{Chassis, ChassisParams, Inputs, Kinematics, Wrench};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
+
+/// Identity of an element FMU, with the default experiment every element
+/// shares: 0 to 30 s in communication steps of 1 ms.
+pub fn model_info(
+    identifier: &'static str,
+    name: &'static str,
+    description: &'static str,
+) -> ModelInfo {
+    ModelInfo {
+        identifier,
+        name,
+        description,
+        default_start: 0.0,
+        default_stop: 30.0,
+        default_step: 1e-3,
+    }
+}
+
+/// An element's own parameter: name, start value, unit ("" for none),
+/// description, minimum (-inf for none).
+pub type Param = (&'static str, f64, &'static str, &'static str, f64);
+
+/// Declare parameters from a table of [`Param`].
+pub fn declare_params<const N: usize>(t: &mut VariableTable, params: [Param; N]) -> [Vr; N] {
+    params.map(|(name, start, unit, desc, min)| {
+        let v = Variable::param(name, start, unit, desc);
+        t.add(if min.is_finite() { v.min(min) } else { v })
+    })
+}
+
+/// Declare outputs from a table of (name, unit, description).
+pub fn declare_outputs<const N: usize>(
+    t: &mut VariableTable,
+    outputs: [(&str, &'static str, &str); N],
+) -> [Vr; N] {
+    outputs.map(|(name, unit, desc)| t.add(Variable::output(name, unit, desc)))
+}
 
 /// What makes an element itself.
 pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
@@ -26,6 +64,12 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
 
     /// Register the element's own variables (the common ones come first).
     fn declare(table: &mut VariableTable) -> Self::Vars;
+
+    /// A description replacing the common one of variable `name`, where the
+    /// element gives that variable a more precise meaning.
+    fn describe(_name: &str) -> Option<&'static str> {
+        None
+    }
 
     /// Adjust the chassis to the element (drivetrain, contact, mass) and
     /// build its own state; reject bad parameters with a message naming them.
@@ -87,7 +131,7 @@ impl<P: Physics> CoSimModel for Element<P> {
     }
 
     fn declare(table: &mut VariableTable) -> Self::Vars {
-        let common = ChassisVars::declare(table, &P::defaults());
+        let common = ChassisVars::declare(table, &P::defaults(), P::describe);
         (common, P::declare(table))
     }
 

@@ -3,7 +3,8 @@
 //! Every method returns the FMI status to report, or an error message; the ABI
 //! layer (`abi.rs`) turns errors into fmi2Error and forwards messages to the
 //! logger. Any error puts the instance in the error state, from which only
-//! getters, fmi2SetFMUstate, fmi2Reset and fmi2FreeInstance are accepted.
+//! getters, fmi2SetDebugLogging, the FMU state functions (get, set, free,
+//! serialize), fmi2Reset and fmi2FreeInstance are accepted.
 
 use crate::model::{CoSimModel, Definition, Experiment, LOG_CATEGORIES, Log};
 use crate::table::{SetPhase, Values, VarType};
@@ -375,7 +376,9 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     pub fn snapshot(&self) -> CallResult {
-        // only validates the state; the ABI layer stores the snapshot
+        // only validates the state; the ABI layer stores the snapshot.
+        // FMI 2.0 (section 4.2.4) allows fmi2GetFMUstate in the error state
+        // too, e.g. for a master to keep the failed state for debugging.
         expect_state(
             "fmi2GetFMUstate",
             self.state,
@@ -384,6 +387,7 @@ impl<M: CoSimModel> Instance<M> {
                 State::InitializationMode,
                 State::StepComplete,
                 State::Terminated,
+                State::Error,
             ],
         )?;
         Ok(Status::Ok)

@@ -58,6 +58,11 @@ impl Log {
     pub fn warning(&mut self, message: impl Into<String>) {
         self.warnings.push(message.into());
     }
+
+    /// The events logged so far in this call.
+    pub fn events(&self) -> &[String] {
+        &self.events
+    }
 }
 
 /// A co-simulation model behind the FMI 2.0 layer.

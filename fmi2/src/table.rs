@@ -353,6 +353,7 @@ pub fn base_unit(name: &str) -> Option<BaseUnit> {
         "N.m" => b(1, 2, -2, 0),
         "N/m" => b(1, 0, -2, 0),
         "N.s/m" => b(1, 0, -1, 0),
+        "N.s2/m2" => b(1, -1, 0, 0),
         "N.m/rad" => BaseUnit {
             rad: -1,
             ..b(1, 2, -2, 0)

@@ -373,7 +373,9 @@ impl Chassis {
         let dt = h / n as f64;
         let steer = steer_trig(inputs);
         for _ in 0..n {
-            let next = rk4_step(&self.y, dt, |y| self.derivative(y, inputs, &steer, &extra, None));
+            let next = rk4_step(&self.y, dt, |y| {
+                self.derivative(y, inputs, &steer, &extra, None)
+            });
             self.y = next;
             self.normalize();
         }

@@ -68,6 +68,44 @@ impl Default for Tire {
     }
 }
 
+impl Tire {
+    /// A tire of the given free radius, section width and height (m), with
+    /// the other fields at their defaults; chain the setters below.
+    pub fn sized(radius: f64, width: f64, section_height: f64) -> Self {
+        Tire {
+            radius,
+            width,
+            section_height,
+            ..Tire::default()
+        }
+    }
+
+    /// Radial stiffness (N/m) and damping (N s/m).
+    pub fn radial(self, stiffness: f64, damping: f64) -> Self {
+        Tire {
+            stiffness,
+            damping,
+            ..self
+        }
+    }
+
+    /// Spin inertia of wheel and tire, kg m^2.
+    pub fn spin(self, spin_inertia: f64) -> Self {
+        Tire {
+            spin_inertia,
+            ..self
+        }
+    }
+
+    /// A caster: it swivels, so it takes no side force (cornering coefficient 0).
+    pub fn caster(self) -> Self {
+        Tire {
+            cornering_coefficient: 0.0,
+            ..self
+        }
+    }
+}
+
 /// Where the tire meets the ground, in the wheel's ground-plane axes.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ContactKinematics {
