@@ -7,6 +7,7 @@
 //! - [`observe`]: results (CSV, summary, plots).
 
 pub mod coupling;
+pub mod execution;
 pub mod fmu;
 pub mod layout;
 pub mod observe;

@@ -1,0 +1,12 @@
+//! Coupling the elements: the hinge law ([`hinge`]), the stability limit of
+//! explicit coupling ([`stability`]), placing followers so every hinge
+//! closes ([`placement`]), and the Jacobi / Gauss-Seidel fixed-step
+//! algorithms on resolved buffers ([`algorithm`]).
+
+pub mod algorithm;
+pub mod hinge;
+pub mod placement;
+pub mod stability;
+
+pub use algorithm::{StepError, System};
+pub use hinge::{HingeLaw, HingeWrench, PortState};

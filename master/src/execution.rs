@@ -1,0 +1,474 @@
+//! The execution facade: set a checked layout's slaves up, place them, run
+//! the fixed-step algorithm to the stop time, feed the observers, and say
+//! what happened.
+//!
+//! ```text
+//! Execution::new(resolved, slaves, extra_columns)
+//!     .initialize()?    setup_experiment, parameters, initialization mode,
+//!                       placement, first wrenches, exit initialization
+//!     .run(observers)   macro steps t_n = start + n h (no drift), records
+//!                       every `decimation` steps, checks for divergence
+//! ```
+
+use std::fmt;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use crate::coupling::placement::{self, Placement};
+use crate::coupling::{StepError, System};
+use crate::layout::check::{Column, Resolved, Value};
+use crate::layout::{Algorithm, Layout};
+use crate::observe::{HingeSummary, Observer, Progress, Summary};
+use crate::slave::Slave;
+
+/// A run that stopped: when, where and why.
+#[derive(Debug, Clone)]
+pub struct RunError {
+    /// Simulated time at which the problem showed, s.
+    pub time: f64,
+    pub element: Option<String>,
+    pub variable: Option<String>,
+    pub message: String,
+    /// Stopped by the user (Ctrl-C), not by a failure.
+    pub interrupted: bool,
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "at t = {} s: {}", tidy_time(self.time), self.message)
+    }
+}
+
+impl std::error::Error for RunError {}
+
+impl RunError {
+    fn new(time: f64, message: String) -> Self {
+        RunError {
+            time,
+            element: None,
+            variable: None,
+            message,
+            interrupted: false,
+        }
+    }
+
+    fn from_step(time: f64, e: StepError) -> Self {
+        let (element, variable) = match &e {
+            StepError::Slave { element, .. } => (Some(element.clone()), None),
+            StepError::NonFinite { element, variable } => {
+                (Some(element.clone()), Some(variable.clone()))
+            }
+            StepError::Gap { .. } => (None, None),
+        };
+        RunError {
+            time,
+            element,
+            variable,
+            message: e.to_string(),
+            interrupted: false,
+        }
+    }
+}
+
+/// A run that did not reach its stop time, with the summary of what it did.
+#[derive(Debug, Clone)]
+pub struct RunFailure {
+    pub error: RunError,
+    pub summary: Box<Summary>,
+}
+
+impl fmt::Display for RunFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.error.fmt(f)
+    }
+}
+
+impl std::error::Error for RunFailure {}
+
+/// Options of [`Execution::run`].
+#[derive(Default, Clone)]
+pub struct RunOptions {
+    /// Set to stop the run at the next macro step (Ctrl-C).
+    pub interrupt: Option<Arc<AtomicBool>>,
+    /// Show a progress bar for long runs (on a terminal only).
+    pub progress: bool,
+}
+
+/// Round a communication time for display and CSV (t = start + n h carries
+/// the rounding of n h).
+pub fn tidy_time(t: f64) -> f64 {
+    let scale = 1e9;
+    let r = (t * scale).round() / scale;
+    if (r - t).abs() <= 1e-12 * t.abs().max(1.0) {
+        r
+    } else {
+        t
+    }
+}
+
+/// A layout being run.
+pub struct Execution {
+    resolved: Resolved,
+    system: System,
+    names: Vec<String>,
+    placement: Placement,
+    init_wall: Duration,
+    initialized: bool,
+}
+
+impl Execution {
+    /// `slaves[i]` runs `resolved.elements[i]` (instantiated, nothing called
+    /// yet). `extra_columns` are sampled after the layout's recorded columns
+    /// (for plots); a CSV observer writes only the recorded ones.
+    pub fn new(resolved: Resolved, slaves: Vec<Box<dyn Slave>>, extra_columns: &[Column]) -> Self {
+        assert_eq!(
+            slaves.len(),
+            resolved.elements.len(),
+            "one slave per element"
+        );
+        let mut columns = resolved.columns.clone();
+        for c in extra_columns {
+            if !columns.iter().any(|k| k.name() == c.name()) {
+                columns.push(c.clone());
+            }
+        }
+        let names = columns.iter().map(|c| c.name().to_string()).collect();
+        let system = System::new(&resolved, slaves, &columns);
+        Execution {
+            resolved,
+            system,
+            names,
+            placement: Placement::default(),
+            init_wall: Duration::ZERO,
+            initialized: false,
+        }
+    }
+
+    pub fn layout(&self) -> &Layout {
+        &self.resolved.layout
+    }
+
+    pub fn resolved(&self) -> &Resolved {
+        &self.resolved
+    }
+
+    /// Names of all sampled columns (recorded first).
+    pub fn column_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// How many of the sampled columns the layout records.
+    pub fn recorded_columns(&self) -> usize {
+        self.resolved.columns.len()
+    }
+
+    pub fn placement(&self) -> &Placement {
+        &self.placement
+    }
+
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// Set up, place and initialize every element.
+    pub fn initialize(&mut self) -> Result<(), RunError> {
+        let started = Instant::now();
+        let run = &self.resolved.layout.run;
+        let (start, stop) = (run.start, run.stop);
+        let at_start = |e: StepError| RunError::from_step(start, e);
+        let slave_err = |name: &str, e: crate::slave::SlaveError| {
+            at_start(StepError::Slave {
+                element: name.to_string(),
+                error: e,
+            })
+        };
+        for (e, re) in self.system.elements.iter_mut().zip(&self.resolved.elements) {
+            e.slave
+                .setup_experiment(start, Some(stop), None)
+                .map_err(|x| slave_err(&e.name, x))?;
+            set_values(e.slave.as_mut(), &re.params).map_err(|x| slave_err(&e.name, x))?;
+        }
+        // initial values of the signal-driven inputs (hinge wrenches are
+        // still zero, connection sources unknown)
+        self.system
+            .set_signal_start_values(start)
+            .map_err(at_start)?;
+        for e in &mut self.system.elements {
+            e.slave
+                .enter_initialization_mode()
+                .map_err(|x| slave_err(&e.name, x))?;
+        }
+        {
+            let mut slaves = self.system.slaves_mut();
+            self.placement =
+                placement::place(&mut slaves, &self.resolved.elements, &self.resolved.hinges)
+                    .map_err(|e| {
+                        let mut err = RunError::new(start, format!("placing the elements: {e}"));
+                        if let placement::PlaceError::NotPlaced { element, .. } = &e {
+                            err.element = Some(element.clone());
+                        }
+                        err
+                    })?;
+        }
+        self.system.read_all().map_err(at_start)?;
+        self.system.couple_all(start).map_err(at_start)?;
+        self.system.write_all().map_err(at_start)?;
+        for e in &mut self.system.elements {
+            e.slave
+                .exit_initialization_mode()
+                .map_err(|x| slave_err(&e.name, x))?;
+        }
+        self.system.read_all().map_err(at_start)?;
+        self.init_wall = started.elapsed();
+        self.initialized = true;
+        Ok(())
+    }
+
+    fn summary(
+        &self,
+        end: f64,
+        steps: u64,
+        wall: Duration,
+        step_phase: Duration,
+        rows: u64,
+    ) -> Summary {
+        let run = &self.resolved.layout.run;
+        let mut notes: Vec<String> = self
+            .resolved
+            .warnings
+            .iter()
+            .map(|w| w.to_string())
+            .collect();
+        for m in &self.placement.moves {
+            if m.dx.abs() > 0.0 || m.dy.abs() > 0.0 || m.dyaw.abs() > 0.0 || m.dz_port != 0.0 {
+                let h = &self.resolved.hinges[m.hinge];
+                let port = if h.from.0 == m.element {
+                    &h.spec.from.variable
+                } else {
+                    &h.spec.to.variable
+                };
+                let mut what = vec![format!("moved it by ({:.3}, {:.3}) m", m.dx, m.dy)];
+                if m.dyaw != 0.0 {
+                    what.push(format!("turned it by {:.4} rad", m.dyaw));
+                }
+                if m.dz_port != 0.0 {
+                    what.push(format!(
+                        "moved its port {port} by {:+.4} m in height ({port}.pz)",
+                        m.dz_port
+                    ));
+                }
+                notes.push(format!(
+                    "placement of '{}' for hinge '{}': {}",
+                    self.resolved.elements[m.element].name,
+                    h.spec.name,
+                    what.join(", ")
+                ));
+            }
+        }
+        Summary {
+            layout: self
+                .resolved
+                .layout
+                .name
+                .clone()
+                .unwrap_or_else(|| self.resolved.layout.path.display().to_string()),
+            algorithm: run.algorithm.as_str(),
+            parallel: run.parallel && run.algorithm == Algorithm::Jacobi,
+            start: run.start,
+            end: tidy_time(end),
+            steps,
+            step: run.step,
+            wall,
+            init_wall: self.init_wall,
+            step_phase,
+            per_element: self
+                .system
+                .elements
+                .iter()
+                .map(|e| (e.name.clone(), e.step_time))
+                .collect(),
+            hinges: self
+                .system
+                .hinges
+                .iter()
+                .enumerate()
+                .map(|(k, h)| HingeSummary {
+                    name: h.name.clone(),
+                    max_gap: h.max_gap,
+                    max_gap_time: tidy_time(h.max_gap_time),
+                    initial_gap: self.placement.gaps.get(k).copied().unwrap_or(0.0),
+                })
+                .collect(),
+            rows,
+            notes,
+        }
+    }
+
+    /// Run from start to stop. Observers see every recorded row, and
+    /// `finish` whatever happens, so their files hold what was computed.
+    pub fn run(
+        &mut self,
+        observers: &mut [&mut dyn Observer],
+        options: &RunOptions,
+    ) -> Result<Summary, RunFailure> {
+        let run = self.resolved.layout.run.clone();
+        let (t0, h) = (run.start, run.step);
+        let fail = |this: &Self, error: RunError, n: u64, wall, phase, rows| RunFailure {
+            summary: Box::new(this.summary(t0 + n as f64 * h, n, wall, phase, rows)),
+            error,
+        };
+        if !self.initialized
+            && let Err(error) = self.initialize()
+        {
+            return Err(fail(self, error, 0, Duration::ZERO, Duration::ZERO, 0));
+        }
+        let n_steps = ((run.stop - run.start) / h).round().max(1.0) as u64;
+        let decimation = run.record.every.decimation(h);
+        let parallel = run.parallel && run.algorithm == Algorithm::Jacobi;
+        let mut row = vec![0.0; self.names.len()];
+        let mut rows = 0u64;
+        let mut progress = Progress::new(n_steps, options.progress);
+
+        let mut error: Option<RunError> = None;
+        for o in observers.iter_mut() {
+            if let Err(e) = o.start(&self.names) {
+                error.get_or_insert(RunError::new(t0, format!("writing results: {e}")));
+            }
+            o.expect_rows(n_steps / decimation + 2);
+        }
+        let mut record = |this: &mut Self,
+                          t: f64,
+                          observers: &mut [&mut dyn Observer],
+                          rows: &mut u64|
+         -> Result<(), RunError> {
+            this.system
+                .record(t, &mut row)
+                .map_err(|e| RunError::from_step(t, e))?;
+            let tt = tidy_time(t);
+            for o in observers.iter_mut() {
+                o.sample(tt, &row)
+                    .map_err(|e| RunError::new(t, format!("writing results: {e}")))?;
+            }
+            *rows += 1;
+            Ok(())
+        };
+        if error.is_none()
+            && let Err(e) = record(self, t0, observers, &mut rows)
+        {
+            error = Some(e);
+        }
+
+        let started = Instant::now();
+        let mut phase = Duration::ZERO;
+        let mut done = 0u64;
+        if error.is_none() {
+            for n in 0..n_steps {
+                if let Some(flag) = &options.interrupt
+                    && flag.load(Ordering::Relaxed)
+                {
+                    let mut e = RunError::new(t0 + n as f64 * h, "interrupted".to_string());
+                    e.interrupted = true;
+                    error = Some(e);
+                    break;
+                }
+                let t = t0 + n as f64 * h;
+                let stepped = match run.algorithm {
+                    Algorithm::Jacobi => self.system.step_jacobi(t, h, parallel),
+                    Algorithm::GaussSeidel => self.system.step_gauss_seidel(t, h),
+                };
+                match stepped {
+                    Ok(p) => phase += p,
+                    Err(e) => {
+                        // a slave failing in the step from t, or outputs at
+                        // t + h not finite, or a gap at t
+                        let when = match e {
+                            StepError::NonFinite { .. } => t + h,
+                            _ => t,
+                        };
+                        error = Some(RunError::from_step(when, e));
+                        break;
+                    }
+                }
+                done = n + 1;
+                if (done.is_multiple_of(decimation) || done == n_steps)
+                    && let Err(e) = record(self, t0 + done as f64 * h, observers, &mut rows)
+                {
+                    error = Some(e);
+                    break;
+                }
+                progress.update(done);
+            }
+        }
+        let wall = started.elapsed();
+        progress.finish();
+        for o in observers.iter_mut() {
+            if let Err(e) = o.finish()
+                && error.is_none()
+            {
+                error = Some(RunError::new(
+                    t0 + done as f64 * h,
+                    format!("writing results: {e}"),
+                ));
+            }
+        }
+        match error {
+            None => {
+                for e in &mut self.system.elements {
+                    if let Err(x) = e.slave.terminate() {
+                        let err = RunError::from_step(
+                            run.stop,
+                            StepError::Slave {
+                                element: e.name.clone(),
+                                error: x,
+                            },
+                        );
+                        return Err(fail(self, err, done, wall, phase, rows));
+                    }
+                }
+                Ok(self.summary(t0 + done as f64 * h, done, wall, phase, rows))
+            }
+            Some(err) => {
+                if err.interrupted {
+                    for e in &mut self.system.elements {
+                        let _ = e.slave.terminate();
+                    }
+                }
+                Err(fail(self, err, done, wall, phase, rows))
+            }
+        }
+    }
+}
+
+/// Set typed values, grouped into one call per type.
+fn set_values(s: &mut dyn Slave, values: &[(u32, Value, String)]) -> crate::slave::SlaveResult<()> {
+    let (mut rv, mut rx) = (Vec::new(), Vec::new());
+    let (mut iv, mut ix) = (Vec::new(), Vec::new());
+    let (mut bv, mut bx) = (Vec::new(), Vec::new());
+    for (vr, v, _) in values {
+        match *v {
+            Value::Real(x) => {
+                rv.push(*vr);
+                rx.push(x);
+            }
+            Value::Integer(x) => {
+                iv.push(*vr);
+                ix.push(x);
+            }
+            Value::Boolean(x) => {
+                bv.push(*vr);
+                bx.push(x);
+            }
+        }
+    }
+    if !rv.is_empty() {
+        s.set_real(&rv, &rx)?;
+    }
+    if !iv.is_empty() {
+        s.set_integer(&iv, &ix)?;
+    }
+    if !bv.is_empty() {
+        s.set_boolean(&bv, &bx)?;
+    }
+    Ok(())
+}

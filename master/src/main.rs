@@ -1,0 +1,506 @@
+//! `master`: run, check and benchmark co-simulation layouts; describe FMUs.
+
+use std::collections::HashMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use master::execution::{Execution, RunOptions};
+use master::fmu::{self, Fmu};
+use master::layout::{self, Algorithm, Layout, LayoutError, Resolved};
+use master::observe::plot::{PlotFormat, PlotObserver, plot_columns};
+use master::observe::{CsvObserver, Observer};
+use master::slave::Slave;
+
+/// Generic FMI 2.0 co-simulation master for combined sowing units.
+///
+/// A layout file (XML) names the elements (FMUs) and their parameters, the
+/// hinges between their ports, signal connections, input signals and run
+/// settings; the master checks it, places the elements so every hinge
+/// closes, couples them through the hinge forces and writes the results.
+#[derive(Parser)]
+#[command(name = "master", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a layout and write its results.
+    ///
+    /// Checks the layout against its FMUs, instantiates and places the
+    /// elements, and runs the fixed-step algorithm from the layout's <run>
+    /// settings (overridable here). Results go to a CSV file (`time`, then
+    /// `element.variable` columns) written as the run goes, so a failed or
+    /// interrupted (Ctrl-C) run leaves a valid CSV of what was computed. A
+    /// summary (simulated and wall time, real-time factor, doStep time vs
+    /// master overhead, largest hinge gaps) goes to stderr.
+    Run {
+        /// The layout (connection) file.
+        layout: PathBuf,
+        /// Results CSV [default: results/<layout name>.csv].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Write plots (trajectories, speeds, wheel speeds, tyre deflections,
+        /// hinge forces) into this folder.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Image format of the plots.
+        #[arg(long, value_enum, default_value = "svg")]
+        plot_format: Format,
+        /// Stop time, s (overrides the layout's).
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Macro (communication) step, s (overrides the layout's; checked
+        /// against the hinges' stability limit).
+        #[arg(long)]
+        step: Option<f64>,
+        /// Coupling algorithm (overrides the layout's).
+        #[arg(long, value_enum)]
+        algorithm: Option<Alg>,
+        /// Step the elements of a Jacobi step in parallel.
+        #[arg(long)]
+        parallel: bool,
+        /// No progress bar, no summary.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Pass logging on to the FMUs (their log goes to stderr).
+        #[arg(long)]
+        log: bool,
+    },
+    /// Check a layout without running it.
+    ///
+    /// Reads the layout and the modelDescription.xml of each FMU, and
+    /// reports every problem with its file and line: malformed XML, unknown
+    /// tags or attributes, unknown elements or variables, output-to-output
+    /// or input-to-input connections, type or unit mismatches, inputs driven
+    /// twice, hinges on elements without the port variables, missing FMU
+    /// files, and macro steps beyond the stability limit of the explicit
+    /// hinge coupling.
+    Check {
+        /// The layout (connection) file.
+        layout: PathBuf,
+    },
+    /// Describe an FMU: its variables and co-simulation capabilities.
+    Info {
+        /// A .fmu archive or an unpacked FMU folder.
+        fmu: PathBuf,
+    },
+    /// Benchmark a layout: by default the shipped tractor-hopper-seeder
+    /// layout, 100 s of simulated time at a 1 ms macro step.
+    ///
+    /// Prints the wall time, the real-time factor and the master's overhead
+    /// (wall time outside the FMUs' doStep) per step and as a share of the
+    /// total. Targets: at least 200x real time, overhead under 10%. The
+    /// layout's recorded columns are written to a temporary CSV, as a real
+    /// run would.
+    Bench {
+        /// The layout [default: layouts/tractor-hopper-seeder.xml].
+        layout: Option<PathBuf>,
+        /// Simulated time, s.
+        #[arg(long, default_value_t = 100.0)]
+        stop: f64,
+        /// Macro step, s.
+        #[arg(long, default_value_t = 1e-3)]
+        step: f64,
+        /// Runs; the fastest is reported.
+        #[arg(long, default_value_t = 3)]
+        repeat: u32,
+        /// Record nothing (measures the coupling alone).
+        #[arg(long)]
+        no_record: bool,
+        /// Step the elements in parallel (Jacobi).
+        #[arg(long)]
+        parallel: bool,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Format {
+    Svg,
+    Png,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Alg {
+    Jacobi,
+    GaussSeidel,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run {
+            layout,
+            out,
+            plot,
+            plot_format,
+            stop,
+            step,
+            algorithm,
+            parallel,
+            quiet,
+            log,
+        } => cmd_run(RunArgs {
+            layout,
+            out,
+            plot,
+            plot_format,
+            stop,
+            step,
+            algorithm,
+            parallel,
+            quiet,
+            log,
+        }),
+        Command::Check { layout } => cmd_check(&layout),
+        Command::Info { fmu } => match fmu::info_text(&fmu) {
+            Ok(text) => {
+                print!("{text}");
+                Ok(())
+            }
+            Err(e) => Err(Failure::new(e.to_string())),
+        },
+        Command::Bench {
+            layout,
+            stop,
+            step,
+            repeat,
+            no_record,
+            parallel,
+        } => cmd_bench(layout, stop, step, repeat, no_record, parallel),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+struct Failure {
+    message: String,
+    code: u8,
+}
+
+impl Failure {
+    fn new(message: String) -> Self {
+        Failure { message, code: 1 }
+    }
+}
+
+impl From<LayoutError> for Failure {
+    fn from(e: LayoutError) -> Self {
+        let n = e.0.len();
+        Failure {
+            message: format!(
+                "the layout has {n} problem{}:\n{e}",
+                if n == 1 { "" } else { "s" }
+            ),
+            code: 2,
+        }
+    }
+}
+
+/// The layout, checked, and the opened FMUs by path.
+fn load(
+    path: &Path,
+    adjust: impl FnOnce(&mut Layout),
+) -> Result<(Resolved, HashMap<PathBuf, Arc<Fmu>>), Failure> {
+    let mut layout = Layout::load(path)?;
+    adjust(&mut layout);
+    let mut fmus: HashMap<PathBuf, Arc<Fmu>> = HashMap::new();
+    let resolved = layout::resolve(&layout, &mut |p: &Path| {
+        let fmu = Fmu::open(p).map_err(|e| e.to_string())?;
+        let md = Arc::new(fmu.model_description().clone());
+        fmus.insert(p.to_path_buf(), fmu);
+        Ok(md)
+    })?;
+    Ok((resolved, fmus))
+}
+
+fn instantiate(
+    resolved: &Resolved,
+    fmus: &HashMap<PathBuf, Arc<Fmu>>,
+    log: bool,
+) -> Result<Vec<Box<dyn Slave>>, Failure> {
+    resolved
+        .elements
+        .iter()
+        .map(|e| {
+            let fmu = fmus
+                .get(&e.fmu)
+                .ok_or_else(|| Failure::new(format!("{}: not opened", e.fmu.display())))?;
+            let s = fmu
+                .instantiate(&e.name, log)
+                .map_err(|x| Failure::new(format!("element '{}': {x}", e.name)))?;
+            Ok(Box::new(s) as Box<dyn Slave>)
+        })
+        .collect()
+}
+
+fn print_warnings(resolved: &Resolved) {
+    for w in &resolved.warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
+struct RunArgs {
+    layout: PathBuf,
+    out: Option<PathBuf>,
+    plot: Option<PathBuf>,
+    plot_format: Format,
+    stop: Option<f64>,
+    step: Option<f64>,
+    algorithm: Option<Alg>,
+    parallel: bool,
+    quiet: bool,
+    log: bool,
+}
+
+fn cmd_run(a: RunArgs) -> Result<(), Failure> {
+    let (resolved, fmus) = load(&a.layout, |l| {
+        if let Some(s) = a.stop {
+            l.run.stop = s;
+        }
+        if let Some(h) = a.step {
+            l.run.step = h;
+        }
+        match a.algorithm {
+            Some(Alg::Jacobi) => l.run.algorithm = Algorithm::Jacobi,
+            Some(Alg::GaussSeidel) => l.run.algorithm = Algorithm::GaussSeidel,
+            None => {}
+        }
+        if a.parallel {
+            l.run.parallel = true;
+        }
+    })?;
+    if resolved.layout.run.stop <= resolved.layout.run.start || resolved.layout.run.step <= 0.0 {
+        return Err(Failure::new(
+            "--stop must be after the start time and --step positive".into(),
+        ));
+    }
+    print_warnings(&resolved);
+    let out = a.out.unwrap_or_else(|| {
+        let stem = a
+            .layout
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "results".into());
+        PathBuf::from("results").join(format!("{stem}.csv"))
+    });
+    if let Some(dir) = out.parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure::new(format!("{}: {e}", dir.display())))?;
+    }
+    let slaves = instantiate(&resolved, &fmus, a.log)?;
+    let extra = if a.plot.is_some() {
+        plot_columns(&resolved)
+    } else {
+        Vec::new()
+    };
+    let n_recorded = resolved.columns.len();
+    let mut plotter = a.plot.as_ref().map(|dir| {
+        let format = match a.plot_format {
+            Format::Svg => PlotFormat::Svg,
+            Format::Png => PlotFormat::Png,
+        };
+        PlotObserver::new(dir, format, &resolved)
+    });
+    let mut csv =
+        CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?;
+    let mut exec = Execution::new(resolved, slaves, &extra);
+
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = Arc::clone(&interrupt);
+        // a second Ctrl-C while stopping kills as usual
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::Relaxed) {
+                std::process::exit(130);
+            }
+        });
+    }
+    let options = RunOptions {
+        interrupt: Some(interrupt),
+        progress: !a.quiet,
+    };
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut csv];
+    if let Some(p) = plotter.as_mut() {
+        observers.push(p);
+    }
+    let result = exec.run(&mut observers, &options);
+    drop(observers);
+    let (summary, failure) = match result {
+        Ok(s) => (s, None),
+        Err(f) => (*f.summary, Some(f.error)),
+    };
+    if !a.quiet {
+        eprint!("{summary}");
+        eprintln!("results     {} ({} rows)", out.display(), csv.rows());
+        if let Some(p) = &plotter {
+            for f in &p.written {
+                eprintln!("plot        {}", f.display());
+            }
+        }
+    }
+    match failure {
+        None => Ok(()),
+        Some(e) => Err(Failure {
+            message: format!(
+                "{e}\nthe results up to t = {} s are in {}",
+                summary.end,
+                out.display()
+            ),
+            code: if e.interrupted { 130 } else { 1 },
+        }),
+    }
+}
+
+fn cmd_check(path: &Path) -> Result<(), Failure> {
+    let (resolved, _fmus) = load(path, |_| {})?;
+    print_warnings(&resolved);
+    let l = &resolved.layout;
+    println!(
+        "{}: ok: {} elements, {} hinges, {} connections, {} signals, {} recorded columns",
+        path.display(),
+        l.elements.len(),
+        l.hinges.len(),
+        l.connections.len(),
+        l.signals.len(),
+        resolved.columns.len()
+    );
+    println!(
+        "run: t = {} .. {} s, macro step {} s, {}{}",
+        l.run.start,
+        l.run.stop,
+        l.run.step,
+        l.run.algorithm.as_str(),
+        if l.run.parallel { " (parallel)" } else { "" }
+    );
+    for a in &resolved.stability {
+        let mu = a
+            .reduced_mass
+            .map(|m| format!("reduced mass {m:.0} kg"))
+            .unwrap_or_else(|| "masses unknown".into());
+        let rot = a
+            .h_max_rot
+            .map(|r| format!(", rotational limit {r:.3e} s"))
+            .unwrap_or_default();
+        println!(
+            "hinge {}: stability limit of the explicit coupling h < {:.3e} s ({mu}){rot}; margin {:.1}x",
+            a.hinge,
+            a.h_max,
+            a.h_max.min(a.h_max_rot.unwrap_or(f64::INFINITY)) / a.step
+        );
+    }
+    Ok(())
+}
+
+fn default_layout() -> PathBuf {
+    let rel = PathBuf::from("layouts/tractor-hopper-seeder.xml");
+    if rel.exists() {
+        return rel;
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
+
+fn cmd_bench(
+    layout: Option<PathBuf>,
+    stop: f64,
+    step: f64,
+    repeat: u32,
+    no_record: bool,
+    parallel: bool,
+) -> Result<(), Failure> {
+    let path = layout.unwrap_or_else(default_layout);
+    let mut best: Option<master::observe::Summary> = None;
+    let tmp = tempfile::tempdir().map_err(|e| Failure::new(e.to_string()))?;
+    for _ in 0..repeat.max(1) {
+        let (mut resolved, fmus) = load(&path, |l| {
+            l.run.start = 0.0;
+            l.run.stop = stop;
+            l.run.step = step;
+            if parallel {
+                l.run.parallel = true;
+            }
+        })?;
+        if no_record {
+            resolved.columns.clear();
+        }
+        let slaves = instantiate(&resolved, &fmus, false)?;
+        let mut csv = CsvObserver::create(&tmp.path().join("bench.csv"), None)
+            .map_err(|e| Failure::new(e.to_string()))?;
+        let mut exec = Execution::new(resolved, slaves, &[]);
+        let mut observers: Vec<&mut dyn Observer> = if no_record {
+            Vec::new()
+        } else {
+            vec![&mut csv]
+        };
+        let options = RunOptions {
+            interrupt: None,
+            progress: std::io::stderr().is_terminal(),
+        };
+        let summary = exec
+            .run(&mut observers, &options)
+            .map_err(|f| Failure::new(f.to_string()))?;
+        if best.as_ref().is_none_or(|b| summary.wall < b.wall) {
+            best = Some(summary);
+        }
+    }
+    let Some(s) = best else { return Ok(()) };
+    let us = |d: std::time::Duration| d.as_secs_f64() * 1e6 / s.steps.max(1) as f64;
+    println!(
+        "bench: {} ({}), {} s simulated at a {} s macro step = {} steps, best of {}",
+        path.display(),
+        s.algorithm,
+        s.simulated(),
+        s.step,
+        s.steps,
+        repeat.max(1)
+    );
+    println!("wall time         {:.4} s", s.wall.as_secs_f64());
+    println!(
+        "real-time factor  {:.1}x (target >= 200x: {})",
+        s.real_time_factor(),
+        if s.real_time_factor() >= 200.0 {
+            "met"
+        } else {
+            "NOT met"
+        }
+    );
+    println!(
+        "inside doStep     {:.4} s = {:.3} us per step ({})",
+        s.step_phase.as_secs_f64(),
+        us(s.step_phase),
+        s.per_element
+            .iter()
+            .map(|(n, d)| format!("{n} {:.3} us", us(*d)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    println!(
+        "master overhead   {:.4} s = {:.3} us per step = {:.1}% of total (target < 10%: {})",
+        s.overhead().as_secs_f64(),
+        us(s.overhead()),
+        100.0 * s.overhead_fraction(),
+        if s.overhead_fraction() < 0.10 {
+            "met"
+        } else {
+            "NOT met"
+        }
+    );
+    println!("recorded          {} rows", s.rows);
+    for h in &s.hinges {
+        println!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3);
+    }
+    Ok(())
+}

@@ -1,0 +1,141 @@
+//! The end-of-run summary.
+
+use std::fmt;
+use std::time::Duration;
+
+/// Per hinge: the largest gap between its ports during the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HingeSummary {
+    pub name: String,
+    /// m
+    pub max_gap: f64,
+    /// When the largest gap occurred, s.
+    pub max_gap_time: f64,
+    /// Gap right after placement, m.
+    pub initial_gap: f64,
+}
+
+/// What a run did and what it cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    pub layout: String,
+    pub algorithm: &'static str,
+    pub parallel: bool,
+    pub start: f64,
+    /// Time reached (the stop time, or where the run ended early).
+    pub end: f64,
+    /// Macro steps done.
+    pub steps: u64,
+    /// Macro step, s.
+    pub step: f64,
+    /// Wall time of the stepping loop.
+    pub wall: Duration,
+    /// Wall time of instantiation-to-first-step (set-up, placement).
+    pub init_wall: Duration,
+    /// Wall time spent inside the elements' doStep (in parallel Jacobi: the
+    /// wall time of the stepping phases).
+    pub step_phase: Duration,
+    /// Time inside each element's doStep.
+    pub per_element: Vec<(String, Duration)>,
+    pub hinges: Vec<HingeSummary>,
+    /// Rows recorded.
+    pub rows: u64,
+    /// Warnings raised during set-up (placement, stability).
+    pub notes: Vec<String>,
+}
+
+impl Summary {
+    pub fn simulated(&self) -> f64 {
+        self.end - self.start
+    }
+
+    /// Simulated time per wall time.
+    pub fn real_time_factor(&self) -> f64 {
+        self.simulated() / self.wall.as_secs_f64().max(1e-12)
+    }
+
+    /// Wall time outside the elements' doStep.
+    pub fn overhead(&self) -> Duration {
+        self.wall.saturating_sub(self.step_phase)
+    }
+
+    pub fn overhead_fraction(&self) -> f64 {
+        self.overhead().as_secs_f64() / self.wall.as_secs_f64().max(1e-12)
+    }
+
+    pub fn overhead_per_step(&self) -> Duration {
+        self.overhead() / u32::try_from(self.steps.max(1)).unwrap_or(u32::MAX)
+    }
+}
+
+fn ms(d: Duration) -> String {
+    let s = d.as_secs_f64();
+    if s >= 1.0 {
+        format!("{s:.3} s")
+    } else {
+        format!("{:.2} ms", s * 1e3)
+    }
+}
+
+impl fmt::Display for Summary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let wall = self.wall.as_secs_f64().max(1e-12);
+        writeln!(
+            f,
+            "layout      {} ({}{})",
+            self.layout,
+            self.algorithm,
+            if self.parallel { ", parallel" } else { "" }
+        )?;
+        writeln!(
+            f,
+            "simulated   {:.3} s (t = {} .. {}) in {} steps of {} s",
+            self.simulated(),
+            self.start,
+            self.end,
+            self.steps,
+            self.step
+        )?;
+        writeln!(
+            f,
+            "wall time   {} (+ {} set-up): {:.1}x real time",
+            ms(self.wall),
+            ms(self.init_wall),
+            self.real_time_factor()
+        )?;
+        let per: Vec<String> = self
+            .per_element
+            .iter()
+            .map(|(n, d)| format!("{n} {}", ms(*d)))
+            .collect();
+        writeln!(
+            f,
+            "doStep      {} ({:.1}%): {}",
+            ms(self.step_phase),
+            100.0 * self.step_phase.as_secs_f64() / wall,
+            per.join(", ")
+        )?;
+        writeln!(
+            f,
+            "master      {} ({:.1}%), {:.3} us per step",
+            ms(self.overhead()),
+            100.0 * self.overhead_fraction(),
+            self.overhead_per_step().as_secs_f64() * 1e6
+        )?;
+        writeln!(f, "recorded    {} rows", self.rows)?;
+        for h in &self.hinges {
+            writeln!(
+                f,
+                "hinge gap   {}: max {:.3} mm at t = {:.3} s ({:.3} mm after placement)",
+                h.name,
+                h.max_gap * 1e3,
+                h.max_gap_time,
+                h.initial_gap * 1e3
+            )?;
+        }
+        for n in &self.notes {
+            writeln!(f, "note        {n}")?;
+        }
+        Ok(())
+    }
+}
