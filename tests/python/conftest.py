@@ -1,0 +1,77 @@
+"""Shared fixtures of the fmpy tests.
+
+The FMUs under test are the ones `cargo xtask package` leaves in target/fmu/.
+A missing FMU is a test failure (not a skip) with the command that builds it.
+"""
+
+import pathlib
+import zipfile
+
+import pytest
+from fmpy import read_model_description
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FMU_DIR = ROOT / "target" / "fmu"
+
+
+def fmu_file(name: str) -> pathlib.Path:
+    """target/fmu/<name>.fmu, or a test failure that says how to build it."""
+    path = FMU_DIR / f"{name}.fmu"
+    if not path.is_file():
+        pytest.fail(
+            f"{path} does not exist: run `cargo xtask package` in {ROOT} first",
+            pytrace=False,
+        )
+    return path
+
+
+@pytest.fixture(scope="session")
+def fmu_path():
+    """Factory: fmu_path('hopper') -> path of target/fmu/hopper.fmu."""
+    return fmu_file
+
+
+@pytest.fixture(scope="session")
+def tractor_fmu() -> pathlib.Path:
+    return fmu_file("tractor")
+
+
+@pytest.fixture(scope="session")
+def hopper_fmu() -> pathlib.Path:
+    return fmu_file("hopper")
+
+
+@pytest.fixture(scope="session")
+def seeder_fmu() -> pathlib.Path:
+    return fmu_file("seeder")
+
+
+def start_values(path) -> dict:
+    """Start values of the modelDescription's variables, as floats where numeric."""
+    out = {}
+    for v in read_model_description(str(path)).modelVariables:
+        if v.start is None:
+            continue
+        try:
+            out[v.name] = float(v.start)
+        except ValueError:
+            out[v.name] = v.start
+    return out
+
+
+@pytest.fixture(scope="session")
+def tractor_start(tractor_fmu) -> dict:
+    """Parameter defaults of tractor.fmu, read from its modelDescription.xml."""
+    return start_values(tractor_fmu)
+
+
+@pytest.fixture(scope="session")
+def tractor_binary(tractor_fmu, tmp_path_factory) -> pathlib.Path:
+    """tractor.fmu's shared library, extracted to a temporary directory."""
+    md = read_model_description(str(tractor_fmu))
+    identifier = md.coSimulation.modelIdentifier
+    member = f"binaries/linux64/{identifier}.so"
+    out = tmp_path_factory.mktemp("tractor_unzipped")
+    with zipfile.ZipFile(tractor_fmu) as z:
+        z.extract(member, out)
+    return out / member
