@@ -133,6 +133,13 @@ pub unsafe fn guard<M: CoSimModel>(
             Status::Error
         }
     };
+    if component.instance.log_all() {
+        messages.push(Message {
+            status,
+            category: "logAll",
+            text: format!("{call} -> {status:?}"),
+        });
+    }
     component.flush(messages);
     status as Fmi2Status
 }

@@ -126,6 +126,11 @@ impl<M: CoSimModel> Instance<M> {
             .is_some_and(|i| self.categories[i] || self.categories[LOG_CATEGORIES.len() - 1])
     }
 
+    /// Whether every call is to be logged (category logAll).
+    pub fn log_all(&self) -> bool {
+        self.categories[LOG_CATEGORIES.len() - 1]
+    }
+
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> CallResult {
         if categories.is_empty() {
             self.categories = [on; LOG_CATEGORIES.len()];

@@ -1178,7 +1178,13 @@ fn warnings_and_events_follow_the_log_categories() {
     assert_eq!(f.step(0.3, 0.1), WARNING);
     let r = f.records();
     let categories: Vec<_> = r[1..].iter().map(|r| r.category.as_str()).collect();
-    assert_eq!(categories, ["logEvents", "logStatusWarning"], "{r:?}");
+    // logAll adds one line per call, the fmi2SetDebugLogging that turned it on included
+    assert_eq!(
+        categories,
+        ["logAll", "logEvents", "logStatusWarning", "logAll"],
+        "{r:?}"
+    );
+    assert!(r[4].message.contains("fmi2DoStep -> Warning"), "{r:?}");
     // and off again
     // SAFETY: as above.
     assert_eq!(
@@ -1186,7 +1192,7 @@ fn warnings_and_events_follow_the_log_categories() {
         OK
     );
     assert_eq!(f.step(0.4, 0.1), WARNING);
-    assert_eq!(f.records().len(), 3);
+    assert_eq!(f.records().len(), 5);
 }
 
 #[test]

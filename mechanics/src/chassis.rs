@@ -23,6 +23,10 @@ pub const WHEELS: usize = 4;
 const STATE: usize = 25;
 type State = SVector<f64, STATE>;
 
+/// Most internal steps one call may take (100 s at 1 ms): a larger step is
+/// refused rather than left to run for hours.
+const MAX_SUBSTEPS: usize = 100_000;
+
 // Offsets into the state vector.
 const POS: usize = 0;
 const QUAT: usize = 3; // w, x, y, z
@@ -370,6 +374,12 @@ impl Chassis {
         extra: impl Fn(&Kinematics) -> Wrench,
     ) -> Result<(), String> {
         let n = substeps(h, self.params.max_step);
+        if n > MAX_SUBSTEPS {
+            return Err(format!(
+                "a step of {h} s takes {n} internal steps of max_step = {} s; the limit is {MAX_SUBSTEPS} per step",
+                self.params.max_step
+            ));
+        }
         let dt = h / n as f64;
         let steer = steer_trig(inputs);
         for _ in 0..n {

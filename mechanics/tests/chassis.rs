@@ -162,3 +162,12 @@ fn towed_body_rolls_with_omega_equal_speed_over_dynamic_radius() {
         assert_relative_eq!(w.omega * w.r_dyn, v, max_relative = 2e-3);
     }
 }
+
+#[test]
+fn a_step_too_large_to_integrate_is_refused_not_run() {
+    // 1e6 s at max_step = 1 ms would be 1e9 RK4 steps: refused with a message naming max_step.
+    let mut c = Chassis::new(box_body(true, 3e3)).unwrap();
+    c.place(0.0, 0.0, 0.0, 0.0, 0.0);
+    let err = c.step(1e6, &Inputs::default(), |_| Wrench::default()).unwrap_err();
+    assert!(err.contains("max_step"), "{err}");
+}
