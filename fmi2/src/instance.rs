@@ -361,14 +361,15 @@ impl<M: CoSimModel> Instance<M> {
             });
         }
         result.map_err(|e| format!("step from t = {t} failed: {e}"))?;
-        if let Some((_, var)) =
-            self.def.table.iter().find(|(vr, var)| {
-                var.causality == Causality::Output && !self.values[*vr].is_finite()
-            })
+        if let Some(vr) = self
+            .def
+            .outputs
+            .iter()
+            .find(|vr| !self.values[**vr].is_finite())
         {
             return Err(format!(
                 "step from t = {t} diverged: output {} is not finite",
-                var.name
+                self.def.table.get(vr.0).map_or("?", |v| v.name.as_str())
             ));
         }
         self.time = t + h;

@@ -110,6 +110,8 @@ pub struct Definition<M: CoSimModel> {
     pub vars: M::Vars,
     pub guid: String,
     pub description: ModelDescription,
+    /// Value references of the outputs, checked for finiteness after each step.
+    pub outputs: Vec<crate::Vr>,
 }
 
 impl<M: CoSimModel> Definition<M> {
@@ -123,7 +125,13 @@ impl<M: CoSimModel> Definition<M> {
         let interface = description.to_xml().expect("model description serializes");
         let guid = uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, interface.as_bytes());
         description.guid = format!("{{{guid}}}");
+        let outputs = table
+            .iter()
+            .filter(|(_, v)| v.causality == fmi2_schema::Causality::Output)
+            .map(|(vr, _)| vr)
+            .collect();
         Definition {
+            outputs,
             guid: description.guid.clone(),
             info,
             table,

@@ -16,7 +16,7 @@ use crate::ground::Ground;
 use crate::integrator::{rk4_step, substeps};
 use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
 use crate::tire::{ContactKinematics, Tire, TireForces};
-use nalgebra::Quaternion;
+use nalgebra::{Quaternion, Rotation3};
 use serde::{Deserialize, Serialize};
 
 pub const WHEELS: usize = 4;
@@ -165,7 +165,12 @@ pub struct Chassis {
     spin_mass_inv: Matrix4<f64>,
     /// Yaw without jumps of 2 pi, rad.
     yaw: f64,
+    /// Roll and pitch (Z-Y-X) of the current state, rad.
+    roll_pitch: (f64, f64),
     wheels: [WheelOutput; WHEELS],
+    /// Ground contact at the current state and the steer it was taken with.
+    #[serde(skip)]
+    contact: Option<(Contact, [f64; WHEELS])>,
 }
 
 impl Chassis {
@@ -222,7 +227,9 @@ impl Chassis {
             inertia_inv,
             spin_mass_inv,
             yaw: 0.0,
+            roll_pitch: (0.0, 0.0),
             wheels: [WheelOutput::default(); WHEELS],
+            contact: None,
         })
     }
 
@@ -252,6 +259,7 @@ impl Chassis {
             .copy_from(&(Vec3::new(yaw.cos(), yaw.sin(), 0.0) * speed));
         self.y = s;
         self.yaw = yaw;
+        self.roll_pitch = (roll, pitch);
         if speed != 0.0 {
             // wheels rolling without slip: solve G q = v / r_dyn in the least-squares sense
             let omega = Vector4::from_fn(|i, _| {
@@ -266,7 +274,7 @@ impl Chassis {
                 .unwrap_or_else(Vector4::zeros);
             self.y.fixed_rows_mut::<4>(SPIN).copy_from(&q);
         }
-        self.refresh_outputs(&Inputs::default(), |_| Wrench::default());
+        self.refresh_outputs(&Inputs::default());
     }
 
     fn static_deflection(&self, i: usize, z: f64, pitch: f64, roll: f64) -> f64 {
@@ -336,6 +344,7 @@ impl Chassis {
         self.params.inertia = inertia;
         self.params.com = com;
         self.inertia_inv = inertia_inv;
+        self.contact = None; // taken with the old mass and centre of mass
         Ok(())
     }
 
@@ -345,8 +354,7 @@ impl Chassis {
 
     /// Roll, pitch (Z-Y-X) and continuous yaw, rad.
     pub fn euler(&self) -> (f64, f64, f64) {
-        let (roll, pitch, _) = self.kinematics().rotation.euler_angles();
-        (roll, pitch, self.yaw)
+        (self.roll_pitch.0, self.roll_pitch.1, self.yaw)
     }
 
     pub fn wheels(&self) -> &[WheelOutput; WHEELS] {
@@ -382,9 +390,16 @@ impl Chassis {
         }
         let dt = h / n as f64;
         let steer = steer_trig(inputs);
+        // The ground contact at the end of the last step is this step's first
+        // RK4 stage when the steer is unchanged (the held inputs do not enter it).
+        let mut reuse = self.contact.take().filter(|(_, s)| *s == inputs.steer);
         for _ in 0..n {
             let next = rk4_step(&self.y, dt, |y| {
-                self.derivative(y, inputs, &steer, &extra, None)
+                let contact = match reuse.take() {
+                    Some((contact, _)) => contact,
+                    None => self.ground_contact(y, &steer),
+                };
+                self.assemble(y, &contact, inputs, &extra)
             });
             self.y = next;
             self.normalize();
@@ -392,8 +407,9 @@ impl Chassis {
         if self.y.iter().any(|v| !v.is_finite()) {
             return Err("the body state is no longer finite (diverged)".into());
         }
-        self.refresh_outputs(inputs, extra);
-        let (_, _, wrapped) = self.kinematics().rotation.euler_angles();
+        self.refresh_outputs(inputs);
+        let (roll, pitch, wrapped) = self.kinematics().rotation.euler_angles();
+        self.roll_pitch = (roll, pitch);
         // unwrap: add the change of yaw, taken in (-pi, pi]
         let pi = std::f64::consts::PI;
         self.yaw += (wrapped - self.yaw + pi).rem_euclid(2.0 * pi) - pi;
@@ -405,38 +421,42 @@ impl Chassis {
         self.y.fixed_rows_mut::<4>(QUAT).unscale_mut(n);
     }
 
-    fn refresh_outputs(&mut self, inputs: &Inputs, extra: impl Fn(&Kinematics) -> Wrench) {
-        let mut wheels = [WheelOutput::default(); WHEELS];
-        let y = self.y;
-        self.derivative(&y, inputs, &steer_trig(inputs), &extra, Some(&mut wheels));
-        self.wheels = wheels;
+    /// Evaluate the ground contact at the current state: wheel outputs, and
+    /// the first stage of the next step.
+    fn refresh_outputs(&mut self, inputs: &Inputs) {
+        let contact = self.ground_contact(&self.y, &steer_trig(inputs));
+        self.wheels = contact.wheels;
+        self.contact = Some((contact, inputs.steer));
     }
 
-    fn derivative(
-        &self,
-        y: &State,
-        inputs: &Inputs,
-        steer: &[(f64, f64); WHEELS],
-        extra: &impl Fn(&Kinematics) -> Wrench,
-        mut report: Option<&mut [WheelOutput; WHEELS]>,
-    ) -> State {
+    /// Gravity and tire forces, and the slip-state rates: everything that
+    /// depends on the state and the steer angles only.
+    fn ground_contact(&self, y: &State, steer: &[(f64, f64); WHEELS]) -> Contact {
         let p = &self.params;
         let kin = kinematics(y, p.com);
         let rot = kin.rotation.to_rotation_matrix();
-        let w_body = y.fixed_rows::<3>(OMEGA).into_owned();
-        let q_spin = y.fixed_rows::<4>(SPIN).into_owned();
-        let omega_wheels = p.spin.g * q_spin;
-
-        let mut force = Vec3::new(0.0, 0.0, -p.mass * GRAVITY);
-        let mut moment = Vec3::zeros(); // world, about the centre of mass
-        let mut dy = State::zeros();
-        let mut rim_torque = Vector4::zeros(); // ground on each wheel, about its axle
-        let mut traction_arm = [(0.0, Vec3::zeros()); WHEELS]; // (r_dyn * traction, axle axis)
-
+        let omega_wheels = p.spin.g * y.fixed_rows::<4>(SPIN);
+        let mut c = Contact {
+            kin,
+            rot,
+            force: Vec3::new(0.0, 0.0, -p.mass * GRAVITY),
+            moment: Vec3::zeros(),
+            rim_torque: Vector4::zeros(),
+            traction_arm: [0.0; WHEELS],
+            axle: [Vec3::zeros(); WHEELS],
+            slip_rate: Vector4::zeros(),
+            lateral_rate: Vector4::zeros(),
+            wheels: [WheelOutput::default(); WHEELS],
+        };
         for i in 0..WHEELS {
             if !p.ground_contact {
-                dy[SLIP + i] = -y[SLIP + i] / 0.1;
-                dy[LAT + i] = -y[LAT + i] / 0.1;
+                c.slip_rate[i] = -y[SLIP + i] / 0.1;
+                c.lateral_rate[i] = -y[LAT + i] / 0.1;
+                c.wheels[i] = WheelOutput {
+                    omega: omega_wheels[i],
+                    r_dyn: p.wheels[i].tire.radius,
+                    ..WheelOutput::default()
+                };
                 continue;
             }
             let wheel = &p.wheels[i];
@@ -450,9 +470,9 @@ impl Chassis {
             let heading = rot * Vec3::new(cos_s, sin_s, 0.0);
             let ex = Vec3::new(heading.x, heading.y, 0.0).normalize();
             let ey = Vec3::new(-ex.y, ex.x, 0.0);
-            let contact = Vec3::new(hub.x, hub.y, ground_z) - kin.position;
+            let arm = Vec3::new(hub.x, hub.y, ground_z) - kin.position;
             // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
-            let c = ContactKinematics {
+            let ck = ContactKinematics {
                 deflection,
                 deflection_rate,
                 vx: hub_vel.dot(&ex),
@@ -461,65 +481,67 @@ impl Chassis {
                 slip_state: y[SLIP + i],
                 lateral_state: y[LAT + i],
             };
-            let tf: TireForces = wheel.tire.forces(&p.ground, &c);
+            let tf: TireForces = wheel.tire.forces(&p.ground, &ck);
             let f = ex * (tf.traction + tf.rolling) + ey * tf.lateral + Vec3::z() * tf.normal;
-            force += f;
-            moment += contact.cross(&f);
-            rim_torque[i] = -tf.traction * tf.r_dyn;
-            traction_arm[i] = (tf.traction * tf.r_dyn, rot * Vec3::new(-sin_s, cos_s, 0.0));
-            dy[SLIP + i] = tf.slip_state_rate;
-            dy[LAT + i] = tf.lateral_state_rate;
-            if let Some(out) = report.as_deref_mut() {
-                out[i] = WheelOutput {
-                    omega: omega_wheels[i],
-                    deflection: deflection.max(0.0),
-                    r_dyn: tf.r_dyn,
-                    fx: tf.traction + tf.rolling,
-                    fy: tf.lateral,
-                    fz: tf.normal,
-                    slip: tf.slip,
-                };
-            }
+            c.force += f;
+            c.moment += arm.cross(&f);
+            c.rim_torque[i] = -tf.traction * tf.r_dyn;
+            c.traction_arm[i] = tf.traction * tf.r_dyn;
+            c.axle[i] = rot * Vec3::new(-sin_s, cos_s, 0.0);
+            c.slip_rate[i] = tf.slip_state_rate;
+            c.lateral_rate[i] = tf.lateral_state_rate;
+            c.wheels[i] = WheelOutput {
+                omega: omega_wheels[i],
+                deflection: deflection.max(0.0),
+                r_dyn: tf.r_dyn,
+                fx: tf.traction + tf.rolling,
+                fy: tf.lateral,
+                fz: tf.normal,
+                slip: tf.slip,
+            };
         }
-        if let Some(out) = report.as_deref_mut()
-            && !p.ground_contact
-        {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = WheelOutput {
-                    omega: omega_wheels[i],
-                    r_dyn: p.wheels[i].tire.radius,
-                    ..WheelOutput::default()
-                };
-            }
-        }
+        c
+    }
 
+    /// The state derivative from the ground contact and the held inputs.
+    fn assemble(
+        &self,
+        y: &State,
+        c: &Contact,
+        inputs: &Inputs,
+        extra: &impl Fn(&Kinematics) -> Wrench,
+    ) -> State {
+        let p = &self.params;
+        let (kin, rot) = (&c.kin, &c.rot);
+        let mut force = c.force;
+        let mut moment = c.moment; // world, about the centre of mass
         for (j, wrench) in inputs.ports.iter().enumerate() {
             let r = rot * (p.ports[j] - p.com);
             force += wrench.force;
             moment += r.cross(&wrench.force) + wrench.moment;
         }
-        let e = extra(&kin);
+        let e = extra(kin);
         force += e.force;
         moment += e.moment;
 
         // Wheel spin: M q'' = Q; the body carries the reaction of whatever
         // torque its drivetrain puts on each wheel, I_w w' + r Fx.
-        let q_dot = self.spin_mass_inv * (inputs.spin_torque + p.spin.g.transpose() * rim_torque);
+        let q_dot = self.spin_mass_inv * (inputs.spin_torque + p.spin.g.transpose() * c.rim_torque);
         let omega_dot = p.spin.g * q_dot;
         if p.ground_contact {
             for i in 0..WHEELS {
-                let (arm, axle) = traction_arm[i];
-                let drive = p.wheels[i].tire.spin_inertia * omega_dot[i] + arm;
-                moment -= axle * drive;
+                let drive = p.wheels[i].tire.spin_inertia * omega_dot[i] + c.traction_arm[i];
+                moment -= c.axle[i] * drive;
             }
         }
 
-        let w = w_body;
+        let w = y.fixed_rows::<3>(OMEGA).into_owned();
         let torque_body = rot.transpose() * moment;
         let w_dot = self.inertia_inv * (torque_body - w.cross(&(p.inertia * w)));
         let q = Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
         let q_rate = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
 
+        let mut dy = State::zeros();
         dy.fixed_rows_mut::<3>(POS).copy_from(&kin.velocity);
         dy[QUAT] = q_rate.w;
         dy[QUAT + 1] = q_rate.i;
@@ -527,9 +549,32 @@ impl Chassis {
         dy[QUAT + 3] = q_rate.k;
         dy.fixed_rows_mut::<3>(VEL).copy_from(&(force / p.mass));
         dy.fixed_rows_mut::<3>(OMEGA).copy_from(&w_dot);
+        dy.fixed_rows_mut::<4>(SLIP).copy_from(&c.slip_rate);
+        dy.fixed_rows_mut::<4>(LAT).copy_from(&c.lateral_rate);
         dy.fixed_rows_mut::<4>(SPIN).copy_from(&q_dot);
         dy
     }
+}
+
+/// Gravity and ground forces on a body at one state (see `Chassis::ground_contact`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Contact {
+    /// The state's pose and velocities, and its rotation matrix.
+    kin: Kinematics,
+    rot: Rotation3<f64>,
+    /// Gravity plus tire forces, world, N.
+    force: Vec3,
+    /// Their moment about the centre of mass, world, N m.
+    moment: Vec3,
+    /// Moment of the ground on each wheel about its axle, N m.
+    rim_torque: Vector4<f64>,
+    /// r_dyn * traction of each wheel, N m.
+    traction_arm: [f64; WHEELS],
+    /// Each wheel's axle direction, world.
+    axle: [Vec3; WHEELS],
+    slip_rate: Vector4<f64>,
+    lateral_rate: Vector4<f64>,
+    wheels: [WheelOutput; WHEELS],
 }
 
 /// sin and cos of each wheel's steer angle, once per step.

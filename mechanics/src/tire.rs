@@ -226,12 +226,20 @@ impl Tire {
         };
         // Friction ellipse on the horizontal force.
         let limit = mu.max(mu_y) * normal;
-        let total = traction.hypot(lateral);
-        if total > limit {
-            traction *= limit / total;
-            lateral *= limit / total;
+        let total_sq = traction * traction + lateral * lateral;
+        if total_sq > limit * limit {
+            let scale = limit / total_sq.sqrt();
+            traction *= scale;
+            lateral *= scale;
         }
-        let rolling = -ground.rolling_resistance * normal * (c.vx / ROLLING_FADE_SPEED).tanh();
+        let fade = c.vx / ROLLING_FADE_SPEED;
+        // tanh is exactly +-1 in f64 beyond |x| = 19.1: skip it at working speeds
+        let fade = if fade.abs() > 19.1 {
+            fade.signum()
+        } else {
+            fade.tanh()
+        };
+        let rolling = -ground.rolling_resistance * normal * fade;
         TireForces {
             traction,
             rolling,

@@ -168,6 +168,31 @@ fn a_step_too_large_to_integrate_is_refused_not_run() {
     // 1e6 s at max_step = 1 ms would be 1e9 RK4 steps: refused with a message naming max_step.
     let mut c = Chassis::new(box_body(true, 3e3)).unwrap();
     c.place(0.0, 0.0, 0.0, 0.0, 0.0);
-    let err = c.step(1e6, &Inputs::default(), |_| Wrench::default()).unwrap_err();
+    let err = c
+        .step(1e6, &Inputs::default(), |_| Wrench::default())
+        .unwrap_err();
     assert!(err.contains("max_step"), "{err}");
+}
+
+#[test]
+fn reusing_the_end_of_step_contact_changes_nothing() {
+    // Each step reuses the ground contact evaluated at the end of the previous
+    // one as its first RK4 stage. Dropping that cache (as a mass change does)
+    // must give bit-identical states: it is a pure function of the state.
+    let run = |drop_cache: bool| {
+        let mut c = Chassis::new(box_body(true, 3e3)).unwrap();
+        c.place(0.0, 0.0, 0.2, 1.5, 0.0);
+        let mut inputs = Inputs::default();
+        inputs.steer = [0.1, 0.1, 0.0, 0.0];
+        for k in 0..500 {
+            inputs.ports[0].force = Vec3::new(1000.0 + k as f64, 50.0, -200.0);
+            if drop_cache {
+                let p = c.params().clone();
+                c.set_mass_properties(p.mass, p.inertia, p.com).unwrap();
+            }
+            c.step(1e-3, &inputs, |_| Wrench::default()).unwrap();
+        }
+        (c.kinematics().position, c.kinematics().velocity, c.spin())
+    };
+    assert_eq!(run(false), run(true));
 }
