@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{8ee78e96-87d9-5b1b-99f8-24d36f2d1a30}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{12a46907-37e1-5a64-88e2-653aed5ed438}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tractor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -450,10 +450,10 @@
       <Real unit="N" start="140000" min="1"/>
     </ScalarVariable>
     <ScalarVariable name="governor.kp" valueReference="130" description="proportional gain: drive force per speed error, per unit tractor mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Hz" start="1.2" min="0"/>
+      <Real unit="Hz" start="2" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="governor.ki" valueReference="131" description="integral gain per unit tractor mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" start="0.4" min="0"/>
+      <Real unit="1/s2" start="0.8" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="mfwd_lead" valueReference="132" description="front-axle lead of the mechanical front-wheel drive (0 ... 0.05)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.03" min="-0.1" max="0.1"/>

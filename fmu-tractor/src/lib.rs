@@ -152,7 +152,7 @@ impl Physics for Tractor {
             kp: t.add(
                 Variable::param(
                     "governor.kp",
-                    1.2,
+                    2.0,
                     "Hz",
                     "proportional gain: drive force per speed error, per unit tractor mass",
                 )
@@ -161,7 +161,7 @@ impl Physics for Tractor {
             ki: t.add(
                 Variable::param(
                     "governor.ki",
-                    0.4,
+                    0.8,
                     "1/s2",
                     "integral gain per unit tractor mass",
                 )
