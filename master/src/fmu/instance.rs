@@ -11,7 +11,7 @@ use fmi2_schema::{ModelDescription, VariableKind};
 
 use super::binding::{
     self, Binding, Boolean, CallbackFunctions, Component, FMI2_COSIMULATION, FMI2_FALSE, FMI2_TRUE,
-    Fmi2String, FmuStatePtr, RawStatus, Status,
+    Fmi2String, FmuStatePtr, RawStatus, Status, ValueReference,
 };
 use super::{Fmu, FmuError};
 use crate::slave::{Slave, SlaveError, SlaveResult};
@@ -975,107 +975,44 @@ impl Slave for FmuSlave {
     }
 
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> SlaveResult<()> {
-        self.check_len("fmi2GetReal", vrs.len(), values.len())?;
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        let mark = self.begin("fmi2GetReal")?;
-        // SAFETY: vrs and values have the same length; live instance,
-        // serialised by &mut self.
-        let raw = unsafe {
-            (self.binding.functions.get_real)(
-                self.c(),
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_mut_ptr(),
-            )
-        };
-        self.finish("fmi2GetReal", raw, mark).map(drop)
+        let f = self.binding.functions.get_real;
+        self.get_values("fmi2GetReal", f, vrs, values)
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> SlaveResult<()> {
-        self.check_len("fmi2SetReal", vrs.len(), values.len())?;
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        let mark = self.begin("fmi2SetReal")?;
-        // SAFETY: vrs and values have the same length; live instance,
-        // serialised by &mut self.
-        let raw = unsafe {
-            (self.binding.functions.set_real)(self.c(), vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.finish("fmi2SetReal", raw, mark).map(drop)
+        let f = self.binding.functions.set_real;
+        self.set_values("fmi2SetReal", f, vrs, values)
     }
 
     fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> SlaveResult<()> {
-        self.check_len("fmi2GetInteger", vrs.len(), values.len())?;
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        let mark = self.begin("fmi2GetInteger")?;
-        // SAFETY: vrs and values have the same length (i32 is C int);
-        // live instance, serialised by &mut self.
-        let raw = unsafe {
-            (self.binding.functions.get_integer)(
-                self.c(),
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_mut_ptr(),
-            )
-        };
-        self.finish("fmi2GetInteger", raw, mark).map(drop)
+        let f = self.binding.functions.get_integer;
+        self.get_values("fmi2GetInteger", f, vrs, values)
     }
 
     fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> SlaveResult<()> {
-        self.check_len("fmi2SetInteger", vrs.len(), values.len())?;
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        let mark = self.begin("fmi2SetInteger")?;
-        // SAFETY: vrs and values have the same length (i32 is C int);
-        // live instance, serialised by &mut self.
-        let raw = unsafe {
-            (self.binding.functions.set_integer)(self.c(), vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.finish("fmi2SetInteger", raw, mark).map(drop)
+        let f = self.binding.functions.set_integer;
+        self.set_values("fmi2SetInteger", f, vrs, values)
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> SlaveResult<()> {
+        // fmi2Boolean is a C int: go through a reused scratch buffer
         self.check_len("fmi2GetBoolean", vrs.len(), values.len())?;
-        if vrs.is_empty() {
-            return Ok(());
-        }
         let mut scratch = std::mem::take(&mut self.bool_scratch);
         scratch.clear();
         scratch.resize(vrs.len(), FMI2_FALSE);
-        let mark = self.begin("fmi2GetBoolean");
-        let result = mark.and_then(|mark| {
-            // SAFETY: vrs and scratch have the same length of C ints; live
-            // instance, serialised by &mut self.
-            let raw = unsafe {
-                (self.binding.functions.get_boolean)(
-                    self.c(),
-                    vrs.as_ptr(),
-                    vrs.len(),
-                    scratch.as_mut_ptr(),
-                )
-            };
-            self.finish("fmi2GetBoolean", raw, mark)
-        });
+        let f = self.binding.functions.get_boolean;
+        let result = self.get_values("fmi2GetBoolean", f, vrs, &mut scratch);
         if result.is_ok() {
             for (v, b) in values.iter_mut().zip(&scratch) {
                 *v = *b != FMI2_FALSE;
             }
         }
         self.bool_scratch = scratch;
-        result.map(drop)
+        result
     }
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> SlaveResult<()> {
         self.check_len("fmi2SetBoolean", vrs.len(), values.len())?;
-        if vrs.is_empty() {
-            return Ok(());
-        }
         let mut scratch = std::mem::take(&mut self.bool_scratch);
         scratch.clear();
         scratch.extend(
@@ -1083,22 +1020,56 @@ impl Slave for FmuSlave {
                 .iter()
                 .map(|&b| if b { FMI2_TRUE } else { FMI2_FALSE }),
         );
-        let mark = self.begin("fmi2SetBoolean");
-        let result = mark.and_then(|mark| {
-            // SAFETY: vrs and scratch have the same length of C ints; live
-            // instance, serialised by &mut self.
-            let raw = unsafe {
-                (self.binding.functions.set_boolean)(
-                    self.c(),
-                    vrs.as_ptr(),
-                    vrs.len(),
-                    scratch.as_ptr(),
-                )
-            };
-            self.finish("fmi2SetBoolean", raw, mark)
-        });
+        let f = self.binding.functions.set_boolean;
+        let result = self.set_values("fmi2SetBoolean", f, vrs, &scratch);
         self.bool_scratch = scratch;
-        result.map(drop)
+        result
+    }
+}
+
+/// fmi2GetReal / fmi2GetInteger / fmi2GetBoolean, by element type.
+type GetFn<T> = unsafe extern "C" fn(Component, *const ValueReference, usize, *mut T) -> RawStatus;
+/// fmi2SetReal / fmi2SetInteger / fmi2SetBoolean, by element type.
+type SetFn<T> =
+    unsafe extern "C" fn(Component, *const ValueReference, usize, *const T) -> RawStatus;
+
+impl FmuSlave {
+    /// One typed getter call: lengths checked, status and log turned into a result.
+    fn get_values<T>(
+        &mut self,
+        call: &str,
+        f: GetFn<T>,
+        vrs: &[u32],
+        values: &mut [T],
+    ) -> SlaveResult<()> {
+        self.check_len(call, vrs.len(), values.len())?;
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        let mark = self.begin(call)?;
+        // SAFETY: `f` is this library's getter for element type T; vrs and
+        // values have the same length; live instance, serialised by &mut self.
+        let raw = unsafe { f(self.c(), vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        self.finish(call, raw, mark).map(drop)
+    }
+
+    /// One typed setter call, as [`FmuSlave::get_values`].
+    fn set_values<T>(
+        &mut self,
+        call: &str,
+        f: SetFn<T>,
+        vrs: &[u32],
+        values: &[T],
+    ) -> SlaveResult<()> {
+        self.check_len(call, vrs.len(), values.len())?;
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        let mark = self.begin(call)?;
+        // SAFETY: `f` is this library's setter for element type T; vrs and
+        // values have the same length; live instance, serialised by &mut self.
+        let raw = unsafe { f(self.c(), vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.finish(call, raw, mark).map(drop)
     }
 }
 
