@@ -4,7 +4,7 @@
 //!   generated `modelDescription/<id>.xml`, committed, checked by a test);
 //! - `demo`: package, then run the default layout (seed 000's unit) with the
 //!   master, writing `results/`;
-//! - `test`: every test: cargo tests, packaging, and the fmpy tests in a
+//! - `test`: every test: packaging, cargo tests, and the fmpy tests in a
 //!   local Python venv (`.venv`).
 
 use std::fs;
@@ -126,8 +126,9 @@ fn venv_python() -> Result<PathBuf> {
 }
 
 fn test() -> Result {
-    run(cargo().args(["test", "--workspace"]))?;
+    // the master's layout tests run the packaged FMUs: package first
     package()?;
+    run(cargo().args(["test", "--workspace"]))?;
     let python = venv_python()?;
     run(Command::new(python).args(["-m", "pytest", "tests/python", "-q"]))
 }
