@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{12a46907-37e1-5a64-88e2-653aed5ed438}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{4eeac04c-535d-5920-9adf-eeb9cc17860f}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tractor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -49,6 +49,9 @@
     </Unit>
     <Unit name="1/s2">
       <BaseUnit s="-2"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -449,22 +452,28 @@
     <ScalarVariable name="max_drive_force" valueReference="129" description="largest drive force the transmission delivers (low-speed torque limit)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="140000" min="1"/>
     </ScalarVariable>
-    <ScalarVariable name="governor.kp" valueReference="130" description="proportional gain: drive force per speed error, per unit tractor mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Hz" start="2" min="0"/>
+    <ScalarVariable name="governor.kp" valueReference="130" description="proportional gain of the engine governor: drive force per rim-speed error, per unit tractor mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" start="6" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="governor.ki" valueReference="131" description="integral gain per unit tractor mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" start="0.8" min="0"/>
+      <Real unit="1/s2" start="4" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="mfwd_lead" valueReference="132" description="front-axle lead of the mechanical front-wheel drive (0 ... 0.05)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="governor.ground_gain" valueReference="132" description="gain of the slow ground-speed loop that trims the rim-speed set point for slip" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" start="0.3" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="governor.max_accel" valueReference="133" description="largest rate at which the speed set point follows speed_ref (acceleration setting)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="1" min="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="mfwd_lead" valueReference="134" description="front-axle lead of the mechanical front-wheel drive (0 ... 0.05)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.03" min="-0.1" max="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="drivetrain_inertia" valueReference="133" description="engine and gearbox inertia seen at the rear axle" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="drivetrain_inertia" valueReference="135" description="engine and gearbox inertia seen at the rear axle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" start="6000" min="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="drive_force" valueReference="134" description="drive force the governor commands (rear-axle torque / rear radius)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="drive_force" valueReference="136" description="drive force the governor commands (rear-axle torque / rear radius)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="drive_power" valueReference="135" description="power delivered to the axles" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="drive_power" valueReference="137" description="power delivered to the axles" causality="output" variability="continuous" initial="calculated">
       <Real unit="W"/>
     </ScalarVariable>
   </ModelVariables>
@@ -536,8 +545,8 @@
       <Unknown index="123"/>
       <Unknown index="124"/>
       <Unknown index="125"/>
-      <Unknown index="135"/>
-      <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="60"/>
@@ -606,8 +615,8 @@
       <Unknown index="123"/>
       <Unknown index="124"/>
       <Unknown index="125"/>
-      <Unknown index="135"/>
-      <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

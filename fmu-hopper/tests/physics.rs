@@ -39,10 +39,11 @@ fn product_falls_by_the_integral_of_seed_outflow() {
     h.run(500, 0.01);
     h.set("seed_outflow", 4.0);
     h.run(250, 0.01);
-    // then none for 3 s, so the lighter body settles (while the mass falls
-    // it rises slowly on its tires, and the damper then carries ~1e-6 of the load)
+    // then none for 10 s, so the lighter body settles (while the mass falls
+    // it rises slowly on its tires; the stop of the flow leaves a bounce of
+    // ~1e-5 of the load that decays with the tires' ~3 % damping ratio)
     h.set("seed_outflow", 0.0);
-    h.run(300, 0.01);
+    h.run(1000, 0.01);
     assert_relative_eq!(h.get("product_mass"), m0 - 110.0, max_relative = 1e-12);
     assert_relative_eq!(h.get("total_mass"), FULL_MASS - 110.0, max_relative = 1e-12);
     // the body integrates with that mass, and still rests on its tires

@@ -25,6 +25,9 @@ pub struct TractorVars {
     max_drive_force: Vr,
     kp: Vr,
     ki: Vr,
+    ground_gain: Vr,
+    max_accel: Vr,
+    v0: Vr,
     lead: Vr,
     drivetrain_inertia: Vr,
     drive_force: Vr,
@@ -42,8 +45,16 @@ pub struct Tractor {
     max_drive_force: f64,
     kp: f64,
     ki: f64,
-    /// Integral of the speed error, m.
+    /// Ground-speed loop gain, 1/s.
+    ground_gain: f64,
+    /// Integral of the rim-speed error, m.
     integral: f64,
+    /// What the ground-speed loop adds to the rim-speed set point (the slip), m/s.
+    slip_correction: f64,
+    /// Largest rate of change of the speed set point, m/s^2.
+    max_accel: f64,
+    /// Speed set point, following speed_ref at most at max_accel, m/s.
+    setpoint: f64,
     /// Torque on the drivetrain coordinate (rear-axle equivalent), N m.
     torque: f64,
     /// Commanded drive force, N.
@@ -152,21 +163,40 @@ impl Physics for Tractor {
             kp: t.add(
                 Variable::param(
                     "governor.kp",
-                    2.0,
+                    6.0,
                     "Hz",
-                    "proportional gain: drive force per speed error, per unit tractor mass",
+                    "proportional gain of the engine governor: drive force per rim-speed error, per unit tractor mass",
                 )
                 .min(0.0),
             ),
             ki: t.add(
                 Variable::param(
                     "governor.ki",
-                    0.8,
+                    4.0,
                     "1/s2",
                     "integral gain per unit tractor mass",
                 )
                 .min(0.0),
             ),
+            ground_gain: t.add(
+                Variable::param(
+                    "governor.ground_gain",
+                    0.3,
+                    "Hz",
+                    "gain of the slow ground-speed loop that trims the rim-speed set point for slip",
+                )
+                .min(0.0),
+            ),
+            max_accel: t.add(
+                Variable::param(
+                    "governor.max_accel",
+                    1.0,
+                    "m/s2",
+                    "largest rate at which the speed set point follows speed_ref (acceleration setting)",
+                )
+                .min(0.01),
+            ),
+            v0: t.find("v0").expect("the common variables declare v0"),
             lead: t.add(
                 Variable::param(
                     "mfwd_lead",
@@ -235,7 +265,11 @@ impl Physics for Tractor {
             max_drive_force: values[v.max_drive_force],
             kp: values[v.kp],
             ki: values[v.ki],
+            ground_gain: values[v.ground_gain],
             integral: 0.0,
+            slip_correction: 0.0,
+            max_accel: values[v.max_accel],
+            setpoint: values[v.v0],
             torque: 0.0,
             drive_force: 0.0,
             drive_power: 0.0,
@@ -264,12 +298,34 @@ impl Physics for Tractor {
             0.0,
         ];
 
-        // Governor: PI on ground speed, limited by traction force and engine power.
+        // Governor, in two loops. The engine governor is a PI on the rim speed
+        // of the rear axle (the drivetrain coordinate it drives, so the loop is
+        // collocated and cannot excite the tire / drivetrain modes); a slow
+        // ground-speed loop (radar) adds to its set point the slip the tires
+        // need, so the tractor holds `speed_ref` over the ground. The drive
+        // force is limited by the transmission and by engine power.
+        let speed_ref = values[v.speed_ref];
         let speed = chassis.kinematics().forward_speed();
-        let error = values[v.speed_ref] - speed;
         let wheels = chassis.wheels();
         let r_rear = 0.5 * (wheels[2].r_dyn + wheels[3].r_dyn);
         let omega_axle = chassis.spin()[0];
+        // the set point follows speed_ref at most at max_accel (the
+        // transmission's acceleration setting); the slip trim learns only once
+        // it has arrived, so it does not wind up while the unit accelerates
+        let dv = self.max_accel * step;
+        let arrived = (speed_ref - self.setpoint).abs() <= dv;
+        self.setpoint = if arrived {
+            speed_ref
+        } else {
+            self.setpoint + dv.copysign(speed_ref - self.setpoint)
+        };
+        if arrived {
+            let slip_limit = 0.3 * speed_ref.abs() + 0.2;
+            self.slip_correction = (self.slip_correction
+                + self.ground_gain * (speed_ref - speed) * step)
+                .clamp(-slip_limit, slip_limit);
+        }
+        let error = self.setpoint + self.slip_correction - omega_axle * r_rear;
         let demand = self.mass * (self.kp * error + self.ki * self.integral);
         let mut force = demand.clamp(-self.max_drive_force, self.max_drive_force);
         let available = self.efficiency * self.engine_power;

@@ -4,8 +4,11 @@
 //! - [`fmu`]: loading FMUs (archive, modelDescription, binary) as slaves;
 //! - [`layout`]: the connection file, parsed and checked;
 //! - [`coupling`]: hinges, placement, and the Jacobi / Gauss-Seidel algorithms;
-//! - [`observe`]: results (CSV, summary, plots).
+//! - [`observe`]: results (CSV, summary, plots);
+//! - [`analysis`]: many runs of a layout: parameter sweeps, frequency
+//!   response.
 
+pub mod analysis;
 pub mod coupling;
 pub mod execution;
 pub mod fmu;

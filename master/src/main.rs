@@ -9,9 +9,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+use master::analysis::sweep::AnalysisError;
+use master::analysis::{self, Combine, FmuSet, FreqOptions, SetAxis, SweepOptions};
 use master::execution::{Execution, RunOptions};
 use master::fmu::{self, Fmu};
-use master::layout::{self, Algorithm, Layout, LayoutError, Resolved};
+use master::layout::{self, Algorithm, Layout, LayoutError, Resolved, VarRef};
 use master::observe::plot::{PlotFormat, PlotObserver, plot_columns};
 use master::observe::{CsvObserver, Observer};
 use master::slave::Slave;
@@ -118,6 +120,109 @@ enum Command {
         #[arg(long)]
         parallel: bool,
     },
+    /// Run a layout for every combination of parameter values, in parallel.
+    ///
+    /// Each --set ELEMENT.PARAM=VALUES is an axis; VALUES is a comma list
+    /// (`0.10,0.12`) or an inclusive range START:STOP:STEP (`0.10:0.16:0.02`);
+    /// ELEMENT `*` sets the parameter on every element. The runs are the
+    /// Cartesian product of the axes (--zip: axes of equal length vary
+    /// together), each an independent execution with its own FMU instances,
+    /// run on all cores. Overrides go through the layout's checks (an unknown
+    /// or unsettable variable is an error naming it, before anything runs).
+    /// Writes DIR/sweep.csv (one row per run: the set values, status, final
+    /// values of the --final columns, each hinge's largest gap, wall time)
+    /// and DIR/runs/run_NNN.csv (the recorded columns of each run).
+    Sweep {
+        /// The layout (connection) file.
+        layout: PathBuf,
+        /// ELEMENT.PARAM=V1,V2,... or ELEMENT.PARAM=START:STOP:STEP (repeatable).
+        #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
+        sets: Vec<String>,
+        /// Vary the --set axes together instead of taking their product.
+        #[arg(long)]
+        zip: bool,
+        /// Output folder [default: results/sweep-<layout name>].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Recorded columns whose final values go into the table (patterns,
+        /// comma or space separated) [default: *.x,*.y,*.yaw,*.speed].
+        #[arg(long = "final", value_name = "PATTERNS")]
+        finals: Option<String>,
+        /// Stop time, s (overrides the layout's).
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Threads [default: one per core]; 1 runs one after the other.
+        #[arg(long, short)]
+        jobs: Option<usize>,
+        /// Do not write the per-run CSVs.
+        #[arg(long)]
+        no_runs: bool,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Frequency response (AFR, PFR) of an output to a harmonic input.
+    ///
+    /// For each angular frequency w (rad/s = s^-1, the unit of seed 001; a
+    /// list with the suffix Hz is converted, w = 2 pi f) the input is driven
+    /// with OFFSET + A sin(w t) (OFFSET: the value of the constant signal
+    /// the layout had on the input, else 0), the run lasts
+    /// max(--settle, --settle-periods * 2 pi/w) + --periods * 2 pi/w, and
+    /// over the last --periods whole periods input and output are each fitted
+    /// by least squares with sine + cosine + offset + linear drift (the drift
+    /// takes up the trend of a heading, which integrates the yaw rate). AFR =
+    /// output amplitude / input amplitude, PFR = output phase - input phase
+    /// (degrees, unwrapped along frequency). One run per frequency (and per
+    /// --set case: one curve each), in parallel. Writes DIR/freqresp.csv
+    /// (w, f, AFR, PFR, fit details), DIR/afr_unity.csv (the frequency where
+    /// AFR = 1, per curve) and DIR/bode.svg (AFR and PFR against w).
+    Freqresp {
+        /// The layout (connection) file.
+        layout: PathBuf,
+        /// The driven input, ELEMENT.VARIABLE.
+        #[arg(long)]
+        input: String,
+        /// The measured output, ELEMENT.VARIABLE.
+        #[arg(long)]
+        output: String,
+        /// Frequencies: START:STOP:STEP or W1,W2,... in rad/s; append Hz for
+        /// cycles per second (e.g. 0.01:0.08:0.01Hz).
+        #[arg(long)]
+        freq: String,
+        /// Amplitude of the input, in its unit (rad for a steering angle).
+        #[arg(long)]
+        amplitude: f64,
+        /// Shortest settling time before the fitted window, s.
+        #[arg(long, default_value_t = 30.0)]
+        settle: f64,
+        /// Settle at least this many periods.
+        #[arg(long, default_value_t = 1.0)]
+        settle_periods: f64,
+        /// Whole periods fitted.
+        #[arg(long, default_value_t = 2)]
+        periods: u32,
+        /// ELEMENT.PARAM=VALUES, as for `sweep`: one response curve per case.
+        #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
+        sets: Vec<String>,
+        /// Vary the --set axes together instead of taking their product.
+        #[arg(long)]
+        zip: bool,
+        /// Output folder [default: results/freqresp-<layout name>].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Image format of the Bode plot.
+        #[arg(long, value_enum, default_value = "svg")]
+        plot_format: Format,
+        /// Also write each run's CSV (DIR/runs/).
+        #[arg(long)]
+        runs: bool,
+        /// Threads [default: one per core].
+        #[arg(long, short)]
+        jobs: Option<usize>,
+        /// No progress bar, no table on stdout.
+        #[arg(long, short)]
+        quiet: bool,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -174,6 +279,60 @@ fn main() -> ExitCode {
             no_record,
             parallel,
         } => cmd_bench(layout, stop, step, repeat, no_record, parallel),
+        Command::Sweep {
+            layout,
+            sets,
+            zip,
+            out,
+            finals,
+            stop,
+            jobs,
+            no_runs,
+            quiet,
+        } => cmd_sweep(SweepArgs {
+            layout,
+            sets,
+            zip,
+            out,
+            finals,
+            stop,
+            jobs,
+            no_runs,
+            quiet,
+        }),
+        Command::Freqresp {
+            layout,
+            input,
+            output,
+            freq,
+            amplitude,
+            settle,
+            settle_periods,
+            periods,
+            sets,
+            zip,
+            out,
+            plot_format,
+            runs,
+            jobs,
+            quiet,
+        } => cmd_freqresp(FreqArgs {
+            layout,
+            input,
+            output,
+            freq,
+            amplitude,
+            settle,
+            settle_periods,
+            periods,
+            sets,
+            zip,
+            out,
+            plot_format,
+            runs,
+            jobs,
+            quiet,
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -501,6 +660,187 @@ fn cmd_bench(
     println!("recorded          {} rows", s.rows);
     for h in &s.hinges {
         println!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3);
+    }
+    Ok(())
+}
+
+impl From<AnalysisError> for Failure {
+    fn from(e: AnalysisError) -> Self {
+        let code = match e {
+            AnalysisError::Layout { .. } | AnalysisError::Usage(_) => 2,
+            AnalysisError::Io(_) => 1,
+        };
+        Failure {
+            message: e.to_string(),
+            code,
+        }
+    }
+}
+
+fn layout_stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "layout".into())
+}
+
+fn parse_axes(sets: &[String]) -> Result<Vec<SetAxis>, Failure> {
+    sets.iter()
+        .map(|s| {
+            SetAxis::parse(s).map_err(|m| Failure {
+                message: m,
+                code: 2,
+            })
+        })
+        .collect()
+}
+
+struct SweepArgs {
+    layout: PathBuf,
+    sets: Vec<String>,
+    zip: bool,
+    out: Option<PathBuf>,
+    finals: Option<String>,
+    stop: Option<f64>,
+    jobs: Option<usize>,
+    no_runs: bool,
+    quiet: bool,
+}
+
+fn cmd_sweep(a: SweepArgs) -> Result<(), Failure> {
+    let layout = Layout::load(&a.layout)?;
+    let out = a.out.unwrap_or_else(|| {
+        PathBuf::from("results").join(format!("sweep-{}", layout_stem(&a.layout)))
+    });
+    let opts = SweepOptions {
+        axes: parse_axes(&a.sets)?,
+        combine: if a.zip {
+            Combine::Zip
+        } else {
+            Combine::Product
+        },
+        out: Some(out),
+        per_run_csv: !a.no_runs,
+        finals: a
+            .finals
+            .map(|f| {
+                f.split(|c: char| c == ',' || c.is_whitespace())
+                    .filter(|s| !s.is_empty())
+                    .map(String::from)
+                    .collect()
+            })
+            .unwrap_or_default(),
+        jobs: a.jobs,
+        stop: a.stop,
+        progress: !a.quiet,
+    };
+    let mut fmus = FmuSet::default();
+    let table = analysis::sweep(&layout, &opts, &mut fmus)?;
+    let failed = table.rows.iter().filter(|r| r.status != "ok").count();
+    if !a.quiet {
+        let header = table.header();
+        let shown = header.len().min(3 + table.set_names.len() + 4);
+        println!("{}", header[..shown].join("  "));
+        for r in &table.rows {
+            let f = table.fields(r);
+            println!("{}", f[..shown].join("  "));
+        }
+        if let Some(p) = &table.path {
+            eprintln!(
+                "{} runs ({} failed); table {}",
+                table.rows.len(),
+                failed,
+                p.display()
+            );
+        }
+    }
+    if failed > 0 {
+        return Err(Failure::new(format!(
+            "{failed} of {} runs failed (see the status column)",
+            table.rows.len()
+        )));
+    }
+    Ok(())
+}
+
+struct FreqArgs {
+    layout: PathBuf,
+    input: String,
+    output: String,
+    freq: String,
+    amplitude: f64,
+    settle: f64,
+    settle_periods: f64,
+    periods: u32,
+    sets: Vec<String>,
+    zip: bool,
+    out: Option<PathBuf>,
+    plot_format: Format,
+    runs: bool,
+    jobs: Option<usize>,
+    quiet: bool,
+}
+
+fn cmd_freqresp(a: FreqArgs) -> Result<(), Failure> {
+    let usage = |m: String| Failure {
+        message: m,
+        code: 2,
+    };
+    let var = |flag: &str, s: &str| {
+        VarRef::parse(s).ok_or_else(|| usage(format!("--{flag} {s}: expected ELEMENT.VARIABLE")))
+    };
+    let input = var("input", &a.input)?;
+    let output = var("output", &a.output)?;
+    let omegas = analysis::parse_frequencies(&a.freq).map_err(usage)?;
+    let layout = Layout::load(&a.layout)?;
+    let out = a.out.unwrap_or_else(|| {
+        PathBuf::from("results").join(format!("freqresp-{}", layout_stem(&a.layout)))
+    });
+    let mut opts = FreqOptions::new(input, output, omegas, a.amplitude);
+    opts.settle = a.settle;
+    opts.settle_periods = a.settle_periods;
+    opts.periods = a.periods;
+    opts.axes = parse_axes(&a.sets)?;
+    opts.combine = if a.zip {
+        Combine::Zip
+    } else {
+        Combine::Product
+    };
+    opts.jobs = a.jobs;
+    opts.out = Some(out);
+    opts.runs_csv = a.runs;
+    opts.plot = Some(match a.plot_format {
+        Format::Svg => PlotFormat::Svg,
+        Format::Png => PlotFormat::Png,
+    });
+    opts.progress = !a.quiet;
+    let mut fmus = FmuSet::default();
+    let report = analysis::frequency_response(&layout, &opts, &mut fmus)?;
+    let mut failed = 0;
+    for c in &report.curves {
+        failed += c.points.iter().filter(|p| p.error.is_some()).count();
+        if a.quiet {
+            continue;
+        }
+        println!("# {}", c.label());
+        println!("omega_rad_s  AFR  PFR_deg");
+        for p in &c.points {
+            match &p.error {
+                None => println!("{:.4}  {:.4}  {:.2}", p.omega, p.afr, p.pfr_deg),
+                Some(e) => println!("{:.4}  failed: {e}", p.omega),
+            }
+        }
+        match c.omega_unity {
+            Some(w) => println!("AFR = 1 at omega = {w:.4} rad/s"),
+            None => println!("AFR does not cross 1 in this range"),
+        }
+    }
+    if !a.quiet {
+        for f in &report.written {
+            eprintln!("wrote       {}", f.display());
+        }
+    }
+    if failed > 0 {
+        return Err(Failure::new(format!("{failed} frequency runs failed")));
     }
     Ok(())
 }

@@ -442,7 +442,6 @@ impl Chassis {
             force: Vec3::new(0.0, 0.0, -p.mass * GRAVITY),
             moment: Vec3::zeros(),
             rim_torque: Vector4::zeros(),
-            traction_arm: [0.0; WHEELS],
             axle: [Vec3::zeros(); WHEELS],
             slip_rate: Vector4::zeros(),
             lateral_rate: Vector4::zeros(),
@@ -484,9 +483,14 @@ impl Chassis {
             let tf: TireForces = wheel.tire.forces(&p.ground, &ck);
             let f = ex * (tf.traction + tf.rolling) + ey * tf.lateral + Vec3::z() * tf.normal;
             c.force += f;
-            c.moment += arm.cross(&f);
+            // Traction, side and normal forces act on the body at the contact
+            // (the bearing carries their moments, except the one about the
+            // axle, which spins the wheel: see `assemble`). Rolling resistance
+            // is the normal force's offset inside the tire: it reaches the
+            // body as a force at the hub.
+            let rolling = ex * tf.rolling;
+            c.moment += arm.cross(&(f - rolling)) + r.cross(&rolling);
             c.rim_torque[i] = -tf.traction * tf.r_dyn;
-            c.traction_arm[i] = tf.traction * tf.r_dyn;
             c.axle[i] = rot * Vec3::new(-sin_s, cos_s, 0.0);
             c.slip_rate[i] = tf.slip_state_rate;
             c.lateral_rate[i] = tf.lateral_state_rate;
@@ -524,14 +528,17 @@ impl Chassis {
         force += e.force;
         moment += e.moment;
 
-        // Wheel spin: M q'' = Q; the body carries the reaction of whatever
-        // torque its drivetrain puts on each wheel, I_w w' + r Fx.
+        // Wheel spin: M q'' = Q. The body carries the reaction of the drive
+        // torque tau it puts on each wheel, while the traction at the contact
+        // already pushes the body with the moment r Fx about the axle; of the
+        // two, what is left on the body is -I_w w' about the axle
+        // (tau = I_w w' + r Fx). Counting both tau and the contact moment
+        // would transfer the drive torque's pitch moment twice.
         let q_dot = self.spin_mass_inv * (inputs.spin_torque + p.spin.g.transpose() * c.rim_torque);
         let omega_dot = p.spin.g * q_dot;
         if p.ground_contact {
             for i in 0..WHEELS {
-                let drive = p.wheels[i].tire.spin_inertia * omega_dot[i] + c.traction_arm[i];
-                moment -= c.axle[i] * drive;
+                moment -= c.axle[i] * (p.wheels[i].tire.spin_inertia * omega_dot[i]);
             }
         }
 
@@ -568,8 +575,6 @@ struct Contact {
     moment: Vec3,
     /// Moment of the ground on each wheel about its axle, N m.
     rim_torque: Vector4<f64>,
-    /// r_dyn * traction of each wheel, N m.
-    traction_arm: [f64; WHEELS],
     /// Each wheel's axle direction, world.
     axle: [Vec3; WHEELS],
     slip_rate: Vector4<f64>,

@@ -259,7 +259,6 @@ fn decode_xml(bytes: Vec<u8>) -> Result<String, String> {
     String::from_utf8(bytes).map_err(|e| format!("not UTF-8: {e}"))
 }
 
-
 /// `binaries/linux64/<id>.so`, refusing identifiers that are not plain file
 /// names.
 fn binary_path(dir: &Path, model_identifier: &str) -> Result<PathBuf, String> {

@@ -1,6 +1,7 @@
 //! Plots of a run (`master run --plot DIR`): trajectories (x-y) of all
-//! elements, speeds, wheel speeds, tyre deflections and hinge forces, as SVG
-//! (or PNG) files in DIR.
+//! elements, their centres' world coordinates X, Y, Z against time, speeds,
+//! wheel speeds, tyre deflections, dynamic wheel radii and hinge forces, as
+//! SVG (or PNG) files in DIR.
 //!
 //! Labels need a TrueType font: the first of `$MASTER_PLOT_FONT` and a few
 //! common system fonts (DejaVu Sans, Liberation Sans, ...) is used.
@@ -35,8 +36,9 @@ pub struct PlotObserver {
     pub written: Vec<PathBuf>,
 }
 
-/// The columns the plots need: `x`, `y`, `speed`, `wheel[i].omega`,
-/// `wheel[i].deflection` outputs of every element, and every hinge's force.
+/// The columns the plots need: `x`, `y`, `z`, `speed`, `wheel[i].omega`,
+/// `wheel[i].deflection`, `wheel[i].r_dyn` outputs of every element, and
+/// every hinge's force.
 pub fn plot_columns(resolved: &Resolved) -> Vec<Column> {
     use crate::layout::check::{VarId, VarType};
     use fmi2_schema::{Causality, VariableKind};
@@ -47,9 +49,11 @@ pub fn plot_columns(resolved: &Resolved) -> Vec<Column> {
                 continue;
             }
             let n = v.name.as_str();
-            let wanted = matches!(n, "x" | "y" | "speed")
+            let wanted = matches!(n, "x" | "y" | "z" | "speed")
                 || (n.starts_with("wheel[")
-                    && (n.ends_with("].omega") || n.ends_with("].deflection")));
+                    && (n.ends_with("].omega")
+                        || n.ends_with("].deflection")
+                        || n.ends_with("].r_dyn")));
             if wanted {
                 out.push(Column::Var {
                     id: VarId {
@@ -161,6 +165,26 @@ impl PlotObserver {
                 .map(|(n, c)| (n, self.series(c)))
                 .collect()
         };
+        // world coordinates of the centres against time, one chart per axis
+        for (coord, file, title, y_label) in [
+            ("x", "com_x", "Centres of mass: X (world)", "X [m]"),
+            ("y", "com_y", "Centres of mass: Y (world)", "Y [m]"),
+            ("z", "com_z", "Centres of mass: Z (world)", "Z [m]"),
+        ] {
+            let cols: Vec<(String, usize)> = self
+                .elements
+                .iter()
+                .filter_map(|e| {
+                    self.column(&format!("{e}.{coord}"))
+                        .map(|c| (format!("{e}.{coord}"), c))
+                })
+                .collect();
+            // at least 1 m: a straight run's flat Y shows as a line at 0
+            charts.push(
+                Chart::new(file, title, "t [s]", y_label, time_series(cols), false)
+                    .with_min_y_span(1.0),
+            );
+        }
         let speeds: Vec<(String, usize)> = self
             .elements
             .iter()
@@ -201,6 +225,14 @@ impl PlotObserver {
             "t [s]",
             "deflection [mm]",
             defl,
+            false,
+        ));
+        charts.push(Chart::new(
+            "wheel_radii",
+            "Dynamic wheel radii",
+            "t [s]",
+            "r_dyn [m]",
+            time_series(self.wheel_columns("].r_dyn")),
             false,
         ));
         let mut forces = Vec::new();
@@ -252,6 +284,9 @@ struct Chart {
     y_label: &'static str,
     series: Vec<(String, Vec<(f64, f64)>)>,
     equal_axes: bool,
+    /// Smallest span of the y axis (a flat series is drawn inside it
+    /// instead of magnifying its rounding noise).
+    min_y_span: f64,
 }
 
 impl Chart {
@@ -270,7 +305,13 @@ impl Chart {
             y_label,
             series,
             equal_axes,
+            min_y_span: 0.0,
         }
+    }
+
+    fn with_min_y_span(mut self, span: f64) -> Self {
+        self.min_y_span = span;
+        self
     }
 
     fn ranges(&self) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
@@ -287,6 +328,10 @@ impl Chart {
         if !x.0.is_finite() {
             x = (0.0, 1.0);
             y = (0.0, 1.0);
+        }
+        if y.1 - y.0 < self.min_y_span {
+            let c = (y.0 + y.1) / 2.0;
+            y = (c - self.min_y_span / 2.0, c + self.min_y_span / 2.0);
         }
         let pad = |(lo, hi): (f64, f64)| {
             let span = (hi - lo).max(1e-9 * hi.abs().max(1.0)).max(1e-6);
@@ -307,6 +352,39 @@ impl Chart {
         (x.0..x.1, y.0..y.1)
     }
 
+    /// The corner of the plot area where the legend hides the fewest points
+    /// (upper right when there is a tie).
+    fn legend_corner(
+        &self,
+        xr: &std::ops::Range<f64>,
+        yr: &std::ops::Range<f64>,
+    ) -> SeriesLabelPosition {
+        // the legend box: about 30 % of the width, one line per series of
+        // about 3.5 % of the height
+        let w = 0.30;
+        let h = (0.035 * self.series.len() as f64 + 0.03).min(0.9);
+        let corners = [
+            (SeriesLabelPosition::UpperRight, 1.0 - w, 1.0 - h),
+            (SeriesLabelPosition::UpperLeft, 0.0, 1.0 - h),
+            (SeriesLabelPosition::LowerRight, 1.0 - w, 0.0),
+            (SeriesLabelPosition::LowerLeft, 0.0, 0.0),
+        ];
+        let (sx, sy) = (xr.end - xr.start, yr.end - yr.start);
+        let mut counts = [0usize; 4];
+        for (_, pts) in &self.series {
+            for &(a, b) in pts {
+                let (u, v) = ((a - xr.start) / sx, (b - yr.start) / sy);
+                for (k, &(_, u0, v0)) in corners.iter().enumerate() {
+                    if (u0..=u0 + w).contains(&u) && (v0..=v0 + h).contains(&v) {
+                        counts[k] += 1;
+                    }
+                }
+            }
+        }
+        let best = (0..4).min_by_key(|&k| counts[k]).unwrap_or(0);
+        corners[best].0.clone()
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
     where
         DB::ErrorType: 'static,
@@ -314,6 +392,7 @@ impl Chart {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
         let (xr, yr) = self.ranges();
+        let corner = self.legend_corner(&xr, &yr);
         let mut chart = ChartBuilder::on(&root)
             .caption(self.title, ("sans-serif", 24))
             .margin(12)
@@ -346,7 +425,7 @@ impl Chart {
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
+            .position(corner)
             .draw()
             .map_err(e)?;
         root.present().map_err(e)?;

@@ -1,0 +1,798 @@
+//! Frequency response: amplitude (AFR) and phase (PFR) of an output against
+//! a harmonically driven input, one run per frequency, in parallel.
+//!
+//! For each angular frequency w (rad/s) the input gets
+//! `offset + A sin(w (t - t_start))` (the offset is the value of the
+//! constant signal the layout had on that input, else 0), the run lasts
+//! `settle + periods * 2 pi / w` with `settle = max(settle_s,
+//! settle_periods * 2 pi / w)`, and over the last `periods` whole periods
+//! both recorded input and output are fitted by least squares with
+//!
+//! ```text
+//! y(t) = a sin(w t) + b cos(w t) + c + d (t - t_mid)
+//! ```
+//!
+//! The drift term `d` takes the heading's linear trend (a heading that
+//! integrates yaw rate has a free integrator: a small mean yaw rate left by
+//! the start transient makes the heading drift; seed 001 notes the two zero
+//! roots). `AFR = |Y| / |U|`, `PFR = arg Y - arg U` (degrees), with
+//! `|Y| = hypot(a, b)`, `arg Y = atan2(b, a)` (so `y = |Y| sin(w t + arg Y)`).
+//! Fitting the recorded input as well (instead of trusting the formula)
+//! keeps the zero-order hold of the input at the macro step in the
+//! measurement. Phases are unwrapped along each curve, starting from the
+//! lowest frequency in (-180, 180].
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix4, Vector4};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::sweep::{
+    AnalysisError, Case, Combine, FmuSet, RunPlan, SetAxis, cases, create_dir, format_value,
+    run_plans,
+};
+use crate::layout::{Every, Layout, Shape, SignalSpec, VarRef};
+use crate::observe::plot::PlotFormat;
+
+/// A least-squares fit `y = sin * sin(w t) + cos * cos(w t) + offset +
+/// drift * (t - t_mid)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HarmonicFit {
+    pub omega: f64,
+    pub sin: f64,
+    pub cos: f64,
+    pub offset: f64,
+    /// Slope of the linear trend, units per s.
+    pub drift: f64,
+    /// Centre of the fitted window, s.
+    pub t_mid: f64,
+    /// RMS of the residual.
+    pub rms_residual: f64,
+}
+
+impl HarmonicFit {
+    /// Amplitude of the harmonic part.
+    pub fn amplitude(&self) -> f64 {
+        self.sin.hypot(self.cos)
+    }
+
+    /// Phase (rad) in `y = amplitude sin(w t + phase)`.
+    pub fn phase(&self) -> f64 {
+        self.cos.atan2(self.sin)
+    }
+}
+
+/// Fit `y(t)` at angular frequency `omega` (rad/s). `None` with fewer than
+/// 5 samples or a singular system (a window far shorter than a period).
+pub fn fit_harmonic(t: &[f64], y: &[f64], omega: f64) -> Option<HarmonicFit> {
+    let n = t.len().min(y.len());
+    if n < 5 || omega.is_nan() || omega <= 0.0 {
+        return None;
+    }
+    let t_mid = 0.5 * (t[0] + t[n - 1]);
+    let basis = |ti: f64| {
+        let (s, c) = (omega * ti).sin_cos();
+        Vector4::new(s, c, 1.0, ti - t_mid)
+    };
+    let mut m = Matrix4::<f64>::zeros();
+    let mut r = Vector4::<f64>::zeros();
+    for (&ti, &yi) in t.iter().zip(y).take(n) {
+        let b = basis(ti);
+        m += b * b.transpose();
+        r += b * yi;
+    }
+    let x = m.cholesky()?.solve(&r);
+    if x.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let ss: f64 = t
+        .iter()
+        .zip(y)
+        .take(n)
+        .map(|(&ti, &yi)| (yi - basis(ti).dot(&x)).powi(2))
+        .sum();
+    Some(HarmonicFit {
+        omega,
+        sin: x[0],
+        cos: x[1],
+        offset: x[2],
+        drift: x[3],
+        t_mid,
+        rms_residual: (ss / n as f64).sqrt(),
+    })
+}
+
+/// Wrap an angle in degrees into (-180, 180].
+pub fn wrap_degrees(a: f64) -> f64 {
+    let w = a - 360.0 * ((a + 180.0) / 360.0).floor();
+    if w <= -180.0 { w + 360.0 } else { w }
+}
+
+/// Frequencies: `START:STOP:STEP` (inclusive) or `W1,W2,...`, in rad/s
+/// (s^-1, as seed 001 writes them); a suffix `Hz` on the whole list means
+/// cycles per second (converted: w = 2 pi f), `rad/s` is accepted.
+pub fn parse_frequencies(text: &str) -> Result<Vec<f64>, String> {
+    let t = text.trim();
+    let (body, factor) = if let Some(b) = t.strip_suffix("Hz").or_else(|| t.strip_suffix("hz")) {
+        (b.trim(), 2.0 * PI)
+    } else if let Some(b) = t.strip_suffix("rad/s") {
+        (b.trim(), 1.0)
+    } else {
+        (t, 1.0)
+    };
+    let values = super::sweep::parse_values(body).map_err(|e| format!("--freq {text}: {e}"))?;
+    let mut out = Vec::with_capacity(values.len());
+    for v in values {
+        let w: f64 = v
+            .parse()
+            .map_err(|_| format!("--freq {text}: '{v}' is not a number"))?;
+        if !w.is_finite() || w <= 0.0 {
+            return Err(format!("--freq {text}: frequencies must be positive"));
+        }
+        out.push(w * factor);
+    }
+    Ok(out)
+}
+
+/// Options of [`frequency_response`].
+#[derive(Debug, Clone)]
+pub struct FreqOptions {
+    /// The driven input, `element.variable`.
+    pub input: VarRef,
+    /// The measured output (any recordable variable).
+    pub output: VarRef,
+    /// Angular frequencies, rad/s.
+    pub omegas: Vec<f64>,
+    /// Amplitude of the input, in the input's unit.
+    pub amplitude: f64,
+    /// Shortest settling time before the fitted window, s.
+    pub settle: f64,
+    /// Settle at least this many periods.
+    pub settle_periods: f64,
+    /// Whole periods fitted.
+    pub periods: u32,
+    /// Parameter sets (one curve per case).
+    pub axes: Vec<SetAxis>,
+    pub combine: Combine,
+    /// Threads (`None`: one per core).
+    pub jobs: Option<usize>,
+    /// Folder for `freqresp.csv`, `afr_unity.csv`, the Bode plot and
+    /// (with `runs_csv`) `runs/`; `None`: write nothing.
+    pub out: Option<PathBuf>,
+    pub runs_csv: bool,
+    /// Image format of the Bode plot; `None`: no plot.
+    pub plot: Option<PlotFormat>,
+    pub progress: bool,
+}
+
+impl FreqOptions {
+    pub fn new(input: VarRef, output: VarRef, omegas: Vec<f64>, amplitude: f64) -> Self {
+        FreqOptions {
+            input,
+            output,
+            omegas,
+            amplitude,
+            settle: 30.0,
+            settle_periods: 1.0,
+            periods: 2,
+            axes: Vec::new(),
+            combine: Combine::Product,
+            jobs: None,
+            out: None,
+            runs_csv: false,
+            plot: Some(PlotFormat::Svg),
+            progress: false,
+        }
+    }
+
+    /// Settling time at `omega`, s.
+    pub fn settle_time(&self, omega: f64) -> f64 {
+        self.settle.max(self.settle_periods * 2.0 * PI / omega)
+    }
+}
+
+/// One frequency of one curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreqPoint {
+    /// rad/s
+    pub omega: f64,
+    pub afr: f64,
+    /// degrees, unwrapped along the curve
+    pub pfr_deg: f64,
+    pub input: Option<HarmonicFit>,
+    pub output: Option<HarmonicFit>,
+    /// Simulated time of the run, s.
+    pub duration: f64,
+    /// Wall time of the run, s.
+    pub wall: f64,
+    /// Why there is no result (run failed, fit impossible).
+    pub error: Option<String>,
+}
+
+/// The response for one parameter set.
+#[derive(Debug, Clone)]
+pub struct FreqCurve {
+    /// (target, value) per axis.
+    pub sets: Vec<(String, String)>,
+    pub points: Vec<FreqPoint>,
+    /// Lowest frequency where AFR crosses 1 (linear interpolation), rad/s.
+    pub omega_unity: Option<f64>,
+}
+
+impl FreqCurve {
+    /// `a.b=1 c.d=2` (or `response` without sets).
+    pub fn label(&self) -> String {
+        if self.sets.is_empty() {
+            return "response".into();
+        }
+        self.sets
+            .iter()
+            .map(|(t, v)| format!("{t}={v}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+/// The result of [`frequency_response`].
+#[derive(Debug, Clone)]
+pub struct FreqReport {
+    pub input: String,
+    pub output: String,
+    pub set_names: Vec<String>,
+    pub curves: Vec<FreqCurve>,
+    /// Files written.
+    pub written: Vec<PathBuf>,
+}
+
+/// First crossing of AFR = 1 along increasing frequency, interpolated
+/// linearly between the two points around it.
+pub fn unity_crossing(points: &[(f64, f64)]) -> Option<f64> {
+    let pts: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|(w, a)| w.is_finite() && a.is_finite())
+        .collect();
+    for p in pts.windows(2) {
+        let ((w0, a0), (w1, a1)) = (p[0], p[1]);
+        if a0 == 1.0 {
+            return Some(w0);
+        }
+        if (a0 - 1.0) * (a1 - 1.0) < 0.0 {
+            return Some(w0 + (1.0 - a0) * (w1 - w0) / (a1 - a0));
+        }
+    }
+    match pts.last() {
+        Some(&(w, 1.0)) => Some(w),
+        _ => None,
+    }
+}
+
+/// Replace whatever signal drives `input` by the harmonic one.
+fn drive(layout: &mut Layout, input: &VarRef, amplitude: f64, omega: f64) {
+    let mut offset = 0.0;
+    let mut line = layout.run.line.unwrap_or(0);
+    layout.signals.retain(|s| {
+        if &s.to == input {
+            if let Shape::Constant { value } = s.shape {
+                offset = value;
+            }
+            line = s.line;
+            false
+        } else {
+            true
+        }
+    });
+    layout.signals.push(SignalSpec {
+        to: input.clone(),
+        shape: Shape::Sine {
+            amplitude,
+            frequency: omega / (2.0 * PI),
+            phase: 0.0,
+            offset,
+            t0: layout.run.start,
+        },
+        unit: None,
+        line,
+    });
+}
+
+/// Unwrap an angle series (rad) that jumps by more than pi between samples.
+fn unwrap_radians(y: &mut [f64]) {
+    let mut shift = 0.0;
+    for i in 1..y.len() {
+        let raw = y[i];
+        let prev = y[i - 1];
+        let mut v = raw + shift;
+        while v - prev > PI {
+            shift -= 2.0 * PI;
+            v -= 2.0 * PI;
+        }
+        while v - prev < -PI {
+            shift += 2.0 * PI;
+            v += 2.0 * PI;
+        }
+        y[i] = v;
+    }
+}
+
+/// Run the frequency response of `layout` for every case of `opts.axes`.
+pub fn frequency_response(
+    layout: &Layout,
+    opts: &FreqOptions,
+    fmus: &mut FmuSet,
+) -> Result<FreqReport, AnalysisError> {
+    if opts.omegas.is_empty() {
+        return Err(AnalysisError::Usage("no frequencies".into()));
+    }
+    if opts.amplitude.is_nan() || opts.amplitude <= 0.0 || opts.periods == 0 {
+        return Err(AnalysisError::Usage(
+            "--amplitude must be positive and --periods at least 1".into(),
+        ));
+    }
+    let param_cases = cases(&opts.axes, opts.combine).map_err(AnalysisError::Usage)?;
+    // one run per (case, frequency), case-major
+    let mut runs: Vec<(usize, f64)> = Vec::new();
+    for (k, _) in param_cases.iter().enumerate() {
+        for &w in &opts.omegas {
+            runs.push((k, w));
+        }
+    }
+    let run_cases: Vec<Case> = runs
+        .iter()
+        .enumerate()
+        .map(|(i, (k, _))| Case {
+            index: i,
+            sets: param_cases[*k].sets.clone(),
+        })
+        .collect();
+    let input_name = opts.input.to_string();
+    let output_name = opts.output.to_string();
+    let keep = vec![input_name.clone(), output_name.clone()];
+    let runs_csv = opts.runs_csv;
+    let adjust = |l: &mut Layout, c: &Case| {
+        let w = runs[c.index].1;
+        let period = 2.0 * PI / w;
+        drive(l, &opts.input, opts.amplitude, w);
+        // on the macro-step grid (an FMU refuses a step past its stop time)
+        let h = l.run.step;
+        let n = ((opts.settle_time(w) + f64::from(opts.periods) * period) / h - 1e-9).ceil();
+        l.run.stop = l.run.start + n * h;
+        // at least 200 samples a period
+        let dt = (l.run.record.every.decimation(h) as f64 * h).min(period / 200.0);
+        l.run.record.every = Every::Interval(((dt / h).floor().max(1.0)) * h);
+        let mut patterns = keep.clone();
+        if runs_csv {
+            patterns.extend(["*.x", "*.y", "*.yaw", "*.speed"].map(String::from));
+            if let Some(p) = &l.run.record.patterns {
+                patterns.extend(p.iter().cloned());
+            }
+            patterns.dedup();
+        }
+        l.run.record.patterns = Some(patterns);
+    };
+    let resolved = fmus.resolve_cases(layout, &run_cases, &adjust)?;
+    // an angle output (rad) is unwrapped before fitting
+    let output_is_angle = resolved.first().is_some_and(|r| {
+        r.variable(&opts.output.element, &opts.output.variable)
+            .is_some_and(|(_, v)| v.unit() == Some("rad"))
+    });
+    let runs_dir = opts.out.as_ref().map(|d| d.join("runs"));
+    if let Some(d) = &opts.out {
+        create_dir(d)?;
+    }
+    if runs_csv && let Some(d) = &runs_dir {
+        create_dir(d)?;
+    }
+    let plans: Vec<RunPlan> = resolved
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| RunPlan {
+            resolved: r,
+            csv: runs_dir.as_ref().filter(|_| runs_csv).map(|d| {
+                d.join(format!(
+                    "case{:02}_w{}.csv",
+                    runs[i].0,
+                    format_value(runs[i].1)
+                ))
+            }),
+            keep: keep.clone(),
+        })
+        .collect();
+    let outcomes = run_plans(&plans, fmus, opts.jobs, opts.progress)?;
+
+    let mut curves: Vec<FreqCurve> = param_cases
+        .iter()
+        .map(|c| FreqCurve {
+            sets: c
+                .sets
+                .iter()
+                .map(|(t, v)| (t.to_string(), v.clone()))
+                .collect(),
+            points: Vec::new(),
+            omega_unity: None,
+        })
+        .collect();
+    for ((k, w), o) in runs.iter().zip(&outcomes) {
+        let period = 2.0 * PI / w;
+        let duration = o.summary.as_ref().map_or(0.0, |s| s.simulated());
+        let mut point = FreqPoint {
+            omega: *w,
+            afr: f64::NAN,
+            pfr_deg: f64::NAN,
+            input: None,
+            output: None,
+            duration,
+            wall: o.wall,
+            error: o.error.clone(),
+        };
+        if point.error.is_none() && o.series.len() == 2 {
+            let t_end = o.times.last().copied().unwrap_or(0.0);
+            let from = t_end - f64::from(opts.periods) * period - 1e-9;
+            let first = o.times.partition_point(|&t| t < from);
+            let t = &o.times[first..];
+            let u = &o.series[0][first..];
+            let mut y = o.series[1][first..].to_vec();
+            if output_is_angle {
+                unwrap_radians(&mut y);
+            }
+            match (fit_harmonic(t, u, *w), fit_harmonic(t, &y, *w)) {
+                (Some(fu), Some(fy)) if fu.amplitude() > 0.0 => {
+                    point.afr = fy.amplitude() / fu.amplitude();
+                    point.pfr_deg = wrap_degrees((fy.phase() - fu.phase()).to_degrees());
+                    point.input = Some(fu);
+                    point.output = Some(fy);
+                }
+                _ => point.error = Some("the fit failed (too few samples?)".into()),
+            }
+        }
+        curves[*k].points.push(point);
+    }
+    for c in &mut curves {
+        // unwrap the phase along increasing frequency
+        c.points.sort_by(|a, b| a.omega.total_cmp(&b.omega));
+        let mut prev: Option<f64> = None;
+        for p in &mut c.points {
+            if !p.pfr_deg.is_finite() {
+                continue;
+            }
+            if let Some(q) = prev {
+                p.pfr_deg += 360.0 * ((q - p.pfr_deg) / 360.0).round();
+            }
+            prev = Some(p.pfr_deg);
+        }
+        let pts: Vec<(f64, f64)> = c.points.iter().map(|p| (p.omega, p.afr)).collect();
+        c.omega_unity = unity_crossing(&pts);
+    }
+    let mut report = FreqReport {
+        input: input_name,
+        output: output_name,
+        set_names: opts.axes.iter().map(SetAxis::name).collect(),
+        curves,
+        written: Vec::new(),
+    };
+    if let Some(dir) = &opts.out {
+        let path = dir.join("freqresp.csv");
+        write_points(&report, &path)?;
+        report.written.push(path);
+        let path = dir.join("afr_unity.csv");
+        write_unity(&report, &path)?;
+        report.written.push(path);
+        if let Some(format) = opts.plot {
+            let ext = match format {
+                PlotFormat::Svg => "svg",
+                PlotFormat::Png => "png",
+            };
+            let path = dir.join(format!("bode.{ext}"));
+            draw_bode(&report, &path, format).map_err(AnalysisError::Io)?;
+            report.written.push(path);
+            let path = dir.join(format!("afr_unity.{ext}"));
+            if draw_unity(&report, &path, format).map_err(AnalysisError::Io)? {
+                report.written.push(path);
+            }
+        }
+    }
+    Ok(report)
+}
+
+fn write_points(r: &FreqReport, path: &Path) -> Result<(), AnalysisError> {
+    let io = |e: csv::Error| AnalysisError::Io(format!("{}: {e}", path.display()));
+    let mut w = csv::Writer::from_path(path).map_err(io)?;
+    let mut header: Vec<String> = r.set_names.clone();
+    header.extend(
+        [
+            "omega_rad_s",
+            "freq_hz",
+            "AFR",
+            "PFR_deg",
+            "input_amplitude",
+            "output_amplitude",
+            "output_offset",
+            "output_drift_per_s",
+            "output_fit_rms",
+            "simulated_s",
+            "wall_s",
+            "status",
+        ]
+        .map(String::from),
+    );
+    w.write_record(&header).map_err(io)?;
+    for c in &r.curves {
+        for p in &c.points {
+            let mut f: Vec<String> = c.sets.iter().map(|(_, v)| v.clone()).collect();
+            let opt = |x: Option<f64>| x.map_or_else(|| "NaN".to_string(), format_value);
+            f.push(format_value(p.omega));
+            f.push(format_value(p.omega / (2.0 * PI)));
+            f.push(format_value(p.afr));
+            f.push(format_value(p.pfr_deg));
+            f.push(opt(p.input.map(|x| x.amplitude())));
+            f.push(opt(p.output.map(|x| x.amplitude())));
+            f.push(opt(p.output.map(|x| x.offset)));
+            f.push(opt(p.output.map(|x| x.drift)));
+            f.push(opt(p.output.map(|x| x.rms_residual)));
+            f.push(format_value(p.duration));
+            f.push(format!("{:.3}", p.wall));
+            f.push(p.error.clone().unwrap_or_else(|| "ok".into()));
+            w.write_record(&f).map_err(io)?;
+        }
+    }
+    w.flush()
+        .map_err(|e| AnalysisError::Io(format!("{}: {e}", path.display())))
+}
+
+fn write_unity(r: &FreqReport, path: &Path) -> Result<(), AnalysisError> {
+    let io = |e: csv::Error| AnalysisError::Io(format!("{}: {e}", path.display()));
+    let mut w = csv::Writer::from_path(path).map_err(io)?;
+    let mut header: Vec<String> = r.set_names.clone();
+    header.push("omega_afr1_rad_s".into());
+    w.write_record(&header).map_err(io)?;
+    for c in &r.curves {
+        let mut f: Vec<String> = c.sets.iter().map(|(_, v)| v.clone()).collect();
+        f.push(c.omega_unity.map_or_else(|| "none".into(), format_value));
+        w.write_record(&f).map_err(io)?;
+    }
+    w.flush()
+        .map_err(|e| AnalysisError::Io(format!("{}: {e}", path.display())))
+}
+
+/// Register a TrueType font as plotters' "sans-serif" (the same search as
+/// the run plots: `$MASTER_PLOT_FONT`, then common system fonts).
+fn ensure_font() -> Result<(), String> {
+    use std::sync::OnceLock;
+    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
+    FONT.get_or_init(|| {
+        let mut candidates: Vec<PathBuf> = Vec::new();
+        if let Some(p) = std::env::var_os("MASTER_PLOT_FONT") {
+            candidates.push(PathBuf::from(p));
+        }
+        for p in [
+            "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+            "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+            "/usr/share/fonts/TTF/DejaVuSans.ttf",
+            "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+            "/usr/share/fonts/liberation/LiberationSans-Regular.ttf",
+            "/usr/share/fonts/truetype/freefont/FreeSans.ttf",
+            "/Library/Fonts/Arial.ttf",
+            "C:\\Windows\\Fonts\\arial.ttf",
+        ] {
+            candidates.push(PathBuf::from(p));
+        }
+        for p in &candidates {
+            if let Ok(bytes) = std::fs::read(p) {
+                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
+                    return Ok(());
+                }
+            }
+        }
+        Err(
+            "plots need a TrueType font for their labels: set MASTER_PLOT_FONT=/path/to/font.ttf"
+                .to_string(),
+        )
+    })
+    .clone()
+}
+
+/// The Bode-style plot: AFR (top) and PFR (bottom) against w, linear axes
+/// as in seed 001's figures, with the ideal AFR = 1.
+pub fn draw_bode(r: &FreqReport, path: &Path, format: PlotFormat) -> Result<(), String> {
+    ensure_font()?;
+    let size = (1000, 900);
+    match format {
+        PlotFormat::Svg => bode_on(r, SVGBackend::new(path, size).into_drawing_area()),
+        PlotFormat::Png => bode_on(r, BitMapBackend::new(path, size).into_drawing_area()),
+    }
+    .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn bode_on<DB: DrawingBackend>(r: &FreqReport, root: DrawingArea<DB, Shift>) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let panels = root.split_evenly((2, 1));
+    let w_range = {
+        let ws = r
+            .curves
+            .iter()
+            .flat_map(|c| c.points.iter().map(|p| p.omega));
+        let (lo, hi) = ws.fold((f64::INFINITY, 0.0f64), |(a, b), w| (a.min(w), b.max(w)));
+        let span = (hi - lo).max(1e-6);
+        (lo - 0.02 * span)..(hi + 0.02 * span)
+    };
+    let pick = |f: fn(&FreqPoint) -> f64| -> Vec<(String, Vec<(f64, f64)>)> {
+        r.curves
+            .iter()
+            .map(|c| {
+                (
+                    c.label(),
+                    c.points
+                        .iter()
+                        .map(|p| (p.omega, f(p)))
+                        .filter(|(_, v)| v.is_finite())
+                        .collect(),
+                )
+            })
+            .collect()
+    };
+    let afr = pick(|p| p.afr);
+    let pfr = pick(|p| p.pfr_deg);
+    let y_range = |s: &[(String, Vec<(f64, f64)>)], extra: &[f64]| {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for v in s
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|q| q.1))
+            .chain(extra.iter().copied())
+        {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if !lo.is_finite() {
+            return 0.0..1.0;
+        }
+        let span = (hi - lo).max(1e-6);
+        (lo - 0.05 * span)..(hi + 0.05 * span)
+    };
+    let panels_spec = [
+        (
+            format!("AFR: amplitude of {} / amplitude of {}", r.output, r.input),
+            "AFR [-]",
+            afr,
+            y_range(&pick(|p| p.afr), &[0.0, 1.0]),
+            true,
+        ),
+        (
+            format!("PFR: phase of {} against {}", r.output, r.input),
+            "PFR [deg]",
+            pfr,
+            y_range(&pick(|p| p.pfr_deg), &[]),
+            false,
+        ),
+    ];
+    for (area, (title, ylabel, series, yr, ideal)) in panels.iter().zip(panels_spec) {
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(w_range.clone(), yr)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("w [rad/s]")
+            .y_desc(ylabel)
+            .draw()
+            .map_err(e)?;
+        for (i, (name, pts)) in series.iter().enumerate() {
+            let color = Palette99::pick(i).to_rgba();
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+                .map_err(e)?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                .map_err(e)?;
+        }
+        if ideal {
+            chart
+                .draw_series(LineSeries::new(
+                    [(w_range.start, 1.0), (w_range.end, 1.0)],
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(e)?
+                .label("ideal (AFR = 1)")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(e)?;
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// With one numeric `--set` axis and at least two curves crossing AFR = 1:
+/// the crossing frequency against the set value (seed 001's Fig. 4).
+/// Returns whether it drew.
+pub fn draw_unity(r: &FreqReport, path: &Path, format: PlotFormat) -> Result<bool, String> {
+    if r.set_names.len() != 1 {
+        return Ok(false);
+    }
+    let pts: Vec<(f64, f64)> = r
+        .curves
+        .iter()
+        .filter_map(|c| Some((c.sets.first()?.1.parse::<f64>().ok()?, c.omega_unity?)))
+        .collect();
+    if pts.len() < 2 {
+        return Ok(false);
+    }
+    ensure_font()?;
+    let size = (1000, 640);
+    let name = r.set_names[0].clone();
+    match format {
+        PlotFormat::Svg => unity_on(&pts, &name, SVGBackend::new(path, size).into_drawing_area()),
+        PlotFormat::Png => unity_on(
+            &pts,
+            &name,
+            BitMapBackend::new(path, size).into_drawing_area(),
+        ),
+    }
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(true)
+}
+
+fn unity_on<DB: DrawingBackend>(
+    pts: &[(f64, f64)],
+    name: &str,
+    root: DrawingArea<DB, Shift>,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let span = |v: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        let pad = 0.1 * (hi - lo).max(1e-3 * hi.abs().max(1e-6));
+        (lo - pad)..(hi + pad)
+    };
+    let xr = span(&mut pts.iter().map(|p| p.0));
+    let yr = span(&mut pts.iter().map(|p| p.1));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Frequency at which AFR = 1 (steering input matched by the heading)",
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr, yr)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(name)
+        .y_desc("w0 [rad/s]")
+        .draw()
+        .map_err(e)?;
+    let color = Palette99::pick(0).to_rgba();
+    chart
+        .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+        .map_err(e)?;
+    chart
+        .draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
