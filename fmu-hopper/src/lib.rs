@@ -205,8 +205,9 @@ impl Physics for Hopper {
                     tire: rear,
                 },
             ],
-            // tongue 2.6 m ahead of the casters, 0.6 m high; rear hitch 0.5 m high [E]
-            // both hitch points 0.43 m above the ground at static ride height, as the tractor's drawbar
+            // tongue 2.6 m ahead of the casters, rear hitch behind the axle [E];
+            // both 0.43 m above the ground at static ride height, as the
+            // tractor's drawbar
             ports: [Vec3::new(4.6, 0.0, -0.835), Vec3::new(-3.0, 0.0, -0.79)],
             ground: Ground::default(),
         }

@@ -264,9 +264,9 @@ impl Physics for Seeder {
             inertia: [150_000.0, 60_000.0, 200_000.0, 0.0],
             h_cg: 0.9,
             axles: [axle(1.0), axle(-1.5)],
-            // hitch frame 6 m ahead of the centre of mass, hinge 0.45 m high;
-            // rear hitch for a cart behind, 0.5 m high [E]
-            // both hitch points 0.43 m above the ground at static ride height, as the tractor's drawbar
+            // hitch frame 6 m ahead of the centre of mass; rear hitch for a cart
+            // behind [E]; both 0.43 m above the ground at static ride height,
+            // as the tractor's drawbar
             ports: [Vec3::new(6.0, 0.0, -0.405), Vec3::new(-3.0, 0.0, -0.45)],
             ground: Ground::default(),
         }
