@@ -5,7 +5,9 @@
 //! - `demo`: package, then run the default layout (seed 000's unit) with the
 //!   master, writing `results/`;
 //! - `test`: every test: packaging, cargo tests, and the fmpy tests in a
-//!   local Python venv (`.venv`).
+//!   local Python venv (`.venv`);
+//! - `bench`: `master bench` on the default layout, then the master against
+//!   fmpy on the same FMU (`bench/fmpy_compare.py`).
 
 use std::fs;
 use std::io::Write;
@@ -133,6 +135,14 @@ fn test() -> Result {
     run(Command::new(python).args(["-m", "pytest", "tests/python", "-q"]))
 }
 
+fn bench() -> Result {
+    package()?;
+    run(cargo().args(["build", "--release", "-q", "-p", "master"]))?;
+    run(Command::new(root().join("target/release/master")).arg("bench"))?;
+    let python = venv_python()?;
+    run(Command::new(python).arg("bench/fmpy_compare.py"))
+}
+
 fn demo() -> Result {
     package()?;
     fs::create_dir_all(root().join("results")).map_err(|e| e.to_string())?;
@@ -158,7 +168,8 @@ fn main() -> ExitCode {
         "package" => package(),
         "demo" => demo(),
         "test" => test(),
-        _ => Err("usage: cargo xtask <package|demo|test>".into()),
+        "bench" => bench(),
+        _ => Err("usage: cargo xtask <package|demo|test|bench>".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
