@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{4eeac04c-535d-5920-9adf-eeb9cc17860f}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{7f7a4367-e321-5321-a804-4863c6c29371}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tractor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -458,7 +458,7 @@
     <ScalarVariable name="governor.ki" valueReference="131" description="integral gain per unit tractor mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s2" start="4" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="governor.ground_gain" valueReference="132" description="gain of the slow ground-speed loop that trims the rim-speed set point for slip" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="governor.ground_gain" valueReference="132" description="bandwidth of the filter on the measured slip velocity (rim - ground speed) added to the rim-speed set point" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" start="0.3" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="governor.max_accel" valueReference="133" description="largest rate at which the speed set point follows speed_ref (acceleration setting)" causality="parameter" variability="fixed" initial="exact">

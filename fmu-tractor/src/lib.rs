@@ -45,16 +45,18 @@ pub struct Tractor {
     max_drive_force: f64,
     kp: f64,
     ki: f64,
-    /// Ground-speed loop gain, 1/s.
+    /// Bandwidth of the slip-velocity filter, 1/s.
     ground_gain: f64,
     /// Integral of the rim-speed error, m.
     integral: f64,
-    /// What the ground-speed loop adds to the rim-speed set point (the slip), m/s.
+    /// Filtered slip velocity (rim speed - ground speed) added to the set point, m/s.
     slip_correction: f64,
     /// Largest rate of change of the speed set point, m/s^2.
     max_accel: f64,
     /// Speed set point, following speed_ref at most at max_accel, m/s.
     setpoint: f64,
+    /// The drive force was at its force or power limit in the last step.
+    limited: bool,
     /// Torque on the drivetrain coordinate (rear-axle equivalent), N m.
     torque: f64,
     /// Commanded drive force, N.
@@ -183,7 +185,7 @@ impl Physics for Tractor {
                     "governor.ground_gain",
                     0.3,
                     "Hz",
-                    "gain of the slow ground-speed loop that trims the rim-speed set point for slip",
+                    "bandwidth of the filter on the measured slip velocity (rim - ground speed) added to the rim-speed set point",
                 )
                 .min(0.0),
             ),
@@ -270,6 +272,7 @@ impl Physics for Tractor {
             slip_correction: 0.0,
             max_accel: values[v.max_accel],
             setpoint: values[v.v0],
+            limited: false,
             torque: 0.0,
             drive_force: 0.0,
             drive_power: 0.0,
@@ -298,20 +301,23 @@ impl Physics for Tractor {
             0.0,
         ];
 
-        // Governor, in two loops. The engine governor is a PI on the rim speed
-        // of the rear axle (the drivetrain coordinate it drives, so the loop is
-        // collocated and cannot excite the tire / drivetrain modes); a slow
-        // ground-speed loop (radar) adds to its set point the slip the tires
-        // need, so the tractor holds `speed_ref` over the ground. The drive
-        // force is limited by the transmission and by engine power.
+        // Governor. The engine governor is a PI on the rim speed of the rear
+        // axle (the drivetrain coordinate it drives, so the loop is collocated
+        // and cannot excite the tire / drivetrain modes). Its set point is
+        // the speed set point plus the tires' slip velocity, measured as rim
+        // speed minus ground speed (radar) and low-pass filtered, so the
+        // tractor holds `speed_ref` over the ground; being a measurement, not
+        // an integral of the speed error, it cannot wind up while the unit
+        // lags behind a ramp. The drive force is limited by the transmission
+        // and by engine power.
         let speed_ref = values[v.speed_ref];
         let speed = chassis.kinematics().forward_speed();
         let wheels = chassis.wheels();
         let r_rear = 0.5 * (wheels[2].r_dyn + wheels[3].r_dyn);
         let omega_axle = chassis.spin()[0];
+        let rim_speed = omega_axle * r_rear;
         // the set point follows speed_ref at most at max_accel (the
-        // transmission's acceleration setting); the slip trim learns only once
-        // it has arrived, so it does not wind up while the unit accelerates
+        // transmission's acceleration setting)
         let dv = self.max_accel * step;
         let arrived = (speed_ref - self.setpoint).abs() <= dv;
         self.setpoint = if arrived {
@@ -319,21 +325,23 @@ impl Physics for Tractor {
         } else {
             self.setpoint + dv.copysign(speed_ref - self.setpoint)
         };
-        if arrived {
-            let slip_limit = 0.3 * speed_ref.abs() + 0.2;
-            self.slip_correction = (self.slip_correction
-                + self.ground_gain * (speed_ref - speed) * step)
-                .clamp(-slip_limit, slip_limit);
+        // the filter holds while the set point moves faster than the unit can
+        // follow or the drive is at its limit: the large slip of a hard
+        // acceleration would otherwise linger and overshoot the speed
+        if arrived && !self.limited {
+            let filter = (self.ground_gain * step).min(1.0);
+            self.slip_correction += filter * ((rim_speed - speed) - self.slip_correction);
         }
-        let error = self.setpoint + self.slip_correction - omega_axle * r_rear;
+        let error = self.setpoint + self.slip_correction - rim_speed;
         let demand = self.mass * (self.kp * error + self.ki * self.integral);
         let mut force = demand.clamp(-self.max_drive_force, self.max_drive_force);
         let available = self.efficiency * self.engine_power;
         if force * omega_axle * r_rear > available {
             force = available / (omega_axle * r_rear);
         }
+        self.limited = force != demand;
         // anti-windup: integrate only while the command is not limited, or the error unwinds it
-        if force == demand || error * self.integral < 0.0 {
+        if !self.limited || error * self.integral < 0.0 {
             self.integral += error * step;
         }
         self.torque = force * r_rear;

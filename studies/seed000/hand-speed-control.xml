@@ -9,17 +9,18 @@
   and has settled by 40 s). Why these numbers:
   - 0.1 Hz (a 10 s period): a driver nudging the hand throttle as he watches
     the speedometer corrects over several seconds, not faster; it is near
-    the unit's own speed loop (governor PI, kp 2 / ki 0.8 per tractor mass,
-    on ~56 t of moving mass: natural frequency ~0.08 Hz), so the elements
-    follow the command with a visible lag.
+    the unit's own speed loop (governor: PI on the rear rim speed, kp 6 /
+    ki 4 per tractor mass, plus a ground-speed slip trim of 0.3 1/s, on
+    ~56 t of moving mass: resonance at ~0.12 Hz), so the elements follow the
+    command with gain 1.2 and a lag of 23 deg.
   - 0.05 m/s (+-0.18 km/h, 1.8 % of the speed): at 2.8 m/s with the openers
-    in, the tractor already delivers ~208 kW of its 218 kW at the axles, and
-    a speed swing of dv costs ~150 kW per m/s of power swing at 0.1 Hz
-    (inertia and draft), so about 0.07 m/s is the most the engine can
-    follow; beyond, the peaks hit the power limit and clip (0.08 m/s: mean
-    2.795 m/s, residual of the fitted sine 1.4 %; 0.2 m/s: much worse).
-    At 0.05 m/s the peak power is 216 kW and the response a clean sine
-    (residual 0.03 %).
+    in, the tractor already delivers ~207 kW of the 218 kW available at the
+    axles (0.85 x 257 kW), the speed swings 1.2 times the command, and each
+    m/s of speed swing costs ~150 kW of power swing at 0.1 Hz (inertia and
+    draft), so about 0.066 m/s is the most the engine can follow; beyond,
+    the peaks hit the power limit and clip (0.07 m/s: residual of the
+    fitted sine 0.75 %; 0.08 m/s: 3.0 %). At 0.05 m/s the peak power is
+    215.5 kW and the response a clean sine (residual 0.23 %).
   The test (master/tests/seed000.rs) fits a sine to each element's speed and
   compares amplitude and phase with the linear speed loop; docs/seed000.md
   reports the numbers.
