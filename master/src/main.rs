@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use master::analysis::sweep::AnalysisError;
 use master::analysis::{self, Combine, FmuSet, FreqOptions, SetAxis, SweepOptions};
@@ -42,39 +42,7 @@ enum Command {
     /// interrupted (Ctrl-C) run leaves a valid CSV of what was computed. A
     /// summary (simulated and wall time, real-time factor, doStep time vs
     /// master overhead, largest hinge gaps) goes to stderr.
-    Run {
-        /// The layout (connection) file.
-        layout: PathBuf,
-        /// Results CSV [default: results/<layout name>.csv].
-        #[arg(long, short)]
-        out: Option<PathBuf>,
-        /// Write plots (trajectories, speeds, wheel speeds, tyre deflections,
-        /// hinge forces) into this folder.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        /// Image format of the plots.
-        #[arg(long, value_enum, default_value = "svg")]
-        plot_format: Format,
-        /// Stop time, s (overrides the layout's).
-        #[arg(long)]
-        stop: Option<f64>,
-        /// Macro (communication) step, s (overrides the layout's; checked
-        /// against the hinges' stability limit).
-        #[arg(long)]
-        step: Option<f64>,
-        /// Coupling algorithm (overrides the layout's).
-        #[arg(long, value_enum)]
-        algorithm: Option<Alg>,
-        /// Step the elements of a Jacobi step in parallel.
-        #[arg(long)]
-        parallel: bool,
-        /// No progress bar, no summary.
-        #[arg(long, short)]
-        quiet: bool,
-        /// Pass logging on to the FMUs (their log goes to stderr).
-        #[arg(long)]
-        log: bool,
-    },
+    Run(RunArgs),
     /// Check a layout without running it.
     ///
     /// Reads the layout and the modelDescription.xml of each FMU, and
@@ -132,35 +100,7 @@ enum Command {
     /// Writes DIR/sweep.csv (one row per run: the set values, status, final
     /// values of the --final columns, each hinge's largest gap, wall time)
     /// and DIR/runs/run_NNN.csv (the recorded columns of each run).
-    Sweep {
-        /// The layout (connection) file.
-        layout: PathBuf,
-        /// ELEMENT.PARAM=V1,V2,... or ELEMENT.PARAM=START:STOP:STEP (repeatable).
-        #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
-        sets: Vec<String>,
-        /// Vary the --set axes together instead of taking their product.
-        #[arg(long)]
-        zip: bool,
-        /// Output folder [default: results/sweep-<layout name>].
-        #[arg(long, short)]
-        out: Option<PathBuf>,
-        /// Recorded columns whose final values go into the table (patterns,
-        /// comma or space separated) [default: *.x,*.y,*.yaw,*.speed].
-        #[arg(long = "final", value_name = "PATTERNS")]
-        finals: Option<String>,
-        /// Stop time, s (overrides the layout's).
-        #[arg(long)]
-        stop: Option<f64>,
-        /// Threads [default: one per core]; 1 runs one after the other.
-        #[arg(long, short)]
-        jobs: Option<usize>,
-        /// Do not write the per-run CSVs.
-        #[arg(long)]
-        no_runs: bool,
-        /// No progress bar.
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Sweep(SweepArgs),
     /// Frequency response (AFR, PFR) of an output to a harmonic input.
     ///
     /// For each angular frequency w (rad/s = s^-1, the unit of seed 001; a
@@ -176,53 +116,7 @@ enum Command {
     /// --set case: one curve each), in parallel. Writes DIR/freqresp.csv
     /// (w, f, AFR, PFR, fit details), DIR/afr_unity.csv (the frequency where
     /// AFR = 1, per curve) and DIR/bode.svg (AFR and PFR against w).
-    Freqresp {
-        /// The layout (connection) file.
-        layout: PathBuf,
-        /// The driven input, ELEMENT.VARIABLE.
-        #[arg(long)]
-        input: String,
-        /// The measured output, ELEMENT.VARIABLE.
-        #[arg(long)]
-        output: String,
-        /// Frequencies: START:STOP:STEP or W1,W2,... in rad/s; append Hz for
-        /// cycles per second (e.g. 0.01:0.08:0.01Hz).
-        #[arg(long)]
-        freq: String,
-        /// Amplitude of the input, in its unit (rad for a steering angle).
-        #[arg(long)]
-        amplitude: f64,
-        /// Shortest settling time before the fitted window, s.
-        #[arg(long, default_value_t = 30.0)]
-        settle: f64,
-        /// Settle at least this many periods.
-        #[arg(long, default_value_t = 1.0)]
-        settle_periods: f64,
-        /// Whole periods fitted.
-        #[arg(long, default_value_t = 2)]
-        periods: u32,
-        /// ELEMENT.PARAM=VALUES, as for `sweep`: one response curve per case.
-        #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
-        sets: Vec<String>,
-        /// Vary the --set axes together instead of taking their product.
-        #[arg(long)]
-        zip: bool,
-        /// Output folder [default: results/freqresp-<layout name>].
-        #[arg(long, short)]
-        out: Option<PathBuf>,
-        /// Image format of the Bode plot.
-        #[arg(long, value_enum, default_value = "svg")]
-        plot_format: Format,
-        /// Also write each run's CSV (DIR/runs/).
-        #[arg(long)]
-        runs: bool,
-        /// Threads [default: one per core].
-        #[arg(long, short)]
-        jobs: Option<usize>,
-        /// No progress bar, no table on stdout.
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Freqresp(FreqArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -240,29 +134,7 @@ enum Alg {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run {
-            layout,
-            out,
-            plot,
-            plot_format,
-            stop,
-            step,
-            algorithm,
-            parallel,
-            quiet,
-            log,
-        } => cmd_run(RunArgs {
-            layout,
-            out,
-            plot,
-            plot_format,
-            stop,
-            step,
-            algorithm,
-            parallel,
-            quiet,
-            log,
-        }),
+        Command::Run(a) => cmd_run(a),
         Command::Check { layout } => cmd_check(&layout),
         Command::Info { fmu } => match fmu::info_text(&fmu) {
             Ok(text) => {
@@ -279,60 +151,8 @@ fn main() -> ExitCode {
             no_record,
             parallel,
         } => cmd_bench(layout, stop, step, repeat, no_record, parallel),
-        Command::Sweep {
-            layout,
-            sets,
-            zip,
-            out,
-            finals,
-            stop,
-            jobs,
-            no_runs,
-            quiet,
-        } => cmd_sweep(SweepArgs {
-            layout,
-            sets,
-            zip,
-            out,
-            finals,
-            stop,
-            jobs,
-            no_runs,
-            quiet,
-        }),
-        Command::Freqresp {
-            layout,
-            input,
-            output,
-            freq,
-            amplitude,
-            settle,
-            settle_periods,
-            periods,
-            sets,
-            zip,
-            out,
-            plot_format,
-            runs,
-            jobs,
-            quiet,
-        } => cmd_freqresp(FreqArgs {
-            layout,
-            input,
-            output,
-            freq,
-            amplitude,
-            settle,
-            settle_periods,
-            periods,
-            sets,
-            zip,
-            out,
-            plot_format,
-            runs,
-            jobs,
-            quiet,
-        }),
+        Command::Sweep(a) => cmd_sweep(a),
+        Command::Freqresp(a) => cmd_freqresp(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -410,16 +230,38 @@ fn print_warnings(resolved: &Resolved) {
     }
 }
 
+#[derive(Args)]
 struct RunArgs {
+    /// The layout (connection) file.
     layout: PathBuf,
+    /// Results CSV [default: results/<layout name>.csv].
+    #[arg(long, short)]
     out: Option<PathBuf>,
+    /// Write plots (trajectories, speeds, wheel speeds, tyre deflections,
+    /// hinge forces) into this folder.
+    #[arg(long)]
     plot: Option<PathBuf>,
+    /// Image format of the plots.
+    #[arg(long, value_enum, default_value = "svg")]
     plot_format: Format,
+    /// Stop time, s (overrides the layout's).
+    #[arg(long)]
     stop: Option<f64>,
+    /// Macro (communication) step, s (overrides the layout's; checked
+    /// against the hinges' stability limit).
+    #[arg(long)]
     step: Option<f64>,
+    /// Coupling algorithm (overrides the layout's).
+    #[arg(long, value_enum)]
     algorithm: Option<Alg>,
+    /// Step the elements of a Jacobi step in parallel.
+    #[arg(long)]
     parallel: bool,
+    /// No progress bar, no summary.
+    #[arg(long, short)]
     quiet: bool,
+    /// Pass logging on to the FMUs (their log goes to stderr).
+    #[arg(long)]
     log: bool,
 }
 
@@ -694,15 +536,34 @@ fn parse_axes(sets: &[String]) -> Result<Vec<SetAxis>, Failure> {
         .collect()
 }
 
+#[derive(Args)]
 struct SweepArgs {
+    /// The layout (connection) file.
     layout: PathBuf,
+    /// ELEMENT.PARAM=V1,V2,... or ELEMENT.PARAM=START:STOP:STEP (repeatable).
+    #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
     sets: Vec<String>,
+    /// Vary the --set axes together instead of taking their product.
+    #[arg(long)]
     zip: bool,
+    /// Output folder [default: results/sweep-<layout name>].
+    #[arg(long, short)]
     out: Option<PathBuf>,
+    /// Recorded columns whose final values go into the table (patterns,
+    /// comma or space separated) [default: *.x,*.y,*.yaw,*.speed].
+    #[arg(long = "final", value_name = "PATTERNS")]
     finals: Option<String>,
+    /// Stop time, s (overrides the layout's).
+    #[arg(long)]
     stop: Option<f64>,
+    /// Threads [default: one per core]; 1 runs one after the other.
+    #[arg(long, short)]
     jobs: Option<usize>,
+    /// Do not write the per-run CSVs.
+    #[arg(long)]
     no_runs: bool,
+    /// No progress bar.
+    #[arg(long, short)]
     quiet: bool,
 }
 
@@ -762,21 +623,52 @@ fn cmd_sweep(a: SweepArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+#[derive(Args)]
 struct FreqArgs {
+    /// The layout (connection) file.
     layout: PathBuf,
+    /// The driven input, ELEMENT.VARIABLE.
+    #[arg(long)]
     input: String,
+    /// The measured output, ELEMENT.VARIABLE.
+    #[arg(long)]
     output: String,
+    /// Frequencies: START:STOP:STEP or W1,W2,... in rad/s; append Hz for
+    /// cycles per second (e.g. 0.01:0.08:0.01Hz).
+    #[arg(long)]
     freq: String,
+    /// Amplitude of the input, in its unit (rad for a steering angle).
+    #[arg(long)]
     amplitude: f64,
+    /// Shortest settling time before the fitted window, s.
+    #[arg(long, default_value_t = 30.0)]
     settle: f64,
+    /// Settle at least this many periods.
+    #[arg(long, default_value_t = 1.0)]
     settle_periods: f64,
+    /// Whole periods fitted.
+    #[arg(long, default_value_t = 2)]
     periods: u32,
+    /// ELEMENT.PARAM=VALUES, as for `sweep`: one response curve per case.
+    #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
     sets: Vec<String>,
+    /// Vary the --set axes together instead of taking their product.
+    #[arg(long)]
     zip: bool,
+    /// Output folder [default: results/freqresp-<layout name>].
+    #[arg(long, short)]
     out: Option<PathBuf>,
+    /// Image format of the Bode plot.
+    #[arg(long, value_enum, default_value = "svg")]
     plot_format: Format,
+    /// Also write each run's CSV (DIR/runs/).
+    #[arg(long)]
     runs: bool,
+    /// Threads [default: one per core].
+    #[arg(long, short)]
     jobs: Option<usize>,
+    /// No progress bar, no table on stdout.
+    #[arg(long, short)]
     quiet: bool,
 }
 

@@ -7,9 +7,13 @@
 //! The FMU tests need the packaged FMUs (target/fmu/*.fmu, built by
 //! `cargo xtask package`); they fail, naming the command, when missing.
 
+mod fmus;
+
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+
+use fmus::{fmu_path, require_fmus};
 
 use master::analysis::freqresp::{unity_crossing, wrap_degrees};
 use master::analysis::sweep::{AnalysisError, parse_values};
@@ -19,24 +23,6 @@ use master::analysis::{
 };
 use master::fmu::Fmu;
 use master::layout::{Layout, VarRef};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn require_fmus() {
-    let missing: Vec<String> = ["tractor", "hopper", "seeder"]
-        .iter()
-        .map(|n| root().join("target/fmu").join(format!("{n}.fmu")))
-        .filter(|p| !p.exists())
-        .map(|p| p.display().to_string())
-        .collect();
-    assert!(
-        missing.is_empty(),
-        "missing FMU(s): {}\nbuild them with `cargo xtask package` (from the workspace root)",
-        missing.join(", ")
-    );
-}
 
 fn var(s: &str) -> VarRef {
     VarRef::parse(s).unwrap()
@@ -151,7 +137,7 @@ fn cases_are_the_product_or_the_zip_of_the_axes() {
 /// transfer off the front axle and the traction share of the friction
 /// ellipse) is small, as the linear model assumes.
 fn tractor_layout(dir: &Path) -> Layout {
-    let fmu = root().join("target/fmu/tractor.fmu");
+    let fmu = fmu_path("tractor");
     let xml = format!(
         r#"<layout name="tractor-alone">
   <element name="tractor" fmu="{}">
@@ -204,7 +190,7 @@ fn tractor_parameter(name: &str) -> f64 {
     static FMU: OnceLock<std::sync::Arc<Fmu>> = OnceLock::new();
     let fmu = FMU.get_or_init(|| {
         require_fmus();
-        Fmu::open(&root().join("target/fmu/tractor.fmu")).unwrap()
+        Fmu::open(&fmu_path("tractor")).unwrap()
     });
     fmu.model_description()
         .variable(name)
@@ -329,9 +315,7 @@ fn tractor_heading_lags_more_as_the_frequency_rises() {
 // ------------------------------------------------------- seed 001's unit
 
 fn seed001_layout() -> Layout {
-    require_fmus();
-    let path = root().join("studies/seed001/distributor-drill.xml");
-    Layout::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    fmus::load_layout("studies/seed001/distributor-drill.xml")
 }
 
 #[test]

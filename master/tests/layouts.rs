@@ -3,13 +3,10 @@
 //! These tests need the packaged FMUs; they fail (not skip) when the .fmu
 //! files are missing, with the command that builds them.
 
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
+mod fmus;
 
-use master::execution::{Execution, RunOptions};
-use master::fmu::Fmu;
-use master::layout::{self, Layout, Resolved};
-use master::observe::Observer;
+use fmus::{Last, run_with};
+use master::layout::Resolved;
 use master::slave::Slave;
 
 const LAYOUTS: [&str; 4] = [
@@ -24,79 +21,10 @@ const LAYOUTS: [&str; 4] = [
 /// (~50-60 kN at 2.8 m/s with the openers in).
 const MAX_GAP: f64 = 0.010;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn require_fmus() {
-    let missing: Vec<String> = ["tractor", "hopper", "seeder"]
-        .iter()
-        .map(|n| root().join("target/fmu").join(format!("{n}.fmu")))
-        .filter(|p| !p.exists())
-        .map(|p| p.display().to_string())
-        .collect();
-    assert!(
-        missing.is_empty(),
-        "missing FMU(s): {}\nbuild them with `cargo xtask package` (from the workspace root), then run the tests again",
-        missing.join(", ")
-    );
-}
-
 fn load(name: &str, stop: f64) -> (Resolved, Vec<Box<dyn Slave>>) {
-    require_fmus();
-    let path = root().join("layouts").join(format!("{name}.xml"));
-    let mut layout = Layout::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut layout = fmus::load_layout(&format!("layouts/{name}.xml"));
     layout.run.stop = stop;
-    let mut fmus: Vec<(PathBuf, Arc<Fmu>)> = Vec::new();
-    let resolved = layout::resolve(&layout, &mut |p: &Path| {
-        let fmu = Fmu::open(p).map_err(|e| e.to_string())?;
-        let md = Arc::new(fmu.model_description().clone());
-        fmus.push((p.to_path_buf(), fmu));
-        Ok(md)
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
-    let slaves = resolved
-        .elements
-        .iter()
-        .map(|e| {
-            let fmu = &fmus.iter().find(|(p, _)| *p == e.fmu).unwrap().1;
-            Box::new(fmu.instantiate(&e.name, false).unwrap()) as Box<dyn Slave>
-        })
-        .collect();
-    (resolved, slaves)
-}
-
-#[derive(Default)]
-struct Last {
-    names: Vec<String>,
-    row: Vec<f64>,
-    rows: usize,
-}
-
-impl Observer for Last {
-    fn start(&mut self, names: &[String]) -> std::io::Result<()> {
-        self.names = names.to_vec();
-        Ok(())
-    }
-    fn sample(&mut self, _t: f64, row: &[f64]) -> std::io::Result<()> {
-        self.row = row.to_vec();
-        self.rows += 1;
-        Ok(())
-    }
-    fn finish(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
-impl Last {
-    fn get(&self, name: &str) -> f64 {
-        let i = self
-            .names
-            .iter()
-            .position(|n| n == name)
-            .unwrap_or_else(|| panic!("no column {name}"));
-        self.row[i]
-    }
+    fmus::instantiate(&layout).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
@@ -109,13 +37,7 @@ fn every_shipped_layout_checks_and_runs_with_closed_hinges() {
             resolved.warnings
         );
         let tractor_speed = format!("{}.speed", resolved.elements[0].name);
-        let mut exec = Execution::new(resolved, slaves, &[]);
-        let mut last = Last::default();
-        let summary = {
-            let mut observers: Vec<&mut dyn Observer> = vec![&mut last];
-            exec.run(&mut observers, &RunOptions::default())
-                .unwrap_or_else(|f| panic!("{name}: {f}"))
-        };
+        let (last, summary) = run_with::<Last>(resolved, slaves, name);
         assert_eq!(summary.steps, 30_000);
         for h in &summary.hinges {
             assert!(
@@ -142,12 +64,7 @@ fn every_shipped_layout_checks_and_runs_with_closed_hinges() {
 fn the_elements_follow_each_other_in_layout_chain_order() {
     // tractor -> hopper -> seeder: each follower's centre is behind its leader
     let (resolved, slaves) = load("tractor-hopper-seeder", 2.0);
-    let mut exec = Execution::new(resolved, slaves, &[]);
-    let mut last = Last::default();
-    {
-        let mut observers: Vec<&mut dyn Observer> = vec![&mut last];
-        exec.run(&mut observers, &RunOptions::default()).unwrap();
-    }
+    let (last, _) = run_with::<Last>(resolved, slaves, "tractor-hopper-seeder");
     let (t, h, s) = (
         last.get("tractor.x"),
         last.get("hopper.x"),
@@ -161,12 +78,7 @@ fn the_elements_follow_each_other_in_layout_chain_order() {
         .variable("product_mass0")
         .and_then(|v| v.start_value())
         .unwrap();
-    let mut exec = Execution::new(resolved, slaves, &[]);
-    let mut last = Last::default();
-    {
-        let mut observers: Vec<&mut dyn Observer> = vec![&mut last];
-        exec.run(&mut observers, &RunOptions::default()).unwrap();
-    }
+    let (last, _) = run_with::<Last>(resolved, slaves, "tractor-hopper-seeder");
     let demand = last.get("seeder.seed_demand");
     assert!(demand > 0.0, "seed_demand {demand}");
     assert!(

@@ -16,120 +16,25 @@
 //! quotes them). These tests need the packaged FMUs (`cargo xtask package`);
 //! they fail, not skip, without them.
 
+mod fmus;
+
 use nalgebra::Complex;
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
-use master::execution::{Execution, RunOptions};
-use master::fmu::Fmu;
-use master::layout::{self, Layout, Resolved};
-use master::observe::Observer;
+use fmus::{Record, run_with};
+use master::layout::Resolved;
 use master::slave::Slave;
 use nalgebra::{Matrix4, Vector4};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn require_fmus() {
-    let missing: Vec<String> = ["tractor", "hopper", "seeder"]
-        .iter()
-        .map(|n| root().join("target/fmu").join(format!("{n}.fmu")))
-        .filter(|p| !p.exists())
-        .map(|p| p.display().to_string())
-        .collect();
-    assert!(
-        missing.is_empty(),
-        "missing FMU(s): {}\nbuild them with `cargo xtask package` (from the workspace root), then run the tests again",
-        missing.join(", ")
-    );
-}
-
-/// Every recorded row of a run.
-#[derive(Default)]
-struct Record {
-    names: Vec<String>,
-    times: Vec<f64>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Observer for Record {
-    fn start(&mut self, names: &[String]) -> std::io::Result<()> {
-        self.names = names.to_vec();
-        Ok(())
-    }
-    fn sample(&mut self, t: f64, row: &[f64]) -> std::io::Result<()> {
-        self.times.push(t);
-        self.rows.push(row.to_vec());
-        Ok(())
-    }
-    fn finish(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
-impl Record {
-    fn column(&self, name: &str) -> usize {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .unwrap_or_else(|| panic!("no column {name} in {:?}", self.names))
-    }
-
-    /// (t, value) of a column for t0 <= t <= t1.
-    fn window(&self, name: &str, t0: f64, t1: f64) -> (Vec<f64>, Vec<f64>) {
-        let c = self.column(name);
-        self.times
-            .iter()
-            .zip(&self.rows)
-            .filter(|(t, _)| **t >= t0 - 1e-9 && **t <= t1 + 1e-9)
-            .map(|(t, r)| (*t, r[c]))
-            .unzip()
-    }
-
-    fn mean(&self, name: &str, t0: f64, t1: f64) -> f64 {
-        let (_, y) = self.window(name, t0, t1);
-        y.iter().sum::<f64>() / y.len() as f64
-    }
-
-    fn at(&self, name: &str, t: f64) -> f64 {
-        let c = self.column(name);
-        let i = self
-            .times
-            .iter()
-            .position(|&s| s >= t - 1e-9)
-            .unwrap_or(self.times.len() - 1);
-        self.rows[i][c]
-    }
-}
-
 /// A study's layout, checked, with its slaves.
 fn load(name: &str) -> (Resolved, Vec<Box<dyn Slave>>) {
-    require_fmus();
-    let path = root().join("studies/seed000").join(format!("{name}.xml"));
-    let layout = Layout::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let mut fmus: Vec<(PathBuf, Arc<Fmu>)> = Vec::new();
-    let resolved = layout::resolve(&layout, &mut |p: &Path| {
-        let fmu = Fmu::open(p).map_err(|e| e.to_string())?;
-        let md = Arc::new(fmu.model_description().clone());
-        fmus.push((p.to_path_buf(), fmu));
-        Ok(md)
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
+    let layout = fmus::load_layout(&format!("studies/seed000/{name}.xml"));
+    let (resolved, slaves) = fmus::instantiate(&layout).unwrap_or_else(|e| panic!("{e}"));
     assert!(
         resolved.warnings.is_empty(),
         "{name}: {:?}",
         resolved.warnings
     );
-    let slaves = resolved
-        .elements
-        .iter()
-        .map(|e| {
-            let fmu = &fmus.iter().find(|(p, _)| *p == e.fmu).unwrap().1;
-            Box::new(fmu.instantiate(&e.name, false).unwrap()) as Box<dyn Slave>
-        })
-        .collect();
     (resolved, slaves)
 }
 
@@ -161,13 +66,7 @@ fn run(name: &str) -> (Record, impl Fn(&str) -> f64) {
             );
         }
     }
-    let mut exec = Execution::new(resolved, slaves, &[]);
-    let mut rec = Record::default();
-    {
-        let mut observers: Vec<&mut dyn Observer> = vec![&mut rec];
-        exec.run(&mut observers, &RunOptions::default())
-            .unwrap_or_else(|f| panic!("{name}: {f}"));
-    }
+    let (rec, _) = run_with::<Record>(resolved, slaves, name);
     let param = move |n: &str| {
         params
             .iter()
@@ -294,10 +193,11 @@ fn a_harmonic_speed_command_makes_every_element_oscillate_at_its_frequency() {
     //               (the relaxation equation sigma s' + v s = v_rim - v,
     //               linearised: Brixius slip stiffness C_s summed over the
     //               driven wheels, C_sv = sum of C_i s0_i at working slip s0)
-    //   governor    F_g = m_T (kp + ki/s)(R + k_o/s (R - V) - V_r)
+    //   governor    F_g = m_T (kp + ki/s)(R + c - V_r), with the slip
+    //               velocity filtered: c = k_o/(s + k_o) (V_r - V)
     // Rolling resistance f Fz does not depend on speed, so it drops out.
     // Eliminating V_r and F_t:
-    //   V/R = K (1 + k_o/s) / (B + K (k_o/s + A)),  K = m_T (kp + ki/s),
+    //   V/R = K / (B + K A - K k_o (A - 1)/(s + k_o)),  K = m_T (kp + ki/s),
     //   A = 1 + ((m_b s + c_d)(v0 + sigma s) + C_sv) / C_s,  B = m_d s A + m_b s + c_d.
     let v0 = rec.mean("tractor.speed", t0, t1);
     let spin_mass = |e: &str, i: usize| -> f64 {
@@ -353,7 +253,7 @@ fn a_harmonic_speed_command_makes_every_element_oscillate_at_its_frequency() {
     let ground = s * m_b + c_d;
     let a = (ground * (s * sigma + v0) + c_sv) / c_s + 1.0;
     let b = s * m_d * a + ground;
-    let response = k * (s.inv() * k_o + 1.0) / (b + k * (s.inv() * k_o + a));
+    let response = k / (b + k * a - k * k_o * (a - 1.0) / (s + k_o));
     let m_eff = m_b + m_d;
     let gain_lin = response.norm();
     let phase_lin = response.arg();
@@ -541,12 +441,13 @@ fn driven_tires_deflect_near_the_papers_band_and_r_dyn_is_r0_minus_a_third() {
 /// normal force's offset inside the tire, which puts the ground force of a
 /// freely rolling wheel through its hub), the drawbar at the hitch, so the
 /// axle loads follow from statics alone (the drivetrain torque is internal to
-/// tractor + wheels). Expected: front tires ~0.065 m, rear ~0.066 m. The 2 %
-/// tolerance covers the small pitch of the body (lever arms taken level).
+/// tractor + wheels). Measured: front axle 61.1 kN (statics 61.0 kN; 70.5 kN
+/// at rest), front tires 0.061 m, rear 0.073 m. The 2 % tolerance covers the
+/// small pitch of the body (lever arms taken level).
 ///
 /// This test found the chassis counting the traction's pitching moment twice
 /// (ground force at the contact *and* the full rim-torque reaction on the
-/// body), which unloaded the front axle by ~23 kN instead of ~3.4 kN.
+/// body), which left the front axle only 47.3 kN under traction.
 #[test]
 fn tractor_axle_loads_under_traction_follow_from_statics() {
     let (rec, param) = run("straight-run");

@@ -13,110 +13,24 @@
 //! default parameter moves the prediction with it. They need the packaged
 //! FMUs and fail (not skip) when the .fmu files are missing.
 
-use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
+mod fmus;
 
-use master::execution::{Execution, RunOptions};
-use master::fmu::Fmu;
+use std::collections::HashMap;
+use std::path::Path;
+
+use fmus::{Record, fmu_path, require_fmus, run_with};
+use master::layout::Layout;
 use master::layout::check::Value;
-use master::layout::{self, Layout};
-use master::observe::{Observer, Summary};
-use master::slave::Slave;
+use master::observe::Summary;
 
 /// Gravity of the FMUs (mechanics::GRAVITY, DESIGN.md: 9.81 m/s^2).
 const G: f64 = 9.81;
-
-fn fmu_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../target/fmu")
-        .join(format!("{name}.fmu"))
-}
-
-fn require_fmus() {
-    let missing: Vec<String> = ["tractor", "hopper", "seeder"]
-        .iter()
-        .map(|n| fmu_path(n))
-        .filter(|p| !p.exists())
-        .map(|p| p.display().to_string())
-        .collect();
-    assert!(
-        missing.is_empty(),
-        "missing FMU(s): {}\nbuild them with `cargo xtask package` (from the workspace root), then run the tests again",
-        missing.join(", ")
-    );
-}
-
-/// Every recorded row of a run.
-#[derive(Default)]
-struct Trace {
-    names: Vec<String>,
-    t: Vec<f64>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Observer for Trace {
-    fn start(&mut self, names: &[String]) -> std::io::Result<()> {
-        self.names = names.to_vec();
-        Ok(())
-    }
-    fn sample(&mut self, t: f64, row: &[f64]) -> std::io::Result<()> {
-        self.t.push(t);
-        self.rows.push(row.to_vec());
-        Ok(())
-    }
-    fn finish(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
-impl Trace {
-    fn col(&self, name: &str) -> usize {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .unwrap_or_else(|| panic!("no column {name}"))
-    }
-    fn series(&self, name: &str) -> Vec<f64> {
-        let i = self.col(name);
-        self.rows.iter().map(|r| r[i]).collect()
-    }
-    /// Rows with t0 <= t <= t1.
-    fn window(&self, t0: f64, t1: f64) -> Vec<usize> {
-        (0..self.t.len())
-            .filter(|&k| self.t[k] >= t0 - 1e-9 && self.t[k] <= t1 + 1e-9)
-            .collect()
-    }
-    fn pick(&self, name: &str, t0: f64, t1: f64) -> Vec<f64> {
-        let i = self.col(name);
-        self.window(t0, t1)
-            .iter()
-            .map(|&k| self.rows[k][i])
-            .collect()
-    }
-    fn mean(&self, name: &str, t0: f64, t1: f64) -> f64 {
-        let v = self.pick(name, t0, t1);
-        v.iter().sum::<f64>() / v.len() as f64
-    }
-    /// Largest minus smallest value in the window.
-    fn spread(&self, name: &str, t0: f64, t1: f64) -> f64 {
-        let v = self.pick(name, t0, t1);
-        v.iter().copied().fold(f64::MIN, f64::max) - v.iter().copied().fold(f64::MAX, f64::min)
-    }
-    /// Sum over wheels `wheels` of the window means of `elem.wheel[i].q`.
-    fn wheels(&self, elem: &str, wheels: &[usize], q: &str, t0: f64, t1: f64) -> f64 {
-        wheels
-            .iter()
-            .map(|i| self.mean(&format!("{elem}.wheel[{i}].{q}"), t0, t1))
-            .sum()
-    }
-}
 
 /// A finished run: its rows, summary, the layout's warnings, and every
 /// element's parameter values (layout values over FMU start values) as
 /// `element.variable`.
 struct Outcome {
-    trace: Trace,
+    trace: Record,
     summary: Summary,
     warnings: Vec<String>,
     params: HashMap<String, f64>,
@@ -140,14 +54,7 @@ fn run(label: &str, xml: &str) -> Outcome {
         .join("tests")
         .join(format!("unit_physics.rs ({label})"));
     let layout = Layout::parse(xml, &path).unwrap_or_else(|e| panic!("{label}: {e}"));
-    let mut fmus: Vec<(PathBuf, Arc<Fmu>)> = Vec::new();
-    let resolved = layout::resolve(&layout, &mut |p: &Path| {
-        let fmu = Fmu::open(p).map_err(|e| e.to_string())?;
-        let md = Arc::new(fmu.model_description().clone());
-        fmus.push((p.to_path_buf(), fmu));
-        Ok(md)
-    })
-    .unwrap_or_else(|e| panic!("{label}: {e}"));
+    let (resolved, slaves) = fmus::instantiate(&layout).unwrap_or_else(|e| panic!("{label}: {e}"));
     let warnings: Vec<String> = resolved.warnings.iter().map(|w| w.to_string()).collect();
     let mut params = HashMap::new();
     for e in &resolved.elements {
@@ -165,21 +72,7 @@ fn run(label: &str, xml: &str) -> Outcome {
             params.insert(format!("{}.{name}", e.name), x);
         }
     }
-    let slaves = resolved
-        .elements
-        .iter()
-        .map(|e| {
-            let fmu = &fmus.iter().find(|(p, _)| *p == e.fmu).unwrap().1;
-            Box::new(fmu.instantiate(&e.name, false).unwrap()) as Box<dyn Slave>
-        })
-        .collect();
-    let mut exec = Execution::new(resolved, slaves, &[]);
-    let mut trace = Trace::default();
-    let summary = {
-        let mut observers: Vec<&mut dyn Observer> = vec![&mut trace];
-        exec.run(&mut observers, &RunOptions::default())
-            .unwrap_or_else(|f| panic!("{label}: {f}"))
-    };
+    let (trace, summary) = run_with::<Record>(resolved, slaves, label);
     Outcome {
         trace,
         summary,
@@ -682,11 +575,16 @@ fn in_a_steady_turn_each_towed_axle_tracks_inside_as_the_off_tracking_formula_pr
 fn halving_the_macro_step_changes_the_trajectories_less_than_the_tolerance() {
     let mut traces = Vec::new();
     for h in [0.002, 0.001, 0.0005] {
+        // The tractor's engine is made strong enough never to reach its
+        // power limit: the governor's hold logic (slip filter held at the
+        // drive limit) would otherwise switch at step-quantised instants, an
+        // O(h) event-timing error of its own; this test measures the
+        // coupling's.
         let xml = unit_xml(&Unit {
             step: h,
             stop: 30.0,
             params: "",
-            tractor: "",
+            tractor: r#"<param name="engine_power" value="2e6"/>"#,
             signals: r#"<signal to="tractor.speed_ref" kind="ramp" t0="0" t1="4" v0="0" v1="2.8"/>
   <signal to="tractor.steer" kind="sine" amplitude="0.1" frequency="0.1" t0="8"/>
   <signal to="seeder.lowered" kind="step" t0="5" v0="0" v1="1"/>"#,

@@ -34,7 +34,7 @@ use super::sweep::{
     run_plans,
 };
 use crate::layout::{Every, Layout, Shape, SignalSpec, VarRef};
-use crate::observe::plot::PlotFormat;
+use crate::observe::plot::{PlotFormat, draw_legend, ensure_font, framed_chart, labelled_line};
 
 /// A least-squares fit `y = sin * sin(w t) + cos * cos(w t) + offset +
 /// drift * (t - t_mid)`.
@@ -556,44 +556,6 @@ fn write_unity(r: &FreqReport, path: &Path) -> Result<(), AnalysisError> {
         .map_err(|e| AnalysisError::Io(format!("{}: {e}", path.display())))
 }
 
-/// Register a TrueType font as plotters' "sans-serif" (the same search as
-/// the run plots: `$MASTER_PLOT_FONT`, then common system fonts).
-fn ensure_font() -> Result<(), String> {
-    use std::sync::OnceLock;
-    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
-    FONT.get_or_init(|| {
-        let mut candidates: Vec<PathBuf> = Vec::new();
-        if let Some(p) = std::env::var_os("MASTER_PLOT_FONT") {
-            candidates.push(PathBuf::from(p));
-        }
-        for p in [
-            "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-            "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-            "/usr/share/fonts/TTF/DejaVuSans.ttf",
-            "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-            "/usr/share/fonts/liberation/LiberationSans-Regular.ttf",
-            "/usr/share/fonts/truetype/freefont/FreeSans.ttf",
-            "/Library/Fonts/Arial.ttf",
-            "C:\\Windows\\Fonts\\arial.ttf",
-        ] {
-            candidates.push(PathBuf::from(p));
-        }
-        for p in &candidates {
-            if let Ok(bytes) = std::fs::read(p) {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
-                    return Ok(());
-                }
-            }
-        }
-        Err(
-            "plots need a TrueType font for their labels: set MASTER_PLOT_FONT=/path/to/font.ttf"
-                .to_string(),
-        )
-    })
-    .clone()
-}
-
 /// The Bode-style plot: AFR (top) and PFR (bottom) against w, linear axes
 /// as in seed 001's figures, with the ideal AFR = 1.
 pub fn draw_bode(r: &FreqReport, path: &Path, format: PlotFormat) -> Result<(), String> {
@@ -673,28 +635,15 @@ where
         ),
     ];
     for (area, (title, ylabel, series, yr, ideal)) in panels.iter().zip(panels_spec) {
-        let mut chart = ChartBuilder::on(area)
-            .caption(title, ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(w_range.clone(), yr)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc("w [rad/s]")
-            .y_desc(ylabel)
-            .draw()
-            .map_err(e)?;
+        let mut chart = framed_chart(
+            area,
+            &title,
+            22,
+            (w_range.clone(), yr),
+            ("w [rad/s]", ylabel),
+        )?;
         for (i, (name, pts)) in series.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
-                .map_err(e)?
-                .label(name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+            let color = labelled_line(&mut chart, i, name, pts)?;
             chart
                 .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
                 .map_err(e)?;
@@ -709,13 +658,7 @@ where
                 .label("ideal (AFR = 1)")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(e)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
     root.present().map_err(e)?;
     Ok(())
@@ -770,22 +713,13 @@ where
     };
     let xr = span(&mut pts.iter().map(|p| p.0));
     let yr = span(&mut pts.iter().map(|p| p.1));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Frequency at which AFR = 1 (steering input matched by the heading)",
-            ("sans-serif", 22),
-        )
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xr, yr)
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc(name)
-        .y_desc("w0 [rad/s]")
-        .draw()
-        .map_err(e)?;
+    let mut chart = framed_chart(
+        &root,
+        "Frequency at which AFR = 1 (steering input matched by the heading)",
+        22,
+        (xr, yr),
+        (name, "w0 [rad/s]"),
+    )?;
     let color = Palette99::pick(0).to_rgba();
     chart
         .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))

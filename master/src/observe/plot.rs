@@ -7,10 +7,12 @@
 //! common system fonts (DejaVu Sans, Liberation Sans, ...) is used.
 
 use std::io;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::Observer;
@@ -393,48 +395,101 @@ impl Chart {
         root.fill(&WHITE).map_err(e)?;
         let (xr, yr) = self.ranges();
         let corner = self.legend_corner(&xr, &yr);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(self.title, ("sans-serif", 24))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xr, yr)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label)
-            .y_desc(self.y_label)
-            .draw()
-            .map_err(e)?;
+        let mut chart = framed_chart(
+            &root,
+            self.title,
+            24,
+            (xr, yr),
+            (self.x_label, self.y_label),
+        )?;
         for (i, (name, pts)) in self.series.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
-            chart
-                .draw_series(LineSeries::new(
-                    pts.iter()
-                        .copied()
-                        .filter(|(a, b)| a.is_finite() && b.is_finite()),
-                    color.stroke_width(2),
-                ))
-                .map_err(e)?
-                .label(name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+            labelled_line(&mut chart, i, name, pts)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(corner)
-            .draw()
-            .map_err(e)?;
+        draw_legend(&mut chart, corner)?;
         root.present().map_err(e)?;
         Ok(())
     }
 }
 
-/// Register a TrueType font for plotters' "sans-serif".
-fn ensure_font() -> Result<(), String> {
+/// The chart type of every plot: f64 against f64.
+pub(crate) type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A chart on `area` in the frame every plot shares: a sans-serif caption
+/// of `caption_size`, the same margin and label areas, and the mesh with
+/// the axis titles `x_desc`, `y_desc` drawn.
+pub(crate) fn framed_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    caption_size: u32,
+    (x, y): (Range<f64>, Range<f64>),
+    (x_desc, y_desc): (&str, &str),
+) -> Result<XyChart<'a, DB>, String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", caption_size))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x, y)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()
+        .map_err(e)?;
+    Ok(chart)
+}
+
+/// Series `i` as a line (its finite points) in the palette's i-th colour,
+/// with `name` in the legend; returns the colour.
+pub(crate) fn labelled_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut XyChart<'a, DB>,
+    i: usize,
+    name: &str,
+    pts: &[(f64, f64)],
+) -> Result<RGBAColor, String>
+where
+    DB::ErrorType: 'static,
+{
+    let color = Palette99::pick(i).to_rgba();
+    chart
+        .draw_series(LineSeries::new(
+            pts.iter()
+                .copied()
+                .filter(|(a, b)| a.is_finite() && b.is_finite()),
+            color.stroke_width(2),
+        ))
+        .map_err(|e| e.to_string())?
+        .label(name)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    Ok(color)
+}
+
+/// The legend of the labelled series, boxed, at `position`.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut XyChart<'a, DB>,
+    position: SeriesLabelPosition,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// Register a TrueType font as plotters' "sans-serif", once per process:
+/// `$MASTER_PLOT_FONT`, then common system fonts. Every plot (run plots,
+/// the frequency response's Bode plot) calls this before drawing text.
+pub(crate) fn ensure_font() -> Result<(), String> {
     static FONT: OnceLock<Result<(), String>> = OnceLock::new();
     FONT.get_or_init(|| {
         let mut candidates: Vec<PathBuf> = Vec::new();
