@@ -65,10 +65,11 @@ enum Command {
     /// layout, 100 s of simulated time at a 1 ms macro step.
     ///
     /// Prints the wall time, the real-time factor and the master's overhead
-    /// (wall time outside the FMUs' doStep) per step and as a share of the
-    /// total. Targets: at least 200x real time, overhead under 10%. The
-    /// layout's recorded columns are written to a temporary CSV, as a real
-    /// run would.
+    /// (wall time outside the FMUs' calls) per step and as a share of the
+    /// total, for serial Jacobi steps and for parallel ones (two threads,
+    /// each setting, stepping and reading its share of the elements).
+    /// Targets: at least 200x real time, overhead under 10%. The layout's
+    /// recorded columns are written to a temporary CSV, as a real run would.
     Bench {
         /// The layout [default: layouts/tractor-hopper-seeder.xml].
         layout: Option<PathBuf>,
@@ -84,9 +85,12 @@ enum Command {
         /// Record nothing (measures the coupling alone).
         #[arg(long)]
         no_record: bool,
-        /// Step the elements in parallel (Jacobi).
-        #[arg(long)]
+        /// Only the parallel Jacobi steps.
+        #[arg(long, conflicts_with = "serial")]
         parallel: bool,
+        /// Only the serial Jacobi steps.
+        #[arg(long)]
+        serial: bool,
     },
     /// Run a layout for every combination of parameter values, in parallel.
     ///
@@ -150,7 +154,18 @@ fn main() -> ExitCode {
             repeat,
             no_record,
             parallel,
-        } => cmd_bench(layout, stop, step, repeat, no_record, parallel),
+            serial,
+        } => {
+            let layout = layout.unwrap_or_else(default_layout);
+            let modes = match (parallel, serial) {
+                (true, _) => vec![true],
+                (_, true) => vec![false],
+                _ => vec![false, true],
+            };
+            modes
+                .into_iter()
+                .try_for_each(|p| cmd_bench(&layout, stop, step, repeat, no_record, p))
+        }
         Command::Sweep(a) => cmd_sweep(a),
         Command::Freqresp(a) => cmd_freqresp(a),
     };
@@ -415,18 +430,17 @@ fn default_layout() -> PathBuf {
 }
 
 fn cmd_bench(
-    layout: Option<PathBuf>,
+    path: &Path,
     stop: f64,
     step: f64,
     repeat: u32,
     no_record: bool,
     parallel: bool,
 ) -> Result<(), Failure> {
-    let path = layout.unwrap_or_else(default_layout);
     let mut best: Option<master::observe::Summary> = None;
     let tmp = tempfile::tempdir().map_err(|e| Failure::new(e.to_string()))?;
     for _ in 0..repeat.max(1) {
-        let (mut resolved, fmus) = load(&path, |l| {
+        let (mut resolved, fmus) = load(path, |l| {
             l.run.start = 0.0;
             l.run.stop = stop;
             l.run.step = step;
@@ -460,9 +474,14 @@ fn cmd_bench(
     let Some(s) = best else { return Ok(()) };
     let us = |d: std::time::Duration| d.as_secs_f64() * 1e6 / s.steps.max(1) as f64;
     println!(
-        "bench: {} ({}), {} s simulated at a {} s macro step = {} steps, best of {}",
+        "bench: {} ({}{}), {} s simulated at a {} s macro step = {} steps, best of {}",
         path.display(),
         s.algorithm,
+        if parallel {
+            ", parallel: 2 threads"
+        } else {
+            ", serial"
+        },
         s.simulated(),
         s.step,
         s.steps,
@@ -479,7 +498,12 @@ fn cmd_bench(
         }
     );
     println!(
-        "inside doStep     {:.4} s = {:.3} us per step ({})",
+        "{}{:.4} s = {:.3} us per step ({})",
+        if parallel {
+            "in the FMUs      "
+        } else {
+            "inside doStep     "
+        },
         s.step_phase.as_secs_f64(),
         us(s.step_phase),
         s.per_element
@@ -503,6 +527,12 @@ fn cmd_bench(
     for h in &s.hinges {
         println!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3);
     }
+    if parallel {
+        println!(
+            "(parallel: the FMU time is the wall time of set inputs + doStep + get outputs on both threads)"
+        );
+    }
+    println!();
     Ok(())
 }
 

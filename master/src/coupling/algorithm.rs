@@ -10,7 +10,8 @@
 //!
 //! - **Jacobi**: all outputs are at `t`; every hinge wrench, connection and
 //!   signal is computed from them, all inputs are set, and all elements step
-//!   (optionally in parallel on rayon's pool).
+//!   (optionally in parallel: half of them on a spinning worker thread, see
+//!   `worker.rs`).
 //! - **Gauss-Seidel**: elements step one after the other in layout order;
 //!   each one's inputs are computed from the latest outputs, so later
 //!   elements see the earlier ones at `t + h`. A hinge's two sides are then
@@ -18,9 +19,8 @@
 
 use std::time::{Duration, Instant};
 
-use rayon::prelude::*;
-
 use super::hinge::{HingeLaw, HingeWrench, PortState};
+use super::worker::Worker;
 use crate::layout::HingeKind;
 use crate::layout::Shape;
 use crate::layout::check::{Column, HingeQuantity, PortVrs, Resolved, VarType};
@@ -204,6 +204,14 @@ impl ElementRt {
         Ok(())
     }
 
+    /// Set the inputs, step, read the outputs: one element's share of a
+    /// parallel Jacobi step.
+    pub(super) fn exchange_and_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
+        self.write_inputs()?;
+        self.timed_step(t, h)?;
+        self.read_outputs()
+    }
+
     fn timed_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
         let t0 = Instant::now();
         let r = self.slave.do_step(t, h);
@@ -311,6 +319,8 @@ pub struct System {
     conns_into: Vec<Vec<usize>>,
     signals_into: Vec<Vec<usize>>,
     max_gap: f64,
+    /// The second thread of parallel Jacobi steps, started on first use.
+    worker: Option<Worker>,
 }
 
 fn hinge_law(h: &crate::layout::HingeSpec) -> HingeLaw {
@@ -419,6 +429,7 @@ impl System {
             conns_into,
             signals_into,
             max_gap: resolved.layout.run.max_gap,
+            worker: None,
         }
     }
 
@@ -580,34 +591,38 @@ impl System {
     /// Returns the wall time of the stepping phase.
     pub fn step_jacobi(&mut self, t: f64, h: f64, parallel: bool) -> Result<Duration, StepError> {
         self.couple_all(t)?;
+        if parallel && self.elements.len() > 1 {
+            // each thread sets, steps and reads its own share of the elements
+            let split = self.elements.len() / 2;
+            let worker = self.worker.get_or_insert_with(Worker::start);
+            let (phase, error) = worker.step(&mut self.elements, split, t, h);
+            if let Some((i, error)) = error {
+                let element = self
+                    .elements
+                    .get(i)
+                    .map_or("jacobi-worker".into(), |e| e.name.clone());
+                return Err(StepError::Slave { element, error });
+            }
+            self.check_finite()?;
+            return Ok(phase);
+        }
         self.write_all()?;
         let start = Instant::now();
-        let phase = if parallel {
-            let r = self
-                .elements
-                .par_iter_mut()
-                .try_for_each(|e| e.timed_step(t, h).map_err(|error| (e.name.clone(), error)));
-            let phase = start.elapsed();
-            r.map_err(|(element, error)| StepError::Slave { element, error })?;
-            phase
-        } else {
-            // one clock reading between consecutive steps (n + 1 per macro
-            // step instead of 2 n)
-            let mut last = start;
-            for e in &mut self.elements {
-                let r = e.slave.do_step(t, h);
-                let now = Instant::now();
-                e.step_time += now - last;
-                last = now;
-                r.map_err(|error| StepError::Slave {
-                    element: e.name.clone(),
-                    error,
-                })?;
-            }
-            last - start
-        };
+        // one clock reading between consecutive steps (n + 1 per macro step
+        // instead of 2 n)
+        let mut last = start;
+        for e in &mut self.elements {
+            let r = e.slave.do_step(t, h);
+            let now = Instant::now();
+            e.step_time += now - last;
+            last = now;
+            r.map_err(|error| StepError::Slave {
+                element: e.name.clone(),
+                error,
+            })?;
+        }
         self.read_all()?;
-        Ok(phase)
+        Ok(last - start)
     }
 
     /// One Gauss-Seidel macro step from `t`, elements in layout order.

@@ -7,6 +7,7 @@ pub mod algorithm;
 pub mod hinge;
 pub mod placement;
 pub mod stability;
+mod worker;
 
 pub use algorithm::{StepError, System};
 pub use hinge::{HingeLaw, HingeWrench, PortState};
