@@ -6,6 +6,7 @@
 //! ground, tires), builds the chassis from them, and runs the step.
 
 mod common;
+#[cfg(feature = "testing")]
 pub mod testing;
 
 pub use common::{AxleDefaults, ChassisVars, Defaults};

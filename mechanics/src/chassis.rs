@@ -175,7 +175,7 @@ pub struct Chassis {
 
 impl Chassis {
     pub fn new(params: ChassisParams) -> Result<Self, String> {
-        if !(params.mass > 0.0) {
+        if !is_positive(params.mass) {
             return Err(format!("mass = {} must be positive", params.mass));
         }
         let inertia_inv = params
@@ -209,14 +209,14 @@ impl Chassis {
                 t.relaxation_long,
                 t.relaxation_lat,
             ];
-            if positive.iter().any(|v| !(*v > 0.0)) || t.damping < 0.0 {
+            if !positive.iter().all(|v| is_positive(*v)) || t.damping < 0.0 {
                 return Err(format!(
                     "wheel[{}]: tire parameters must be positive",
                     i + 1
                 ));
             }
         }
-        if !(params.max_step > 0.0) {
+        if !is_positive(params.max_step) {
             return Err("the internal step must be positive".into());
         }
         let mut y = State::zeros();
@@ -580,6 +580,11 @@ struct Contact {
     slip_rate: Vector4<f64>,
     lateral_rate: Vector4<f64>,
     wheels: [WheelOutput; WHEELS],
+}
+
+/// `x > 0`, false for NaN.
+fn is_positive(x: f64) -> bool {
+    x > 0.0
 }
 
 /// sin and cos of each wheel's steer angle, once per step.

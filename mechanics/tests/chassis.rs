@@ -182,8 +182,10 @@ fn reusing_the_end_of_step_contact_changes_nothing() {
     let run = |drop_cache: bool| {
         let mut c = Chassis::new(box_body(true, 3e3)).unwrap();
         c.place(0.0, 0.0, 0.2, 1.5, 0.0);
-        let mut inputs = Inputs::default();
-        inputs.steer = [0.1, 0.1, 0.0, 0.0];
+        let mut inputs = Inputs {
+            steer: [0.1, 0.1, 0.0, 0.0],
+            ..Inputs::default()
+        };
         for k in 0..500 {
             inputs.ports[0].force = Vec3::new(1000.0 + k as f64, 50.0, -200.0);
             if drop_cache {
