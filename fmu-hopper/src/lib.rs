@@ -112,6 +112,9 @@ fn steiner(m: f64, d: &Vec3) -> Mat3 {
     (Mat3::identity() * d.norm_squared() - d * d.transpose()) * m
 }
 
+/// Largest lag of the body's mass behind the product, kg (5e-6 of a full cart).
+const MASS_RESOLUTION: f64 = 0.1;
+
 /// The hopper's own state: the product.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Hopper {
@@ -121,6 +124,9 @@ pub struct Hopper {
     tank: Tank,
     /// Product left, kg.
     product: f64,
+    /// Product the body's mass properties include (lags `product` by less
+    /// than MASS_RESOLUTION while seed flows), kg.
+    body_product: f64,
     /// Whether the running-out event was logged.
     told_empty: bool,
 }
@@ -274,6 +280,7 @@ impl Physics for Hopper {
                 capacity: values[v.capacity],
             },
             product: values[v.product_mass0],
+            body_product: values[v.product_mass0],
             told_empty: false,
         };
         if hopper.product > hopper.tank.capacity {
@@ -297,13 +304,17 @@ impl Physics for Hopper {
         log: &mut Log,
     ) -> Result<(), String> {
         let outflow = values[v.seed_outflow].max(0.0);
-        if outflow == 0.0 {
-            return Ok(());
-        }
         if self.product > 0.0 {
             self.product = (self.product - outflow * step).max(0.0);
+        }
+        // The body follows the product in steps of MASS_RESOLUTION, and
+        // exactly once the flow stops or the tank is empty: each change of
+        // mass costs the body a fresh ground-contact evaluation.
+        let lag = (self.product - self.body_product).abs();
+        if lag >= MASS_RESOLUTION || (lag > 0.0 && (outflow == 0.0 || self.product == 0.0)) {
             let (mass, inertia, com) = self.mass_properties();
             chassis.set_mass_properties(mass, inertia, com)?;
+            self.body_product = self.product;
         }
         if self.product == 0.0 && !self.told_empty {
             self.told_empty = true;

@@ -15,7 +15,7 @@ use crate::GRAVITY;
 use crate::ground::Ground;
 use crate::integrator::{rk4_step, substeps};
 use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
-use crate::tire::{ContactKinematics, Tire, TireForces};
+use crate::tire::{ContactKinematics, Tire, TireForces, TireModel};
 use nalgebra::{Quaternion, Rotation3};
 use serde::{Deserialize, Serialize};
 
@@ -163,6 +163,8 @@ pub struct Chassis {
     y: State,
     inertia_inv: Mat3,
     spin_mass_inv: Matrix4<f64>,
+    /// Each wheel's tire on this ground, constants worked out.
+    tires: [TireModel; WHEELS],
     /// Yaw without jumps of 2 pi, rad.
     yaw: f64,
     /// Roll and pitch (Z-Y-X) of the current state, rad.
@@ -221,7 +223,9 @@ impl Chassis {
         }
         let mut y = State::zeros();
         y[QUAT] = 1.0;
+        let tires = std::array::from_fn(|i| TireModel::new(&params.wheels[i].tire, &params.ground));
         Ok(Chassis {
+            tires,
             params,
             y,
             inertia_inv,
@@ -467,7 +471,8 @@ impl Chassis {
             let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
             let (sin_s, cos_s) = steer[i];
             let heading = rot * Vec3::new(cos_s, sin_s, 0.0);
-            let ex = Vec3::new(heading.x, heading.y, 0.0).normalize();
+            let ex = Vec3::new(heading.x, heading.y, 0.0);
+            let ex = ex * (1.0 / ex.norm());
             let ey = Vec3::new(-ex.y, ex.x, 0.0);
             let arm = Vec3::new(hub.x, hub.y, ground_z) - kin.position;
             // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
@@ -480,7 +485,7 @@ impl Chassis {
                 slip_state: y[SLIP + i],
                 lateral_state: y[LAT + i],
             };
-            let tf: TireForces = wheel.tire.forces(&p.ground, &ck);
+            let tf: TireForces = self.tires[i].forces(&ck);
             let f = ex * (tf.traction + tf.rolling) + ey * tf.lateral + Vec3::z() * tf.normal;
             c.force += f;
             // Traction, side and normal forces act on the body at the contact
@@ -554,7 +559,8 @@ impl Chassis {
         dy[QUAT + 1] = q_rate.i;
         dy[QUAT + 2] = q_rate.j;
         dy[QUAT + 3] = q_rate.k;
-        dy.fixed_rows_mut::<3>(VEL).copy_from(&(force / p.mass));
+        dy.fixed_rows_mut::<3>(VEL)
+            .copy_from(&(force * (1.0 / p.mass)));
         dy.fixed_rows_mut::<3>(OMEGA).copy_from(&w_dot);
         dy.fixed_rows_mut::<4>(SLIP).copy_from(&c.slip_rate);
         dy.fixed_rows_mut::<4>(LAT).copy_from(&c.lateral_rate);
@@ -593,12 +599,9 @@ fn steer_trig(inputs: &Inputs) -> [(f64, f64); WHEELS] {
 }
 
 fn kinematics(y: &State, com: Vec3) -> Kinematics {
-    let q = Quat::from_quaternion(Quaternion::new(
-        y[QUAT],
-        y[QUAT + 1],
-        y[QUAT + 2],
-        y[QUAT + 3],
-    ));
+    // RK4's intermediate stages leave the quaternion slightly off unit length
+    let raw = Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
+    let q = Quat::new_unchecked(raw * (1.0 / raw.norm()));
     let w_body = Vec3::new(y[OMEGA], y[OMEGA + 1], y[OMEGA + 2]);
     Kinematics {
         position: Vec3::new(y[POS], y[POS + 1], y[POS + 2]),

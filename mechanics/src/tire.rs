@@ -170,76 +170,124 @@ impl Tire {
         }
     }
 
-    /// Contact forces and slip-state rates.
+    /// Contact forces and slip-state rates (builds a [`TireModel`]; a chassis
+    /// keeps one per wheel instead).
     pub fn forces(&self, ground: &Ground, c: &ContactKinematics) -> TireForces {
-        let r_dyn = self.radius - c.deflection.max(0.0) / 3.0;
+        TireModel::new(self, ground).forces(c)
+    }
+}
+
+/// A tire on a given soil, with the constants of its force laws worked out
+/// once (the force evaluation runs 16 times per element step).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TireModel {
+    tire: Tire,
+    rolling_resistance: f64,
+    /// CI b d / (1 + 3 b / d): Bn = this * (1 + 5 delta / h) / W.
+    mobility: f64,
+    /// 5 / h.
+    five_over_h: f64,
+    inv_relaxation_long: f64,
+    inv_relaxation_lat: f64,
+    /// 2 zeta sigma_x sqrt(7.5 I / sigma_x): the carcass damper on the slip
+    /// transient is this * sqrt(mu Fz) / r_dyn (2 zeta sqrt(k_long m_spin) sigma_x,
+    /// k_long = 7.5 mu Fz / sigma_x, m_spin = I / r_dyn^2).
+    long_damping: f64,
+    /// 2 zeta sigma_y sqrt(C / (sigma_y g)): the lateral tread damper is this * Fz
+    /// (2 zeta sqrt(k_lat m_corner) sigma_y, k_lat = C Fz / sigma_y, m_corner = Fz / g).
+    lat_damping: f64,
+    /// C / mu_y.
+    cornering_over_mu: f64,
+    /// mu_y, at least 1e-6.
+    mu_y: f64,
+}
+
+impl TireModel {
+    pub fn new(tire: &Tire, ground: &Ground) -> Self {
+        let d = 2.0 * tire.radius;
+        let b = tire.width;
+        let mu_y = tire.lateral_friction.max(1e-6);
+        TireModel {
+            tire: tire.clone(),
+            rolling_resistance: ground.rolling_resistance,
+            mobility: ground.cone_index * b * d / (1.0 + 3.0 * b / d),
+            five_over_h: 5.0 / tire.section_height,
+            inv_relaxation_long: 1.0 / tire.relaxation_long,
+            inv_relaxation_lat: 1.0 / tire.relaxation_lat,
+            long_damping: 2.0
+                * tire.transient_damping
+                * tire.relaxation_long
+                * (7.5 * tire.spin_inertia / tire.relaxation_long).sqrt(),
+            lat_damping: 2.0
+                * tire.transient_damping
+                * tire.relaxation_lat
+                * (tire.cornering_coefficient / (tire.relaxation_lat * GRAVITY)).sqrt(),
+            cornering_over_mu: tire.cornering_coefficient / mu_y,
+            mu_y,
+        }
+    }
+
+    pub fn tire(&self) -> &Tire {
+        &self.tire
+    }
+
+    /// Contact forces and slip-state rates.
+    pub fn forces(&self, c: &ContactKinematics) -> TireForces {
+        let t = &self.tire;
+        let r_dyn = t.radius - c.deflection.max(0.0) * (1.0 / 3.0);
         let rim_speed = c.omega * r_dyn;
         let speed = c.vx.abs();
-        let slip_state_rate = (rim_speed - c.vx - speed * c.slip_state) / self.relaxation_long;
-        let lateral_state_rate = (-c.vy - speed * c.lateral_state) / self.relaxation_lat;
+        let slip_state_rate = (rim_speed - c.vx - speed * c.slip_state) * self.inv_relaxation_long;
+        let lateral_state_rate = (-c.vy - speed * c.lateral_state) * self.inv_relaxation_lat;
         let slip_reference = rim_speed.abs().max(speed);
         let slip = if slip_reference > 1e-3 {
             ((rim_speed - c.vx) / slip_reference).clamp(-1.0, 1.0)
         } else {
             0.0
         };
-        let normal = self.normal_force(c.deflection, c.deflection_rate);
+        let normal = t.normal_force(c.deflection, c.deflection_rate);
         if normal <= 0.0 {
             return TireForces {
-                r_dyn: self.radius,
+                r_dyn: t.radius,
                 slip,
                 slip_state_rate,
                 lateral_state_rate,
                 ..TireForces::default()
             };
         }
-        let bn = self.mobility_number(ground, normal, c.deflection);
-        let mu = self.traction_limit(bn);
+        let bn = self.mobility * (1.0 + self.five_over_h * c.deflection) / normal.max(1.0);
+        let mu = t.traction_limit(bn);
         // Brixius slip is relative to the rim speed: s_b = s / (1 + s).
         let s = c.slip_state;
         let s_b = s.abs() / (1.0 + s.abs());
         let mut traction = s.signum() * mu * (1.0 - (-7.5 * s_b).exp()) * normal;
-        // Carcass damping of the transient: critically scaled to the spin
-        // inertia, zero once the slip state is steady.
-        let k_long = normal * 7.5 * mu / self.relaxation_long;
-        let m_spin = self.spin_inertia / (r_dyn * r_dyn);
-        traction += 2.0
-            * self.transient_damping
-            * (k_long * m_spin).sqrt()
-            * self.relaxation_long
-            * slip_state_rate;
+        // Carcass damping of the transient, scaled to the spin inertia; zero
+        // once the slip state is steady.
+        traction += self.long_damping * (mu * normal).sqrt() / r_dyn * slip_state_rate;
 
-        let mu_y = self.lateral_friction.max(1e-6);
-        let mut lateral = if self.cornering_coefficient > 0.0 {
-            let a = c.lateral_state;
-            let f = mu_y * (self.cornering_coefficient * a / mu_y).tanh() * normal;
-            // Lateral tread damping, scaled to the load carried by this wheel.
-            let k_lat = normal * self.cornering_coefficient / self.relaxation_lat;
-            let m_corner = normal / GRAVITY;
-            f + 2.0
-                * self.transient_damping
-                * (k_lat * m_corner).sqrt()
-                * self.relaxation_lat
-                * lateral_state_rate
+        let mut lateral = if t.cornering_coefficient > 0.0 {
+            let f = self.mu_y * (self.cornering_over_mu * c.lateral_state).tanh() * normal;
+            // lateral tread damping, scaled to the load carried by this wheel
+            f + self.lat_damping * normal * lateral_state_rate
         } else {
             0.0
         };
         // Friction ellipse on the horizontal force.
-        let limit = mu.max(mu_y) * normal;
+        let limit = mu.max(self.mu_y) * normal;
         let total_sq = traction * traction + lateral * lateral;
         if total_sq > limit * limit {
             let scale = limit / total_sq.sqrt();
             traction *= scale;
             lateral *= scale;
         }
-        let fade = c.vx / ROLLING_FADE_SPEED;
+        let fade = c.vx * (1.0 / ROLLING_FADE_SPEED);
         // tanh is exactly +-1 in f64 beyond |x| = 19.1: skip it at working speeds
         let fade = if fade.abs() > 19.1 {
             fade.signum()
         } else {
             fade.tanh()
         };
-        let rolling = -ground.rolling_resistance * normal * fade;
+        let rolling = -self.rolling_resistance * normal * fade;
         TireForces {
             traction,
             rolling,
