@@ -465,41 +465,32 @@ pub unsafe fn get_status<M: CoSimModel, T>(
     call: &str,
     kind: c_int,
     value: *mut T,
-    answer: impl FnOnce(&Instance<M>, c_int) -> Result<T, String>,
+    answer: impl FnOnce(&Instance<M>, c_int) -> Option<T>,
 ) -> Fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, call, |inst| {
             let out = value.as_mut().ok_or("value is a null pointer")?;
             match answer(inst, kind) {
-                Ok(v) => {
+                Some(v) => {
                     *out = v;
                     Ok(Status::Ok)
                 }
                 // Asking for a status this FMU never has is a discard, not an error.
-                Err(text) => {
-                    let _ = text;
-                    Ok(Status::Discard)
-                }
+                None => Ok(Status::Discard),
             }
         })
     }
 }
 
 /// fmi2GetRealStatus: only fmi2LastSuccessfulTime (2) is known.
-pub fn real_status<M: CoSimModel>(inst: &Instance<M>, kind: c_int) -> Result<f64, String> {
-    match kind {
-        2 => Ok(inst.last_successful_time()),
-        _ => Err(format!("status kind {kind} is not a Real status")),
-    }
+pub fn real_status<M: CoSimModel>(inst: &Instance<M>, kind: c_int) -> Option<f64> {
+    (kind == 2).then(|| inst.last_successful_time())
 }
 
 /// fmi2GetBooleanStatus: fmi2Terminated (3) is never asked by the slave.
-pub fn boolean_status<M: CoSimModel>(inst: &Instance<M>, kind: c_int) -> Result<c_int, String> {
-    match kind {
-        3 => Ok(c_int::from(inst.state() == State::Terminated)),
-        _ => Err(format!("status kind {kind} is not a Boolean status")),
-    }
+pub fn boolean_status<M: CoSimModel>(inst: &Instance<M>, kind: c_int) -> Option<c_int> {
+    (kind == 3).then(|| c_int::from(inst.state() == State::Terminated))
 }
 
 /// # Safety
@@ -512,7 +503,7 @@ pub unsafe fn get_fmu_state<M: CoSimModel>(
     unsafe {
         guard::<M>(c, "fmi2GetFMUstate", |inst| {
             let slot = state.as_mut().ok_or("FMUstate is a null pointer")?;
-            inst.snapshot()?;
+            inst.may_get_fmu_state()?;
             let snap = inst.to_snapshot();
             if let Some(existing) = (*slot as *mut Snapshot<M>).as_mut() {
                 *existing = snap; // the standard lets a master reuse a state
@@ -637,7 +628,7 @@ macro_rules! export_fmu {
         mod fmi2_exports {
             use super::*;
             use $crate::abi::{self, CBoolean, CInteger, Fmi2Boolean, Fmi2Component, Fmi2FmuState, Fmi2Status, Transition};
-            use std::ffi::{c_char, c_int, c_void};
+            use std::ffi::{c_char, c_int};
             type M = $model;
 
             static DEFINITION: std::sync::OnceLock<$crate::Definition<M>> = std::sync::OnceLock::new();
@@ -706,18 +697,15 @@ macro_rules! export_fmu {
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::CancelStep) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Status) -> Fmi2Status { unsafe { abi::get_status::<M, Fmi2Status>(c, "fmi2GetStatus", kind, v, |_, k| if k == 0 { Ok(0) } else { Err(String::new()) }) } }
+            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Status) -> Fmi2Status { unsafe { abi::get_status::<M, Fmi2Status>(c, "fmi2GetStatus", kind, v, |_, k| (k == 0).then_some(0)) } }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, v: *mut f64) -> Fmi2Status { unsafe { abi::get_status::<M, f64>(c, "fmi2GetRealStatus", kind, v, abi::real_status::<M>) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, v: *mut c_int) -> Fmi2Status { unsafe { abi::get_status::<M, c_int>(c, "fmi2GetIntegerStatus", kind, v, |_, _| Err(String::new())) } }
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, v: *mut c_int) -> Fmi2Status { unsafe { abi::get_status::<M, c_int>(c, "fmi2GetIntegerStatus", kind, v, |_, _| None) } }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Boolean) -> Fmi2Status { unsafe { abi::get_status::<M, Fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, v, abi::boolean_status::<M>) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, v: *mut *const c_char) -> Fmi2Status { unsafe { abi::get_status::<M, *const c_char>(c, "fmi2GetStringStatus", kind, v, |_, _| Err(String::new())) } }
-
-            #[allow(dead_code)]
-            fn _assert_types(_: *mut c_void) {}
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, v: *mut *const c_char) -> Fmi2Status { unsafe { abi::get_status::<M, *const c_char>(c, "fmi2GetStringStatus", kind, v, |_, _| None) } }
         }
         pub use fmi2_exports::definition;
     };

@@ -252,8 +252,7 @@ impl<M: CoSimModel> Instance<M> {
             self.rebuild_model()?;
         }
         for (i, &vr) in vrs.iter().enumerate() {
-            let var = self.variable(vr, ty)?;
-            let _ = var;
+            self.variable(vr, ty)?;
             out(i, self.values.0[vr as usize]);
         }
         Ok(Status::Ok)
@@ -381,7 +380,7 @@ impl<M: CoSimModel> Instance<M> {
         self.time
     }
 
-    pub fn snapshot(&self) -> CallResult {
+    pub fn may_get_fmu_state(&self) -> CallResult {
         // only validates the state; the ABI layer stores the snapshot.
         // FMI 2.0 (section 4.2.4) allows fmi2GetFMUstate in the error state
         // too, e.g. for a master to keep the failed state for debugging.
