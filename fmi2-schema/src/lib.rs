@@ -10,12 +10,15 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
+/// A modelDescription.xml that cannot be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum SchemaError {
     #[error("malformed modelDescription.xml: {0}")]
-    Xml(String),
-    #[error("modelDescription.xml: {0}")]
-    Invalid(String),
+    Read(#[from] quick_xml::DeError),
+    #[error("cannot write modelDescription.xml: {0}")]
+    Write(#[from] quick_xml::SeError),
+    #[error("modelDescription.xml: fmiVersion is '{0}', this reader handles FMI 2.0")]
+    Version(String),
 }
 
 /// `<fmiModelDescription>`.
@@ -254,6 +257,17 @@ impl ScalarVariable {
         }
     }
 
+    /// The value type a master exchanges for this variable (Enumeration
+    /// values are Integers); `None` for String variables.
+    pub fn var_type(&self) -> Option<VarType> {
+        match self.kind {
+            VariableKind::Real(_) => Some(VarType::Real),
+            VariableKind::Integer(_) | VariableKind::Enumeration(_) => Some(VarType::Integer),
+            VariableKind::Boolean(_) => Some(VarType::Boolean),
+            VariableKind::String(_) => None,
+        }
+    }
+
     /// The declared unit, for Real variables that declare one.
     pub fn unit(&self) -> Option<&str> {
         match &self.kind {
@@ -271,6 +285,33 @@ impl ScalarVariable {
             VariableKind::Enumeration(e) => e.start.map(f64::from),
             VariableKind::String(_) => None,
         }
+    }
+}
+
+/// The numeric value types of FMI 2.0 (fmi2Real, fmi2Integer, fmi2Boolean):
+/// what the export layer declares and what the master moves between
+/// elements. Strings are not exchanged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+impl VarType {
+    /// The type element's name: `Real`, `Integer` or `Boolean`.
+    pub fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+        }
+    }
+}
+
+impl fmt::Display for VarType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -443,13 +484,9 @@ string_enum!(
 impl ModelDescription {
     /// Parse a modelDescription.xml document.
     pub fn from_xml(text: &str) -> Result<Self, SchemaError> {
-        let md: ModelDescription =
-            quick_xml::de::from_str(text).map_err(|e| SchemaError::Xml(e.to_string()))?;
+        let md: ModelDescription = quick_xml::de::from_str(text)?;
         if !md.fmi_version.starts_with("2.") {
-            return Err(SchemaError::Invalid(format!(
-                "fmiVersion is '{}', this reader handles FMI 2.0",
-                md.fmi_version
-            )));
+            return Err(SchemaError::Version(md.fmi_version));
         }
         Ok(md)
     }
@@ -459,8 +496,7 @@ impl ModelDescription {
         let mut body = String::new();
         let mut ser = quick_xml::se::Serializer::new(&mut body);
         ser.indent(' ', 2);
-        self.serialize(ser)
-            .map_err(|e| SchemaError::Xml(e.to_string()))?;
+        self.serialize(ser)?;
         Ok(format!(
             "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
         ))

@@ -9,37 +9,19 @@
 use crate::instance::{Instance, Message, Snapshot, State, Status};
 use crate::model::{CoSimModel, Definition};
 use crate::table::VarType;
+use fmi2_sys::{
+    Boolean, CallbackFunctions, CallbackLogger, Component as Fmi2Component, RawStatus, StatusKind,
+    status_kind,
+};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-pub type Fmi2Status = c_int;
-pub type Fmi2Boolean = c_int;
-pub type Fmi2Component = *mut c_void;
-pub type Fmi2FmuState = *mut c_void;
-
-/// The variadic fmi2CallbackLogger; we always pass "%s" and the message.
-pub type LoggerFn = unsafe extern "C" fn(
-    env: *mut c_void,
-    instance_name: *const c_char,
-    status: Fmi2Status,
-    category: *const c_char,
-    message: *const c_char,
-    ...
-);
-
-/// fmi2CallbackFunctions, as the host passes it.
-#[repr(C)]
-pub struct CallbackFunctions {
-    pub logger: Option<LoggerFn>,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
-    pub component_environment: *mut c_void,
-}
+/// The C declarations this layer implements, for the export macro.
+pub use fmi2_sys as sys;
 
 /// The host's logger, with the instance name it is called with.
 struct Logger {
-    callback: Option<LoggerFn>,
+    callback: Option<CallbackLogger>,
     env: *mut c_void,
     name: CString,
 }
@@ -59,7 +41,7 @@ impl Logger {
             callback(
                 self.env,
                 self.name.as_ptr(),
-                status as Fmi2Status,
+                status.raw(),
                 category.as_ptr(),
                 c"%s".as_ptr(),
                 text.as_ptr(),
@@ -102,9 +84,9 @@ pub unsafe fn guard<M: CoSimModel>(
     c: Fmi2Component,
     call: &str,
     f: impl FnOnce(&mut Instance<M>) -> Result<Status, String>,
-) -> Fmi2Status {
+) -> RawStatus {
     if c.is_null() {
-        return Status::Error as Fmi2Status;
+        return Status::Error.raw();
     }
     // SAFETY: the caller guarantees `c` came from fmi2Instantiate for `M`;
     // FMI 2.0 forbids concurrent calls on one instance, so this is the only
@@ -141,7 +123,7 @@ pub unsafe fn guard<M: CoSimModel>(
         });
     }
     component.flush(messages);
-    status as Fmi2Status
+    status.raw()
 }
 
 /// A slice from a C array, or an error for a null array with a non-zero length.
@@ -180,10 +162,12 @@ unsafe fn string(s: *const c_char) -> Option<String> {
 }
 
 pub fn types_platform() -> *const c_char {
+    // fmi2_sys::TYPES_PLATFORM, as a C string
     c"default".as_ptr()
 }
 
 pub fn version() -> *const c_char {
+    // fmi2_sys::VERSION, as a C string
     c"2.0".as_ptr()
 }
 
@@ -195,7 +179,7 @@ pub unsafe fn instantiate<M: CoSimModel>(
     fmu_type: c_int,
     guid: *const c_char,
     functions: *const CallbackFunctions,
-    logging_on: Fmi2Boolean,
+    logging_on: Boolean,
 ) -> Fmi2Component {
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: the host passes a valid fmi2CallbackFunctions or null.
@@ -222,7 +206,7 @@ pub unsafe fn instantiate<M: CoSimModel>(
         let Some(name) = name.filter(|n| !n.is_empty()) else {
             return refuse("instanceName must be a non-empty string".into());
         };
-        if fmu_type != 1 {
+        if fmu_type != fmi2_sys::CO_SIMULATION {
             return refuse(format!(
                 "{name}: this FMU supports co-simulation (fmi2CoSimulation = 1) only, not fmuType {fmu_type}"
             ));
@@ -260,10 +244,10 @@ pub unsafe fn free_instance<M: CoSimModel>(c: Fmi2Component) {
 /// Pointers as the standard defines them for fmi2SetDebugLogging.
 pub unsafe fn set_debug_logging<M: CoSimModel>(
     c: Fmi2Component,
-    on: Fmi2Boolean,
+    on: Boolean,
     n: usize,
     categories: *const *const c_char,
-) -> Fmi2Status {
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2SetDebugLogging", |inst| {
@@ -282,12 +266,12 @@ pub unsafe fn set_debug_logging<M: CoSimModel>(
 /// `c` as for [`guard`].
 pub unsafe fn setup_experiment<M: CoSimModel>(
     c: Fmi2Component,
-    tolerance_defined: Fmi2Boolean,
+    tolerance_defined: Boolean,
     tolerance: f64,
     start: f64,
-    stop_defined: Fmi2Boolean,
+    stop_defined: Boolean,
     stop: f64,
-) -> Fmi2Status {
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2SetupExperiment", |inst| {
@@ -312,7 +296,7 @@ pub enum Transition {
 
 /// # Safety
 /// `c` as for [`guard`].
-pub unsafe fn transition<M: CoSimModel>(c: Fmi2Component, which: Transition) -> Fmi2Status {
+pub unsafe fn transition<M: CoSimModel>(c: Fmi2Component, which: Transition) -> RawStatus {
     let call = match which {
         Transition::EnterInitializationMode => "fmi2EnterInitializationMode",
         Transition::ExitInitializationMode => "fmi2ExitInitializationMode",
@@ -394,7 +378,7 @@ pub unsafe fn get<M: CoSimModel, T: CValue>(
     vr: *const u32,
     nvr: usize,
     value: *mut T,
-) -> Fmi2Status {
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, T::CALL_GET, |inst| {
@@ -412,7 +396,7 @@ pub unsafe fn set<M: CoSimModel, T: CValue>(
     vr: *const u32,
     nvr: usize,
     value: *const T,
-) -> Fmi2Status {
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, T::CALL_SET, |inst| {
@@ -427,7 +411,7 @@ pub unsafe fn set<M: CoSimModel, T: CValue>(
 ///
 /// # Safety
 /// `c` as for [`guard`].
-pub unsafe fn strings<M: CoSimModel>(c: Fmi2Component, call: &str, nvr: usize) -> Fmi2Status {
+pub unsafe fn strings<M: CoSimModel>(c: Fmi2Component, call: &str, nvr: usize) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, call, |_| {
@@ -444,14 +428,14 @@ pub unsafe fn strings<M: CoSimModel>(c: Fmi2Component, call: &str, nvr: usize) -
 ///
 /// # Safety
 /// `c` as for [`guard`].
-pub unsafe fn unsupported<M: CoSimModel>(c: Fmi2Component, call: &str, why: &str) -> Fmi2Status {
+pub unsafe fn unsupported<M: CoSimModel>(c: Fmi2Component, call: &str, why: &str) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe { guard::<M>(c, call, |_| Err(why.to_string())) }
 }
 
 /// # Safety
 /// `c` as for [`guard`].
-pub unsafe fn do_step<M: CoSimModel>(c: Fmi2Component, t: f64, h: f64) -> Fmi2Status {
+pub unsafe fn do_step<M: CoSimModel>(c: Fmi2Component, t: f64, h: f64) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe { guard::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h)) }
 }
@@ -463,10 +447,10 @@ pub unsafe fn do_step<M: CoSimModel>(c: Fmi2Component, t: f64, h: f64) -> Fmi2St
 pub unsafe fn get_status<M: CoSimModel, T>(
     c: Fmi2Component,
     call: &str,
-    kind: c_int,
+    kind: StatusKind,
     value: *mut T,
-    answer: impl FnOnce(&Instance<M>, c_int) -> Option<T>,
-) -> Fmi2Status {
+    answer: impl FnOnce(&Instance<M>, StatusKind) -> Option<T>,
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, call, |inst| {
@@ -483,22 +467,28 @@ pub unsafe fn get_status<M: CoSimModel, T>(
     }
 }
 
-/// fmi2GetRealStatus: only fmi2LastSuccessfulTime (2) is known.
-pub fn real_status<M: CoSimModel>(inst: &Instance<M>, kind: c_int) -> Option<f64> {
-    (kind == 2).then(|| inst.last_successful_time())
+/// fmi2GetStatus: only fmi2DoStepStatus is known, always fmi2OK (doStep
+/// never runs asynchronously).
+pub fn do_step_status<M: CoSimModel>(_: &Instance<M>, kind: StatusKind) -> Option<RawStatus> {
+    (kind == status_kind::DO_STEP_STATUS).then_some(Status::Ok.raw())
 }
 
-/// fmi2GetBooleanStatus: fmi2Terminated (3) is never asked by the slave.
-pub fn boolean_status<M: CoSimModel>(inst: &Instance<M>, kind: c_int) -> Option<c_int> {
-    (kind == 3).then(|| c_int::from(inst.state() == State::Terminated))
+/// fmi2GetRealStatus: only fmi2LastSuccessfulTime is known.
+pub fn real_status<M: CoSimModel>(inst: &Instance<M>, kind: StatusKind) -> Option<f64> {
+    (kind == status_kind::LAST_SUCCESSFUL_TIME).then(|| inst.last_successful_time())
+}
+
+/// fmi2GetBooleanStatus: only fmi2Terminated is known.
+pub fn boolean_status<M: CoSimModel>(inst: &Instance<M>, kind: StatusKind) -> Option<Boolean> {
+    (kind == status_kind::TERMINATED).then(|| Boolean::from(inst.state() == State::Terminated))
 }
 
 /// # Safety
 /// `state` must be null or point to an fmi2FMUstate that is null or was made by this layer for `M`.
 pub unsafe fn get_fmu_state<M: CoSimModel>(
     c: Fmi2Component,
-    state: *mut Fmi2FmuState,
-) -> Fmi2Status {
+    state: *mut fmi2_sys::FmuState,
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2GetFMUstate", |inst| {
@@ -508,7 +498,7 @@ pub unsafe fn get_fmu_state<M: CoSimModel>(
             if let Some(existing) = (*slot as *mut Snapshot<M>).as_mut() {
                 *existing = snap; // the standard lets a master reuse a state
             } else {
-                *slot = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+                *slot = Box::into_raw(Box::new(snap)) as fmi2_sys::FmuState;
             }
             Ok(Status::Ok)
         })
@@ -517,7 +507,10 @@ pub unsafe fn get_fmu_state<M: CoSimModel>(
 
 /// # Safety
 /// `state` must be null or an fmi2FMUstate made by this layer for `M`.
-pub unsafe fn set_fmu_state<M: CoSimModel>(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+pub unsafe fn set_fmu_state<M: CoSimModel>(
+    c: Fmi2Component,
+    state: fmi2_sys::FmuState,
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2SetFMUstate", |inst| {
@@ -533,8 +526,8 @@ pub unsafe fn set_fmu_state<M: CoSimModel>(c: Fmi2Component, state: Fmi2FmuState
 /// `state` must be null or point to an fmi2FMUstate that is null or made by this layer for `M`.
 pub unsafe fn free_fmu_state<M: CoSimModel>(
     c: Fmi2Component,
-    state: *mut Fmi2FmuState,
-) -> Fmi2Status {
+    state: *mut fmi2_sys::FmuState,
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2FreeFMUstate", |_| {
@@ -553,9 +546,9 @@ pub unsafe fn free_fmu_state<M: CoSimModel>(
 /// `state` as for [`set_fmu_state`]; `size` null or valid.
 pub unsafe fn serialized_size<M: CoSimModel>(
     c: Fmi2Component,
-    state: Fmi2FmuState,
+    state: fmi2_sys::FmuState,
     size: *mut usize,
-) -> Fmi2Status {
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2SerializedFMUstateSize", |_| {
@@ -573,10 +566,10 @@ pub unsafe fn serialized_size<M: CoSimModel>(
 /// `state` as for [`set_fmu_state`]; `bytes` null or `size` bytes long.
 pub unsafe fn serialize<M: CoSimModel>(
     c: Fmi2Component,
-    state: Fmi2FmuState,
+    state: fmi2_sys::FmuState,
     bytes: *mut u8,
     size: usize,
-) -> Fmi2Status {
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2SerializeFMUstate", |_| {
@@ -602,8 +595,8 @@ pub unsafe fn deserialize<M: CoSimModel>(
     c: Fmi2Component,
     bytes: *const u8,
     size: usize,
-    state: *mut Fmi2FmuState,
-) -> Fmi2Status {
+    state: *mut fmi2_sys::FmuState,
+) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
@@ -613,7 +606,7 @@ pub unsafe fn deserialize<M: CoSimModel>(
             if let Some(existing) = (*slot as *mut Snapshot<M>).as_mut() {
                 *existing = snap;
             } else {
-                *slot = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+                *slot = Box::into_raw(Box::new(snap)) as fmi2_sys::FmuState;
             }
             Ok(Status::Ok)
         })
@@ -622,13 +615,16 @@ pub unsafe fn deserialize<M: CoSimModel>(
 
 /// Export every FMI 2.0 co-simulation function for a model type, plus
 /// `definition()` and `model_description_xml()` for the crate's own use.
+/// Each function is checked at compile time against its prototype in
+/// `fmi2-sys`, the declarations the master's binding uses too.
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
         mod fmi2_exports {
             use super::*;
-            use $crate::abi::{self, CBoolean, CInteger, Fmi2Boolean, Fmi2Component, Fmi2FmuState, Fmi2Status, Transition};
-            use std::ffi::{c_char, c_int};
+            use $crate::abi::{self, CBoolean, CInteger, Transition};
+            use $crate::abi::sys::{Boolean, Byte, Component, FmuState, Fmi2String, Integer, RawStatus, StatusKind, ValueReference};
+            use std::ffi::c_int;
             type M = $model;
 
             static DEFINITION: std::sync::OnceLock<$crate::Definition<M>> = std::sync::OnceLock::new();
@@ -639,73 +635,113 @@ macro_rules! export_fmu {
             }
 
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char { abi::types_platform() }
+            pub extern "C" fn fmi2GetTypesPlatform() -> Fmi2String { abi::types_platform() }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2GetVersion() -> *const c_char { abi::version() }
+            pub extern "C" fn fmi2GetVersion() -> Fmi2String { abi::version() }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, n: usize, cats: *const *const c_char) -> Fmi2Status { unsafe { abi::set_debug_logging::<M>(c, on, n, cats) } }
+            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Component, on: Boolean, n: usize, cats: *const Fmi2String) -> RawStatus { unsafe { abi::set_debug_logging::<M>(c, on, n, cats) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Instantiate(name: *const c_char, ty: c_int, guid: *const c_char, _resources: *const c_char, functions: *const abi::CallbackFunctions, _visible: Fmi2Boolean, logging_on: Fmi2Boolean) -> Fmi2Component { unsafe { abi::instantiate::<M>(definition(), name, ty, guid, functions, logging_on) } }
+            pub unsafe extern "C" fn fmi2Instantiate(name: Fmi2String, ty: c_int, guid: Fmi2String, _resources: Fmi2String, functions: *const abi::sys::CallbackFunctions, _visible: Boolean, logging_on: Boolean) -> Component { unsafe { abi::instantiate::<M>(definition(), name, ty, guid, functions, logging_on) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) { unsafe { abi::free_instance::<M>(c) } }
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Component) { unsafe { abi::free_instance::<M>(c) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: Fmi2Component, tol_defined: Fmi2Boolean, tol: f64, start: f64, stop_defined: Fmi2Boolean, stop: f64) -> Fmi2Status { unsafe { abi::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop) } }
+            pub unsafe extern "C" fn fmi2SetupExperiment(c: Component, tol_defined: Boolean, tol: f64, start: f64, stop_defined: Boolean, stop: f64) -> RawStatus { unsafe { abi::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::EnterInitializationMode) } }
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::EnterInitializationMode) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::ExitInitializationMode) } }
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::ExitInitializationMode) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::Terminate) } }
+            pub unsafe extern "C" fn fmi2Terminate(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::Terminate) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::Reset) } }
+            pub unsafe extern "C" fn fmi2Reset(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::Reset) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const u32, n: usize, v: *mut f64) -> Fmi2Status { unsafe { abi::get::<M, f64>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2GetReal(c: Component, vr: *const ValueReference, n: usize, v: *mut f64) -> RawStatus { unsafe { abi::get::<M, f64>(c, vr, n, v) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const u32, n: usize, v: *mut CInteger) -> Fmi2Status { unsafe { abi::get::<M, CInteger>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2GetInteger(c: Component, vr: *const ValueReference, n: usize, v: *mut Integer) -> RawStatus { unsafe { abi::get::<M, CInteger>(c, vr, n, v.cast()) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const u32, n: usize, v: *mut CBoolean) -> Fmi2Status { unsafe { abi::get::<M, CBoolean>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2GetBoolean(c: Component, vr: *const ValueReference, n: usize, v: *mut Boolean) -> RawStatus { unsafe { abi::get::<M, CBoolean>(c, vr, n, v.cast()) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, _vr: *const u32, n: usize, _v: *mut *const c_char) -> Fmi2Status { unsafe { abi::strings::<M>(c, "fmi2GetString", n) } }
+            pub unsafe extern "C" fn fmi2GetString(c: Component, _vr: *const ValueReference, n: usize, _v: *mut Fmi2String) -> RawStatus { unsafe { abi::strings::<M>(c, "fmi2GetString", n) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const u32, n: usize, v: *const f64) -> Fmi2Status { unsafe { abi::set::<M, f64>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2SetReal(c: Component, vr: *const ValueReference, n: usize, v: *const f64) -> RawStatus { unsafe { abi::set::<M, f64>(c, vr, n, v) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const u32, n: usize, v: *const CInteger) -> Fmi2Status { unsafe { abi::set::<M, CInteger>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2SetInteger(c: Component, vr: *const ValueReference, n: usize, v: *const Integer) -> RawStatus { unsafe { abi::set::<M, CInteger>(c, vr, n, v.cast()) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const u32, n: usize, v: *const CBoolean) -> Fmi2Status { unsafe { abi::set::<M, CBoolean>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2SetBoolean(c: Component, vr: *const ValueReference, n: usize, v: *const Boolean) -> RawStatus { unsafe { abi::set::<M, CBoolean>(c, vr, n, v.cast()) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, _vr: *const u32, n: usize, _v: *const *const c_char) -> Fmi2Status { unsafe { abi::strings::<M>(c, "fmi2SetString", n) } }
+            pub unsafe extern "C" fn fmi2SetString(c: Component, _vr: *const ValueReference, n: usize, _v: *const Fmi2String) -> RawStatus { unsafe { abi::strings::<M>(c, "fmi2SetString", n) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status { unsafe { abi::get_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, s: *mut FmuState) -> RawStatus { unsafe { abi::get_fmu_state::<M>(c, s) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: Fmi2FmuState) -> Fmi2Status { unsafe { abi::set_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, s: FmuState) -> RawStatus { unsafe { abi::set_fmu_state::<M>(c, s) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status { unsafe { abi::free_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> RawStatus { unsafe { abi::free_fmu_state::<M>(c, s) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, s: Fmi2FmuState, size: *mut usize) -> Fmi2Status { unsafe { abi::serialized_size::<M>(c, s, size) } }
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, s: FmuState, size: *mut usize) -> RawStatus { unsafe { abi::serialized_size::<M>(c, s, size) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, s: Fmi2FmuState, bytes: *mut u8, size: usize) -> Fmi2Status { unsafe { abi::serialize::<M>(c, s, bytes, size) } }
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Component, s: FmuState, bytes: *mut Byte, size: usize) -> RawStatus { unsafe { abi::serialize::<M>(c, s, bytes.cast(), size) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const u8, size: usize, s: *mut Fmi2FmuState) -> Fmi2Status { unsafe { abi::deserialize::<M>(c, bytes, size, s) } }
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Component, bytes: *const Byte, size: usize, s: *mut FmuState) -> RawStatus { unsafe { abi::deserialize::<M>(c, bytes.cast(), size, s) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: Fmi2Component, _u: *const u32, _nu: usize, _k: *const u32, _nk: usize, _dk: *const f64, _du: *mut f64) -> Fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetDirectionalDerivative", "directional derivatives are not provided (providesDirectionalDerivative=false)") } }
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: Component, _u: *const ValueReference, _nu: usize, _k: *const ValueReference, _nk: usize, _dk: *const f64, _du: *mut f64) -> RawStatus { unsafe { abi::unsupported::<M>(c, "fmi2GetDirectionalDerivative", "directional derivatives are not provided (providesDirectionalDerivative=false)") } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, _vr: *const u32, _n: usize, _o: *const c_int, _v: *const f64) -> Fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2SetRealInputDerivatives", "inputs are not interpolated (canInterpolateInputs=false)") } }
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Component, _vr: *const ValueReference, _n: usize, _o: *const Integer, _v: *const f64) -> RawStatus { unsafe { abi::unsupported::<M>(c, "fmi2SetRealInputDerivatives", "inputs are not interpolated (canInterpolateInputs=false)") } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const u32, _n: usize, _o: *const c_int, _v: *mut f64) -> Fmi2Status { unsafe { abi::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder=0)") } }
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Component, _vr: *const ValueReference, _n: usize, _o: *const Integer, _v: *mut f64) -> RawStatus { unsafe { abi::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder=0)") } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, t: f64, h: f64, _no_set_prior: Fmi2Boolean) -> Fmi2Status { unsafe { abi::do_step::<M>(c, t, h) } }
+            pub unsafe extern "C" fn fmi2DoStep(c: Component, t: f64, h: f64, _no_set_prior: Boolean) -> RawStatus { unsafe { abi::do_step::<M>(c, t, h) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status { unsafe { abi::transition::<M>(c, Transition::CancelStep) } }
+            pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::CancelStep) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Status) -> Fmi2Status { unsafe { abi::get_status::<M, Fmi2Status>(c, "fmi2GetStatus", kind, v, |_, k| (k == 0).then_some(0)) } }
+            pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: StatusKind, v: *mut RawStatus) -> RawStatus { unsafe { abi::get_status::<M, RawStatus>(c, "fmi2GetStatus", kind, v, abi::do_step_status::<M>) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, v: *mut f64) -> Fmi2Status { unsafe { abi::get_status::<M, f64>(c, "fmi2GetRealStatus", kind, v, abi::real_status::<M>) } }
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: StatusKind, v: *mut f64) -> RawStatus { unsafe { abi::get_status::<M, f64>(c, "fmi2GetRealStatus", kind, v, abi::real_status::<M>) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, v: *mut c_int) -> Fmi2Status { unsafe { abi::get_status::<M, c_int>(c, "fmi2GetIntegerStatus", kind, v, |_, _| None) } }
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, kind: StatusKind, v: *mut Integer) -> RawStatus { unsafe { abi::get_status::<M, Integer>(c, "fmi2GetIntegerStatus", kind, v, |_, _| None) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Boolean) -> Fmi2Status { unsafe { abi::get_status::<M, Fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, v, abi::boolean_status::<M>) } }
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: StatusKind, v: *mut Boolean) -> RawStatus { unsafe { abi::get_status::<M, Boolean>(c, "fmi2GetBooleanStatus", kind, v, abi::boolean_status::<M>) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, v: *mut *const c_char) -> Fmi2Status { unsafe { abi::get_status::<M, *const c_char>(c, "fmi2GetStringStatus", kind, v, |_, _| None) } }
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: Component, kind: StatusKind, v: *mut Fmi2String) -> RawStatus { unsafe { abi::get_status::<M, Fmi2String>(c, "fmi2GetStringStatus", kind, v, |_, _| None) } }
+
+            // Each export has exactly the prototype fmi2-sys declares (a
+            // function coerces to the pointer type only if it does).
+            use $crate::abi::sys as p;
+            const _: () = {
+                let _: p::GetTypesPlatform = fmi2GetTypesPlatform;
+                let _: p::GetVersion = fmi2GetVersion;
+                let _: p::SetDebugLogging = fmi2SetDebugLogging;
+                let _: p::Instantiate = fmi2Instantiate;
+                let _: p::FreeInstance = fmi2FreeInstance;
+                let _: p::SetupExperiment = fmi2SetupExperiment;
+                let _: p::EnterInitializationMode = fmi2EnterInitializationMode;
+                let _: p::ExitInitializationMode = fmi2ExitInitializationMode;
+                let _: p::Terminate = fmi2Terminate;
+                let _: p::Reset = fmi2Reset;
+                let _: p::GetReal = fmi2GetReal;
+                let _: p::GetInteger = fmi2GetInteger;
+                let _: p::GetBoolean = fmi2GetBoolean;
+                let _: p::GetString = fmi2GetString;
+                let _: p::SetReal = fmi2SetReal;
+                let _: p::SetInteger = fmi2SetInteger;
+                let _: p::SetBoolean = fmi2SetBoolean;
+                let _: p::SetString = fmi2SetString;
+                let _: p::GetFmuState = fmi2GetFMUstate;
+                let _: p::SetFmuState = fmi2SetFMUstate;
+                let _: p::FreeFmuState = fmi2FreeFMUstate;
+                let _: p::SerializedFmuStateSize = fmi2SerializedFMUstateSize;
+                let _: p::SerializeFmuState = fmi2SerializeFMUstate;
+                let _: p::DeserializeFmuState = fmi2DeSerializeFMUstate;
+                let _: p::GetDirectionalDerivative = fmi2GetDirectionalDerivative;
+                let _: p::SetRealInputDerivatives = fmi2SetRealInputDerivatives;
+                let _: p::GetRealOutputDerivatives = fmi2GetRealOutputDerivatives;
+                let _: p::DoStep = fmi2DoStep;
+                let _: p::CancelStep = fmi2CancelStep;
+                let _: p::GetStatus = fmi2GetStatus;
+                let _: p::GetRealStatus = fmi2GetRealStatus;
+                let _: p::GetIntegerStatus = fmi2GetIntegerStatus;
+                let _: p::GetBooleanStatus = fmi2GetBooleanStatus;
+                let _: p::GetStringStatus = fmi2GetStringStatus;
+            };
         }
         pub use fmi2_exports::definition;
     };

@@ -12,16 +12,7 @@ use fmi2_schema::Causality;
 use serde::{Deserialize, Serialize};
 
 /// The status values of the standard (fmi2Status).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-#[repr(i32)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-    Pending = 5,
-}
+pub use fmi2_sys::Status;
 
 /// The states of the FMI 2.0 co-simulation state machine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -4,6 +4,7 @@
 //! its index in the table, so getters and setters are plain array accesses and
 //! the modelDescription.xml is generated from the same table.
 
+pub use fmi2_schema::VarType;
 use fmi2_schema::{
     BaseUnit, BooleanType, Causality, Initial, IntegerType, RealType, ScalarVariable, Variability,
     VariableKind,
@@ -13,24 +14,6 @@ use serde::{Deserialize, Serialize};
 /// A value reference: the index of a variable in its table and in [`Values`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Vr(pub u32);
-
-/// The FMI base type of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum VarType {
-    Real,
-    Integer,
-    Boolean,
-}
-
-impl VarType {
-    pub fn name(self) -> &'static str {
-        match self {
-            VarType::Real => "Real",
-            VarType::Integer => "Integer",
-            VarType::Boolean => "Boolean",
-        }
-    }
-}
 
 /// One scalar variable.
 #[derive(Debug, Clone, PartialEq)]

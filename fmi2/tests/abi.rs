@@ -11,7 +11,7 @@
 //! variadic function. The layer always calls it as
 //! `logger(env, name, status, category, "%s", message)`, so [`record`] takes
 //! the message as a fixed sixth argument and is transmuted to
-//! [`fmi2::abi::LoggerFn`]. On x86_64 (System V and Windows) and AArch64
+//! [`fmi2_sys::CallbackLogger`]. On x86_64 (System V and Windows) and AArch64
 //! Linux the first variadic arguments travel exactly like fixed ones, so this
 //! works for these calls; Apple's AArch64 ABI puts variadic arguments on the
 //! stack, so the file is compiled out there. It is test-only code.
@@ -20,7 +20,10 @@
 //! every test reads as safe code.
 #![cfg(not(all(target_arch = "aarch64", target_vendor = "apple")))]
 
-use fmi2::abi::{CBoolean, CallbackFunctions, Fmi2Component, Fmi2FmuState, LoggerFn};
+use fmi2::abi::sys::{
+    CallbackFunctions, CallbackLogger as LoggerFn, Component as Fmi2Component,
+    FmuState as Fmi2FmuState,
+};
 use fmi2::{CoSimModel, Experiment, Log, ModelInfo, Values, Variable, VariableTable, Vr};
 use fmi2_schema::Variability;
 use serde::{Deserialize, Serialize};
@@ -365,14 +368,14 @@ impl Fmu {
     }
 
     fn get_bool(&self, vr: u32) -> (c_int, bool) {
-        let mut out = CBoolean(7);
+        let mut out: c_int = 7;
         // SAFETY: one element each.
         let s = unsafe { fmi::fmi2GetBoolean(self.c, &vr, 1, &mut out) };
-        (s, out.0 != 0)
+        (s, out != 0)
     }
 
     fn set_bool(&self, vr: u32, value: bool) -> c_int {
-        let v = CBoolean(c_int::from(value));
+        let v = c_int::from(value);
         // SAFETY: one element each.
         unsafe { fmi::fmi2SetBoolean(self.c, &vr, 1, &v) }
     }
@@ -401,13 +404,14 @@ impl Fmu {
         }
         let mut bytes = vec![0u8; size];
         // SAFETY: the buffer holds `size` bytes.
-        let s = unsafe { fmi::fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr(), size) };
+        let s =
+            unsafe { fmi::fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr().cast(), size) };
         (s, bytes)
     }
 
     fn deserialize(&self, bytes: &[u8], state: &mut Fmi2FmuState) -> c_int {
         // SAFETY: the buffer holds bytes.len() bytes; state is null or ours.
-        unsafe { fmi::fmi2DeSerializeFMUstate(self.c, bytes.as_ptr(), bytes.len(), state) }
+        unsafe { fmi::fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), state) }
     }
 
     /// Steps of `h` from `t` while the status is OK; the final x.
@@ -447,8 +451,8 @@ fn null_component_is_an_error_on_every_function() {
     let n: Fmi2Component = std::ptr::null_mut();
     let vr = [0u32];
     let mut r = [0.0f64];
-    let mut i = [fmi2::abi::CInteger(0)];
-    let mut b = [CBoolean(0)];
+    let mut i: [c_int; 1] = [0];
+    let mut b: [c_int; 1] = [0];
     let mut s: [*const c_char; 1] = [std::ptr::null()];
     let mut st: Fmi2FmuState = std::ptr::null_mut();
     let mut size = 0usize;
@@ -519,11 +523,11 @@ fn null_component_is_an_error_on_every_function() {
             ),
             (
                 "fmi2SerializeFMUstate",
-                fmi::fmi2SerializeFMUstate(n, st, bytes.as_mut_ptr(), 4),
+                fmi::fmi2SerializeFMUstate(n, st, bytes.as_mut_ptr().cast(), 4),
             ),
             (
                 "fmi2DeSerializeFMUstate",
-                fmi::fmi2DeSerializeFMUstate(n, bytes.as_ptr(), 4, &mut st),
+                fmi::fmi2DeSerializeFMUstate(n, bytes.as_ptr().cast(), 4, &mut st),
             ),
             (
                 "fmi2GetDirectionalDerivative",
@@ -626,7 +630,7 @@ fn wrong_type() {
     let f = Fmu::ready("types2", None);
     assert_error_naming(&f, f.get_bool(vr("x")).0, "x (value reference");
     let f = Fmu::ready("types3", None);
-    let mut i = fmi2::abi::CInteger(0);
+    let mut i: c_int = 0;
     let r = vr("mass");
     // SAFETY: one element each.
     let s = unsafe { fmi::fmi2GetInteger(f.c, &r, 1, &mut i) };
@@ -922,7 +926,8 @@ fn deserialize_garbage_is_an_error() {
     // a buffer too small for fmi2SerializeFMUstate
     let mut small = [0u8; 4];
     // SAFETY: the buffer holds 4 bytes, and we say so.
-    let st = unsafe { fmi::fmi2SerializeFMUstate(f.c, good, small.as_mut_ptr(), small.len()) };
+    let st =
+        unsafe { fmi::fmi2SerializeFMUstate(f.c, good, small.as_mut_ptr().cast(), small.len()) };
     assert_error_naming(&f, st, "the buffer holds 4 bytes");
     // null state pointers
     assert_eq!(f.set_state(std::ptr::null_mut()), ERROR);

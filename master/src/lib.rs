@@ -8,6 +8,8 @@
 //! - [`analysis`]: many runs of a layout: parameter sweeps, frequency
 //!   response.
 
+#![deny(unsafe_code)]
+
 pub mod analysis;
 pub mod coupling;
 pub mod execution;

@@ -5,14 +5,53 @@
 //! tests use mock slaves to check the algorithms without any FMU.
 
 use fmi2_schema::ModelDescription;
+pub use fmi2_sys::Status;
 
-/// A failed call into a component: which call, and what it (or its log) said.
+/// A failed call into a component: which instance, which call, and why.
 #[derive(Debug, Clone, thiserror::Error)]
-#[error("{instance}: {call} failed: {message}")]
+#[error("{instance}: {call} failed: {cause}")]
 pub struct SlaveError {
     pub instance: String,
     pub call: String,
-    pub message: String,
+    #[source]
+    pub cause: CallError,
+}
+
+/// Why a call failed.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum CallError {
+    /// The component returned a status that stops the simulation
+    /// (fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending); `log` is what it
+    /// logged during the call, as text for the message.
+    #[error("returned {status}{log}")]
+    Status { status: Status, log: String },
+    /// The component returned a value that is no fmi2Status.
+    #[error("returned {raw}, which is not an fmi2Status{log}")]
+    NotAStatus { raw: i32, log: String },
+    /// The call was refused before it reached the component (arguments that
+    /// do not fit, a capability it does not declare, an earlier fmi2Fatal),
+    /// or a component that is no FMU failed for this reason.
+    #[error("{0}")]
+    Refused(String),
+}
+
+impl SlaveError {
+    /// A call refused (or failed) for `reason`.
+    pub fn refused(instance: &str, call: &str, reason: impl Into<String>) -> SlaveError {
+        SlaveError {
+            instance: instance.to_string(),
+            call: call.to_string(),
+            cause: CallError::Refused(reason.into()),
+        }
+    }
+
+    /// The status the component returned, if the call reached it.
+    pub fn status(&self) -> Option<Status> {
+        match self.cause {
+            CallError::Status { status, .. } => Some(status),
+            _ => None,
+        }
+    }
 }
 
 pub type SlaveResult<T> = Result<T, SlaveError>;

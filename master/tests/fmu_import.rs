@@ -544,6 +544,13 @@ fn do_step_error_carries_the_fmu_message() {
     };
     assert_eq!(err.instance, "osc1");
     assert_eq!(err.call, "fmi2DoStep");
+    // the FMU's status is kept, and the error's source says it
+    assert_eq!(err.status(), Some(Status::Error));
+    let source = std::error::Error::source(&err).map(|s| s.to_string());
+    assert!(
+        source.is_some_and(|s| s.starts_with("returned fmi2Error")),
+        "{err:?}"
+    );
     let text = err.to_string();
     assert!(
         text.starts_with("osc1: fmi2DoStep failed: returned fmi2Error"),
@@ -567,7 +574,8 @@ fn bad_calls_are_errors_not_panics() {
     let mut s = start_oscillator(&fmu, "bad", [1.0, 4.0, 0.4, 0.0, 1.0, 0.0]);
     let e = s.get_real(&[X, V], &mut [0.0]).unwrap_err();
     assert_eq!(e.call, "fmi2GetReal");
-    assert!(e.message.contains("2 value references but 1 values"));
+    assert!(e.to_string().contains("2 value references but 1 values"));
+    assert_eq!(e.status(), None, "refused before calling the FMU");
     let e = s.get_real(&[99], &mut [0.0]).unwrap_err().to_string();
     assert!(e.contains("unknown value reference 99"), "{e}");
     let e = s.get_integer(&[0], &mut [0]).unwrap_err().to_string();

@@ -108,11 +108,11 @@ impl Worker {
         };
         let Some(mut job) = job else {
             // the worker thread is gone (it panicked): its elements with it
-            let error = SlaveError {
-                instance: "jacobi-worker".into(),
-                call: "fmi2DoStep".into(),
-                message: "the parallel stepping thread died".into(),
-            };
+            let error = SlaveError::refused(
+                "jacobi-worker",
+                "fmi2DoStep",
+                "the parallel stepping thread died",
+            );
             return (start.elapsed(), Some((split, error)));
         };
         for (k, r) in job.results.drain(..).enumerate() {

@@ -39,9 +39,9 @@ pub fn extract_fmu(archive: &Path, limits: &ExtractLimits) -> Result<tempfile::T
         path: archive.to_path_buf(),
         source,
     })?;
-    let zip_err = |e: zip::result::ZipError| FmuError::Zip {
+    let zip_err = |source| FmuError::Zip {
         archive: archive.to_path_buf(),
-        message: e.to_string(),
+        source,
     };
     let mut zip = zip::ZipArchive::new(std::io::BufReader::new(file)).map_err(zip_err)?;
     if zip.len() > limits.max_entries {

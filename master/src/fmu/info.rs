@@ -6,26 +6,15 @@ use std::path::Path;
 
 use fmi2_schema::{ModelDescription, VariableKind};
 
-use super::{ExtractLimits, FmuError, binary_path, binding, extract_fmu, read_model_description};
+use super::{FmuError, Unpacked, binary_path, binary_relative, binding};
 
 /// Describe the FMU at `path` (archive or folder). Needs only a readable
 /// modelDescription.xml; whether the linux64 binary loads is reported in
 /// the text, not as an error.
 pub fn info_text(path: &Path) -> Result<String, FmuError> {
-    let meta = std::fs::metadata(path).map_err(|source| FmuError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let temp;
-    let dir = if meta.is_dir() {
-        path
-    } else {
-        temp = extract_fmu(path, &ExtractLimits::default())?;
-        temp.path()
-    };
-    let md = read_model_description(path, dir)?;
+    let (unpacked, md) = Unpacked::open(path)?;
     let mut out = String::new();
-    describe(&mut out, path, dir, &md).expect("writing to a String cannot fail");
+    describe(&mut out, path, unpacked.dir(), &md).expect("writing to a String cannot fail");
     Ok(out)
 }
 
@@ -91,20 +80,16 @@ fn describe(out: &mut String, path: &Path, dir: &Path, md: &ModelDescription) ->
                 "  {:<40}{}",
                 "maxOutputDerivativeOrder", cs.max_output_derivative_order
             )?;
+            let relative = binary_relative(&cs.model_identifier);
             let binary = match binary_path(dir, &cs.model_identifier) {
-                Err(e) => e,
-                Ok(bin) if !bin.is_file() => format!(
-                    "missing: binaries/{}/{}{} is not in the FMU",
-                    binding::PLATFORM,
-                    cs.model_identifier,
-                    binding::LIB_SUFFIX
-                ),
+                Err(e) => e.to_string(),
+                Ok(bin) if !bin.is_file() => {
+                    format!("missing: {} is not in the FMU", relative.display())
+                }
                 Ok(bin) => match binding::Binding::load(&bin) {
                     Ok(_) => format!(
-                        "binaries/{}/{}{} loads; all {} FMI 2.0 functions found",
-                        binding::PLATFORM,
-                        cs.model_identifier,
-                        binding::LIB_SUFFIX,
+                        "{} loads; all {} FMI 2.0 functions found",
+                        relative.display(),
                         binding::Functions::NAMES.len()
                     ),
                     Err(e) => format!("does not load: {e}"),

@@ -3,7 +3,7 @@
  * fmi2CallbackLogger is variadic (printf-style); stable Rust cannot define
  * a variadic function, so this shim formats the message with vsnprintf and
  * passes the finished text to the Rust side (fmu_master_log_message in
- * instance.rs), together with the componentEnvironment pointer that
+ * logging.rs), together with the componentEnvironment pointer that
  * identifies the instance's log sink. */
 
 #include <stdarg.h>
@@ -13,7 +13,7 @@
 typedef void *fmi2ComponentEnvironment;
 typedef const char *fmi2String;
 
-/* Defined in Rust (master/src/fmu/instance.rs). */
+/* Defined in Rust (master/src/fmu/logging.rs). */
 extern void fmu_master_log_message(fmi2ComponentEnvironment env, fmi2String instance,
                                    int status, fmi2String category, fmi2String message);
 

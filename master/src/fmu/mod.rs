@@ -1,21 +1,31 @@
 //! Loading FMI 2.0 co-simulation FMUs as [`Slave`](crate::slave::Slave)s.
 //!
 //! - [`archive`]: unpacking a `.fmu` (zip) safely into a temporary folder;
-//! - [`binding`]: the FMI 2.0 C types and the table of `fmi2*` functions
-//!   resolved from `binaries/linux64/<modelIdentifier>.so`;
-//! - [`instance`]: one instance ([`FmuSlave`]), its callbacks and log sink,
-//!   and FMU states ([`FmuState`]);
+//! - [`binding`]: the table of `fmi2*` functions resolved from
+//!   `binaries/linux64/<modelIdentifier>.so` (C types from `fmi2-sys`);
+//! - [`instance`]: one instance ([`FmuSlave`]) and the one path every call
+//!   into it takes;
+//! - [`logging`]: the logger callback, the instance's log and its quoting
+//!   in errors ([`LogMessage`]);
+//! - [`state`]: FMU states ([`FmuState`]);
 //! - [`info`]: the text of `master info FMU`.
 //!
 //! Any FMU that follows the standard loads, not only this project's: the
 //! tests build their own small FMUs in C (tests/fixtures).
 //!
-//! `unsafe` code lives in `binding` and `instance` only.
+//! `unsafe` code lives in `binding`, `instance`, `logging` and `state`
+//! only; the rest of the crate denies it.
 
 mod archive;
+#[allow(unsafe_code)]
 mod binding;
 mod info;
+#[allow(unsafe_code)]
 mod instance;
+#[allow(unsafe_code)]
+mod logging;
+#[allow(unsafe_code)]
+mod state;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -23,12 +33,15 @@ use std::sync::Arc;
 use fmi2_schema::ModelDescription;
 
 pub use archive::{ExtractLimits, extract_fmu};
-pub use binding::Status;
+pub use fmi2_sys::Status;
 pub use info::info_text;
-pub use instance::{FmuSlave, FmuState, LogMessage};
+pub use instance::FmuSlave;
+pub use logging::LogMessage;
+pub use state::FmuState;
 
 /// Anything that can go wrong while opening or instantiating an FMU. Every
-/// message names the file it is about.
+/// message names the file it is about; the cause (I/O, zip, XML, dynamic
+/// loader) is also kept as the error's source.
 #[derive(Debug, thiserror::Error)]
 pub enum FmuError {
     #[error("{path}: {source}")]
@@ -37,8 +50,12 @@ pub enum FmuError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{archive}: not a readable .fmu (zip) archive: {message}")]
-    Zip { archive: PathBuf, message: String },
+    #[error("{archive}: not a readable .fmu (zip) archive: {source}")]
+    Zip {
+        archive: PathBuf,
+        #[source]
+        source: zip::result::ZipError,
+    },
     #[error("{archive}: refused entry '{entry}': {reason}")]
     UnsafeEntry {
         archive: PathBuf,
@@ -49,6 +66,12 @@ pub enum FmuError {
     TooLarge { archive: PathBuf, message: String },
     #[error("{path}: no modelDescription.xml in the FMU")]
     MissingModelDescription { path: PathBuf },
+    #[error("{path}: modelDescription.xml: not UTF-8: {source}")]
+    NotUtf8 {
+        path: PathBuf,
+        #[source]
+        source: std::string::FromUtf8Error,
+    },
     #[error("{path}: {source}")]
     ModelDescription {
         path: PathBuf,
@@ -57,10 +80,20 @@ pub enum FmuError {
     },
     #[error("{path}: the FMU does not support co-simulation (no <CoSimulation> element)")]
     NoCoSimulation { path: PathBuf },
+    #[error("{path}: {source}")]
+    BadIdentifier {
+        path: PathBuf,
+        #[source]
+        source: InvalidIdentifier,
+    },
     #[error("{path}: no binary for this platform: {binary} does not exist")]
     MissingBinary { path: PathBuf, binary: PathBuf },
-    #[error("{binary}: cannot load the shared library: {message}")]
-    Load { binary: PathBuf, message: String },
+    #[error("{binary}: cannot load the shared library: {source}")]
+    Load {
+        binary: PathBuf,
+        #[source]
+        source: libloading::Error,
+    },
     #[error("{binary}: missing FMI 2.0 function(s): {}", .functions.join(", "))]
     MissingFunctions {
         binary: PathBuf,
@@ -73,8 +106,6 @@ pub enum FmuError {
         found: String,
         expected: &'static str,
     },
-    #[error("{path}: {message}")]
-    Invalid { path: PathBuf, message: String },
     #[error("{path}: fmi2Instantiate of '{instance}' failed{}", fmt_log(.log))]
     Instantiate {
         path: PathBuf,
@@ -82,6 +113,11 @@ pub enum FmuError {
         log: String,
     },
 }
+
+/// A `modelIdentifier` that is not a plain file name (it names the binary).
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("modelIdentifier '{0}' is not a valid file name")]
+pub struct InvalidIdentifier(pub String);
 
 fn fmt_log(log: &str) -> String {
     if log.is_empty() {
@@ -100,6 +136,22 @@ enum Unpacked {
 }
 
 impl Unpacked {
+    /// The files of the FMU at `path` (a `.fmu` archive, unpacked into a
+    /// temporary folder, or an unpacked folder) and its modelDescription.
+    fn open(path: &Path) -> Result<(Unpacked, ModelDescription), FmuError> {
+        let meta = std::fs::metadata(path).map_err(|source| FmuError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let unpacked = if meta.is_dir() {
+            Unpacked::Folder(path.to_path_buf())
+        } else {
+            Unpacked::Temp(extract_fmu(path, &ExtractLimits::default())?)
+        };
+        let md = read_model_description(path, unpacked.dir())?;
+        Ok((unpacked, md))
+    }
+
     fn dir(&self) -> &Path {
         match self {
             Unpacked::Temp(t) => t.path(),
@@ -133,17 +185,14 @@ impl Fmu {
     /// Open a `.fmu` archive (unpacked into a temporary folder) or an
     /// unpacked FMU folder: read its modelDescription.xml and load its
     /// co-simulation binary for linux64.
+    ///
+    /// # Errors
+    /// An [`FmuError`] naming the file: unreadable or unsafe archive,
+    /// missing or malformed modelDescription.xml, no co-simulation, no
+    /// binary for this platform, a library that does not load or lacks
+    /// FMI 2.0 functions.
     pub fn open(path: &Path) -> Result<Arc<Fmu>, FmuError> {
-        let meta = std::fs::metadata(path).map_err(|source| FmuError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let unpacked = if meta.is_dir() {
-            Unpacked::Folder(path.to_path_buf())
-        } else {
-            Unpacked::Temp(extract_fmu(path, &ExtractLimits::default())?)
-        };
-        let model_description = read_model_description(path, unpacked.dir())?;
+        let (unpacked, model_description) = Unpacked::open(path)?;
         let cs =
             model_description
                 .co_simulation
@@ -151,10 +200,10 @@ impl Fmu {
                 .ok_or_else(|| FmuError::NoCoSimulation {
                     path: path.to_path_buf(),
                 })?;
-        let binary = binary_path(unpacked.dir(), &cs.model_identifier).map_err(|message| {
-            FmuError::Invalid {
+        let binary = binary_path(unpacked.dir(), &cs.model_identifier).map_err(|source| {
+            FmuError::BadIdentifier {
                 path: path.to_path_buf(),
-                message,
+                source,
             }
         })?;
         if !binary.is_file() {
@@ -227,9 +276,9 @@ fn read_model_description(path: &Path, dir: &Path) -> Result<ModelDescription, F
         }
         Err(source) => return Err(FmuError::Io { path: file, source }),
     };
-    let text = decode_xml(text).map_err(|message| FmuError::Invalid {
+    let text = decode_xml(text).map_err(|source| FmuError::NotUtf8 {
         path: path.to_path_buf(),
-        message: format!("modelDescription.xml: {message}"),
+        source,
     })?;
     ModelDescription::from_xml(&text).map_err(|source| FmuError::ModelDescription {
         path: path.to_path_buf(),
@@ -240,7 +289,7 @@ fn read_model_description(path: &Path, dir: &Path) -> Result<ModelDescription, F
 /// The document as text: UTF-8 (with or without a byte order mark), or
 /// ISO-8859-1 / Latin-1 when the XML declaration says so (some exporters
 /// write that).
-fn decode_xml(bytes: Vec<u8>) -> Result<String, String> {
+fn decode_xml(bytes: Vec<u8>) -> Result<String, std::string::FromUtf8Error> {
     let bytes = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
         Some(rest) => rest.to_vec(),
         None => bytes,
@@ -256,24 +305,26 @@ fn decode_xml(bytes: Vec<u8>) -> Result<String, String> {
         // Latin-1 maps each byte to the code point of the same value.
         return Ok(bytes.iter().map(|&b| b as char).collect());
     }
-    String::from_utf8(bytes).map_err(|e| format!("not UTF-8: {e}"))
+    String::from_utf8(bytes)
 }
 
-/// `binaries/linux64/<id>.so`, refusing identifiers that are not plain file
-/// names.
-fn binary_path(dir: &Path, model_identifier: &str) -> Result<PathBuf, String> {
+/// The binary's path inside the FMU, `binaries/linux64/<id>.so`.
+fn binary_relative(model_identifier: &str) -> PathBuf {
+    Path::new("binaries")
+        .join(binding::PLATFORM)
+        .join(format!("{model_identifier}{}", binding::LIB_SUFFIX))
+}
+
+/// `<dir>/binaries/linux64/<id>.so`, refusing identifiers that are not
+/// plain file names.
+fn binary_path(dir: &Path, model_identifier: &str) -> Result<PathBuf, InvalidIdentifier> {
     if model_identifier.is_empty()
         || model_identifier.contains(['/', '\\', '\0'])
         || model_identifier.starts_with('.')
     {
-        return Err(format!(
-            "modelIdentifier '{model_identifier}' is not a valid file name"
-        ));
+        return Err(InvalidIdentifier(model_identifier.to_string()));
     }
-    Ok(dir
-        .join("binaries")
-        .join(binding::PLATFORM)
-        .join(format!("{model_identifier}{}", binding::LIB_SUFFIX)))
+    Ok(dir.join(binary_relative(model_identifier)))
 }
 
 /// A `file://` URI for an absolute path, percent-encoding every byte outside

@@ -237,11 +237,7 @@ impl PointMass {
     }
 
     fn err(&self, call: &str, message: String) -> SlaveError {
-        SlaveError {
-            instance: self.name.clone(),
-            call: call.into(),
-            message,
-        }
+        SlaveError::refused(&self.name, call, message)
     }
 
     /// Initial state from the parameters (in initialization mode, after
