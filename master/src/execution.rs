@@ -10,81 +10,88 @@
 //!                       every `decimation` steps, checks for divergence
 //! ```
 
-use std::fmt;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use crate::coupling::placement::{self, Placement};
+use crate::coupling::placement::{self, PlaceError, Placement};
 use crate::coupling::{StepError, System};
-use crate::layout::check::{Column, Resolved, Value};
 use crate::layout::{Algorithm, Layout};
 use crate::observe::{HingeSummary, Observer, Progress, Summary};
-use crate::slave::Slave;
+use crate::resolved::{Column, Resolved, Value};
+use crate::slave::{Slave, SlaveError};
 
 /// A run that stopped: when, where and why.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("at t = {} s: {cause}", tidy_time(*.time))]
 pub struct RunError {
     /// Simulated time at which the problem showed, s.
     pub time: f64,
     pub element: Option<String>,
     pub variable: Option<String>,
-    pub message: String,
-    /// Stopped by the user (Ctrl-C), not by a failure.
-    pub interrupted: bool,
+    #[source]
+    pub cause: Box<RunCause>,
 }
 
-impl fmt::Display for RunError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "at t = {} s: {}", tidy_time(self.time), self.message)
-    }
+/// What stopped a run.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum RunCause {
+    /// A step (or the set-up) failed: an element's call, a non-finite
+    /// output, a hinge gap beyond `max_gap`.
+    #[error(transparent)]
+    Step(StepError),
+    #[error("placing the elements: {0}")]
+    Placement(PlaceError),
+    /// An observer could not write (a full disk, a closed pipe).
+    #[error("writing results: {0}")]
+    Results(Arc<std::io::Error>),
+    /// The user stopped it (Ctrl-C).
+    #[error("interrupted")]
+    Interrupted,
 }
-
-impl std::error::Error for RunError {}
 
 impl RunError {
-    fn new(time: f64, message: String) -> Self {
-        RunError {
-            time,
-            element: None,
-            variable: None,
-            message,
-            interrupted: false,
-        }
-    }
-
-    fn from_step(time: f64, e: StepError) -> Self {
-        let (element, variable) = match &e {
-            StepError::Slave { element, .. } => (Some(element.clone()), None),
-            StepError::NonFinite { element, variable } => {
+    fn new(time: f64, cause: RunCause) -> Self {
+        let (element, variable) = match &cause {
+            RunCause::Step(StepError::Slave { element, .. }) => (Some(element.clone()), None),
+            RunCause::Step(StepError::NonFinite { element, variable }) => {
                 (Some(element.clone()), Some(variable.clone()))
             }
-            StepError::Gap { .. } => (None, None),
+            RunCause::Placement(PlaceError::NotPlaced { element, .. }) => {
+                (Some(element.clone()), None)
+            }
+            _ => (None, None),
         };
         RunError {
             time,
             element,
             variable,
-            message: e.to_string(),
-            interrupted: false,
+            cause: Box::new(cause),
         }
+    }
+
+    fn from_step(time: f64, e: StepError) -> Self {
+        RunError::new(time, RunCause::Step(e))
+    }
+
+    fn results(time: f64, e: std::io::Error) -> Self {
+        RunError::new(time, RunCause::Results(Arc::new(e)))
+    }
+
+    /// Stopped by the user (Ctrl-C), not by a failure.
+    pub fn interrupted(&self) -> bool {
+        matches!(*self.cause, RunCause::Interrupted)
     }
 }
 
 /// A run that did not reach its stop time, with the summary of what it did.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{error}")]
 pub struct RunFailure {
+    #[source]
     pub error: RunError,
     pub summary: Box<Summary>,
 }
-
-impl fmt::Display for RunFailure {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        self.error.fmt(f)
-    }
-}
-
-impl std::error::Error for RunFailure {}
 
 /// Options of [`Execution::run`].
 #[derive(Default, Clone)]
@@ -177,7 +184,7 @@ impl Execution {
         let run = &self.resolved.layout.run;
         let (start, stop) = (run.start, run.stop);
         let at_start = |e: StepError| RunError::from_step(start, e);
-        let slave_err = |name: &str, e: crate::slave::SlaveError| {
+        let slave_err = |name: &str, e: SlaveError| {
             at_start(StepError::Slave {
                 element: name.to_string(),
                 error: e,
@@ -203,13 +210,7 @@ impl Execution {
             let mut slaves = self.system.slaves_mut();
             self.placement =
                 placement::place(&mut slaves, &self.resolved.elements, &self.resolved.hinges)
-                    .map_err(|e| {
-                        let mut err = RunError::new(start, format!("placing the elements: {e}"));
-                        if let placement::PlaceError::NotPlaced { element, .. } = &e {
-                            err.element = Some(element.clone());
-                        }
-                        err
-                    })?;
+                    .map_err(|e| RunError::new(start, RunCause::Placement(e)))?;
         }
         self.system.read_all().map_err(at_start)?;
         self.system.couple_all(start).map_err(at_start)?;
@@ -243,11 +244,7 @@ impl Execution {
         for m in &self.placement.moves {
             if m.dx.abs() > 0.0 || m.dy.abs() > 0.0 || m.dyaw.abs() > 0.0 || m.dz_port != 0.0 {
                 let h = &self.resolved.hinges[m.hinge];
-                let port = if h.from.0 == m.element {
-                    &h.spec.from.variable
-                } else {
-                    &h.spec.to.variable
-                };
+                let port = h.port_name(m.element);
                 let mut what = vec![format!("moved it by ({:.3}, {:.3}) m", m.dx, m.dy)];
                 if m.dyaw != 0.0 {
                     what.push(format!("turned it by {:.4} rad", m.dyaw));
@@ -333,7 +330,7 @@ impl Execution {
         let mut error: Option<RunError> = None;
         for o in observers.iter_mut() {
             if let Err(e) = o.start(&self.names) {
-                error.get_or_insert(RunError::new(t0, format!("writing results: {e}")));
+                error.get_or_insert(RunError::results(t0, e));
             }
             o.expect_rows(n_steps / decimation + 2);
         }
@@ -347,8 +344,7 @@ impl Execution {
                 .map_err(|e| RunError::from_step(t, e))?;
             let tt = tidy_time(t);
             for o in observers.iter_mut() {
-                o.sample(tt, &row)
-                    .map_err(|e| RunError::new(t, format!("writing results: {e}")))?;
+                o.sample(tt, &row).map_err(|e| RunError::results(t, e))?;
             }
             *rows += 1;
             Ok(())
@@ -367,9 +363,7 @@ impl Execution {
                 if let Some(flag) = &options.interrupt
                     && flag.load(Ordering::Relaxed)
                 {
-                    let mut e = RunError::new(t0 + n as f64 * h, "interrupted".to_string());
-                    e.interrupted = true;
-                    error = Some(e);
+                    error = Some(RunError::new(t0 + n as f64 * h, RunCause::Interrupted));
                     break;
                 }
                 let t = t0 + n as f64 * h;
@@ -406,10 +400,7 @@ impl Execution {
             if let Err(e) = o.finish()
                 && error.is_none()
             {
-                error = Some(RunError::new(
-                    t0 + done as f64 * h,
-                    format!("writing results: {e}"),
-                ));
+                error = Some(RunError::results(t0 + done as f64 * h, e));
             }
         }
         match error {
@@ -429,7 +420,7 @@ impl Execution {
                 Ok(self.summary(t0 + done as f64 * h, done, wall, phase, rows))
             }
             Some(err) => {
-                if err.interrupted {
+                if err.interrupted() {
                     for e in &mut self.system.elements {
                         let _ = e.slave.terminate();
                     }

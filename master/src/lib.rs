@@ -2,7 +2,14 @@
 //!
 //! - [`slave`]: the seam (`Slave` trait) between the core and a component;
 //! - [`fmu`]: loading FMUs (archive, modelDescription, binary) as slaves;
-//! - [`layout`]: the connection file, parsed and checked;
+//! - [`import`]: the one importer: FMUs opened once per file, layouts
+//!   checked against them, instances made for each run;
+//! - [`layout`]: the connection file, read with file and line of every
+//!   problem ([`layout::Diagnostics`]);
+//! - [`resolved`]: the checked system the rest consumes: elements,
+//!   variables, ports, hinges, connections, signals, columns;
+//! - [`check`]: the validators that check a layout against its FMUs and
+//!   make the resolved system;
 //! - [`coupling`]: hinges, placement, and the Jacobi / Gauss-Seidel algorithms;
 //! - [`observe`]: results (CSV, summary, plots);
 //! - [`analysis`]: many runs of a layout: parameter sweeps, frequency
@@ -11,9 +18,12 @@
 #![deny(unsafe_code)]
 
 pub mod analysis;
+pub mod check;
 pub mod coupling;
 pub mod execution;
 pub mod fmu;
+pub mod import;
 pub mod layout;
 pub mod observe;
+pub mod resolved;
 pub mod slave;

@@ -1,7 +1,9 @@
 //! `master`: run, check and benchmark co-simulation layouts; describe FMUs.
 
-use std::collections::HashMap;
-use std::io::IsTerminal;
+#![forbid(unsafe_code)]
+
+mod cli;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -9,13 +11,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use master::analysis::sweep::AnalysisError;
-use master::analysis::{self, Combine, FmuSet, FreqOptions, SetAxis, SweepOptions};
+use cli::analysis::{FreqArgs, SweepArgs, cmd_freqresp, cmd_sweep};
+use cli::bench::{BenchArgs, cmd_bench};
+use master::analysis::AnalysisError;
 use master::execution::{Execution, RunOptions};
-use master::fmu::{self, Fmu};
-use master::layout::{self, Algorithm, Layout, LayoutError, Resolved, VarRef};
-use master::observe::plot::{PlotFormat, PlotObserver, plot_columns};
-use master::observe::{CsvObserver, Observer};
+use master::fmu;
+use master::import::FmuSet;
+use master::layout::{Algorithm, Layout, LayoutError};
+use master::observe::plot::{PlotObserver, plot_columns};
+use master::observe::{CsvObserver, Observer, PlotFormat};
+use master::resolved::Resolved;
 use master::slave::Slave;
 
 /// Generic FMI 2.0 co-simulation master for combined sowing units.
@@ -70,28 +75,7 @@ enum Command {
     /// each setting, stepping and reading its share of the elements).
     /// Targets: at least 200x real time, overhead under 10%. The layout's
     /// recorded columns are written to a temporary CSV, as a real run would.
-    Bench {
-        /// The layout [default: layouts/tractor-hopper-seeder.xml].
-        layout: Option<PathBuf>,
-        /// Simulated time, s.
-        #[arg(long, default_value_t = 100.0)]
-        stop: f64,
-        /// Macro step, s.
-        #[arg(long, default_value_t = 1e-3)]
-        step: f64,
-        /// Runs; the fastest is reported.
-        #[arg(long, default_value_t = 3)]
-        repeat: u32,
-        /// Record nothing (measures the coupling alone).
-        #[arg(long)]
-        no_record: bool,
-        /// Only the parallel Jacobi steps.
-        #[arg(long, conflicts_with = "serial")]
-        parallel: bool,
-        /// Only the serial Jacobi steps.
-        #[arg(long)]
-        serial: bool,
-    },
+    Bench(BenchArgs),
     /// Run a layout for every combination of parameter values, in parallel.
     ///
     /// Each --set ELEMENT.PARAM=VALUES is an axis; VALUES is a comma list
@@ -129,6 +113,15 @@ enum Format {
     Png,
 }
 
+impl From<Format> for PlotFormat {
+    fn from(f: Format) -> PlotFormat {
+        match f {
+            Format::Svg => PlotFormat::Svg,
+            Format::Png => PlotFormat::Png,
+        }
+    }
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum Alg {
     Jacobi,
@@ -147,25 +140,7 @@ fn main() -> ExitCode {
             }
             Err(e) => Err(Failure::new(e.to_string())),
         },
-        Command::Bench {
-            layout,
-            stop,
-            step,
-            repeat,
-            no_record,
-            parallel,
-            serial,
-        } => {
-            let layout = layout.unwrap_or_else(default_layout);
-            let modes = match (parallel, serial) {
-                (true, _) => vec![true],
-                (_, true) => vec![false],
-                _ => vec![false, true],
-            };
-            modes
-                .into_iter()
-                .try_for_each(|p| cmd_bench(&layout, stop, step, repeat, no_record, p))
-        }
+        Command::Bench(a) => cmd_bench(a),
         Command::Sweep(a) => cmd_sweep(a),
         Command::Freqresp(a) => cmd_freqresp(a),
     };
@@ -202,41 +177,21 @@ impl From<LayoutError> for Failure {
     }
 }
 
-/// The layout, checked, and the opened FMUs by path.
-fn load(
-    path: &Path,
-    adjust: impl FnOnce(&mut Layout),
-) -> Result<(Resolved, HashMap<PathBuf, Arc<Fmu>>), Failure> {
-    let mut layout = Layout::load(path)?;
-    adjust(&mut layout);
-    let mut fmus: HashMap<PathBuf, Arc<Fmu>> = HashMap::new();
-    let resolved = layout::resolve(&layout, &mut |p: &Path| {
-        let fmu = Fmu::open(p).map_err(|e| e.to_string())?;
-        let md = Arc::new(fmu.model_description().clone());
-        fmus.insert(p.to_path_buf(), fmu);
-        Ok(md)
-    })?;
+/// The layout, checked (after `adjust`), and the FMUs it opened.
+fn load(path: &Path, adjust: impl FnOnce(&mut Layout)) -> Result<(Resolved, FmuSet), Failure> {
+    let mut fmus = FmuSet::default();
+    let resolved = fmus.load(path, adjust)?;
     Ok((resolved, fmus))
 }
 
+/// One fresh slave per element.
 fn instantiate(
     resolved: &Resolved,
-    fmus: &HashMap<PathBuf, Arc<Fmu>>,
+    fmus: &FmuSet,
     log: bool,
 ) -> Result<Vec<Box<dyn Slave>>, Failure> {
-    resolved
-        .elements
-        .iter()
-        .map(|e| {
-            let fmu = fmus
-                .get(&e.fmu)
-                .ok_or_else(|| Failure::new(format!("{}: not opened", e.fmu.display())))?;
-            let s = fmu
-                .instantiate(&e.name, log)
-                .map_err(|x| Failure::new(format!("element '{}': {x}", e.name)))?;
-            Ok(Box::new(s) as Box<dyn Slave>)
-        })
-        .collect()
+    fmus.instantiate(resolved, log)
+        .map_err(|e| Failure::new(e.to_string()))
 }
 
 fn print_warnings(resolved: &Resolved) {
@@ -324,13 +279,10 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         Vec::new()
     };
     let n_recorded = resolved.columns.len();
-    let mut plotter = a.plot.as_ref().map(|dir| {
-        let format = match a.plot_format {
-            Format::Svg => PlotFormat::Svg,
-            Format::Png => PlotFormat::Png,
-        };
-        PlotObserver::new(dir, format, &resolved)
-    });
+    let mut plotter = a
+        .plot
+        .as_ref()
+        .map(|dir| PlotObserver::new(dir, a.plot_format.into(), &resolved));
     let mut csv =
         CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?;
     let mut exec = Execution::new(resolved, slaves, &extra);
@@ -376,7 +328,7 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
                 summary.end,
                 out.display()
             ),
-            code: if e.interrupted { 130 } else { 1 },
+            code: if e.interrupted() { 130 } else { 1 },
         }),
     }
 }
@@ -421,348 +373,11 @@ fn cmd_check(path: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
-fn default_layout() -> PathBuf {
-    let rel = PathBuf::from("layouts/tractor-hopper-seeder.xml");
-    if rel.exists() {
-        return rel;
-    }
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
-}
-
-fn cmd_bench(
-    path: &Path,
-    stop: f64,
-    step: f64,
-    repeat: u32,
-    no_record: bool,
-    parallel: bool,
-) -> Result<(), Failure> {
-    let mut best: Option<master::observe::Summary> = None;
-    let tmp = tempfile::tempdir().map_err(|e| Failure::new(e.to_string()))?;
-    for _ in 0..repeat.max(1) {
-        let (mut resolved, fmus) = load(path, |l| {
-            l.run.start = 0.0;
-            l.run.stop = stop;
-            l.run.step = step;
-            if parallel {
-                l.run.parallel = true;
-            }
-        })?;
-        if no_record {
-            resolved.columns.clear();
-        }
-        let slaves = instantiate(&resolved, &fmus, false)?;
-        let mut csv = CsvObserver::create(&tmp.path().join("bench.csv"), None)
-            .map_err(|e| Failure::new(e.to_string()))?;
-        let mut exec = Execution::new(resolved, slaves, &[]);
-        let mut observers: Vec<&mut dyn Observer> = if no_record {
-            Vec::new()
-        } else {
-            vec![&mut csv]
-        };
-        let options = RunOptions {
-            interrupt: None,
-            progress: std::io::stderr().is_terminal(),
-        };
-        let summary = exec
-            .run(&mut observers, &options)
-            .map_err(|f| Failure::new(f.to_string()))?;
-        if best.as_ref().is_none_or(|b| summary.wall < b.wall) {
-            best = Some(summary);
-        }
-    }
-    let Some(s) = best else { return Ok(()) };
-    let us = |d: std::time::Duration| d.as_secs_f64() * 1e6 / s.steps.max(1) as f64;
-    println!(
-        "bench: {} ({}{}), {} s simulated at a {} s macro step = {} steps, best of {}",
-        path.display(),
-        s.algorithm,
-        if parallel {
-            ", parallel: 2 threads"
-        } else {
-            ", serial"
-        },
-        s.simulated(),
-        s.step,
-        s.steps,
-        repeat.max(1)
-    );
-    println!("wall time         {:.4} s", s.wall.as_secs_f64());
-    println!(
-        "real-time factor  {:.1}x (target >= 200x: {})",
-        s.real_time_factor(),
-        if s.real_time_factor() >= 200.0 {
-            "met"
-        } else {
-            "NOT met"
-        }
-    );
-    println!(
-        "{}{:.4} s = {:.3} us per step ({})",
-        if parallel {
-            "in the FMUs      "
-        } else {
-            "inside doStep     "
-        },
-        s.step_phase.as_secs_f64(),
-        us(s.step_phase),
-        s.per_element
-            .iter()
-            .map(|(n, d)| format!("{n} {:.3} us", us(*d)))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    println!(
-        "master overhead   {:.4} s = {:.3} us per step = {:.1}% of total (target < 10%: {})",
-        s.overhead().as_secs_f64(),
-        us(s.overhead()),
-        100.0 * s.overhead_fraction(),
-        if s.overhead_fraction() < 0.10 {
-            "met"
-        } else {
-            "NOT met"
-        }
-    );
-    println!("recorded          {} rows", s.rows);
-    for h in &s.hinges {
-        println!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3);
-    }
-    if parallel {
-        println!(
-            "(parallel: the FMU time is the wall time of set inputs + doStep + get outputs on both threads)"
-        );
-    }
-    println!();
-    Ok(())
-}
-
 impl From<AnalysisError> for Failure {
     fn from(e: AnalysisError) -> Self {
-        let code = match e {
-            AnalysisError::Layout { .. } | AnalysisError::Usage(_) => 2,
-            AnalysisError::Io(_) => 1,
-        };
         Failure {
             message: e.to_string(),
-            code,
+            code: if e.is_usage() { 2 } else { 1 },
         }
     }
-}
-
-fn layout_stem(path: &Path) -> String {
-    path.file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "layout".into())
-}
-
-fn parse_axes(sets: &[String]) -> Result<Vec<SetAxis>, Failure> {
-    sets.iter()
-        .map(|s| {
-            SetAxis::parse(s).map_err(|m| Failure {
-                message: m,
-                code: 2,
-            })
-        })
-        .collect()
-}
-
-#[derive(Args)]
-struct SweepArgs {
-    /// The layout (connection) file.
-    layout: PathBuf,
-    /// ELEMENT.PARAM=V1,V2,... or ELEMENT.PARAM=START:STOP:STEP (repeatable).
-    #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
-    sets: Vec<String>,
-    /// Vary the --set axes together instead of taking their product.
-    #[arg(long)]
-    zip: bool,
-    /// Output folder [default: results/sweep-<layout name>].
-    #[arg(long, short)]
-    out: Option<PathBuf>,
-    /// Recorded columns whose final values go into the table (patterns,
-    /// comma or space separated) [default: *.x,*.y,*.yaw,*.speed].
-    #[arg(long = "final", value_name = "PATTERNS")]
-    finals: Option<String>,
-    /// Stop time, s (overrides the layout's).
-    #[arg(long)]
-    stop: Option<f64>,
-    /// Threads [default: one per core]; 1 runs one after the other.
-    #[arg(long, short)]
-    jobs: Option<usize>,
-    /// Do not write the per-run CSVs.
-    #[arg(long)]
-    no_runs: bool,
-    /// No progress bar.
-    #[arg(long, short)]
-    quiet: bool,
-}
-
-fn cmd_sweep(a: SweepArgs) -> Result<(), Failure> {
-    let layout = Layout::load(&a.layout)?;
-    let out = a.out.unwrap_or_else(|| {
-        PathBuf::from("results").join(format!("sweep-{}", layout_stem(&a.layout)))
-    });
-    let opts = SweepOptions {
-        axes: parse_axes(&a.sets)?,
-        combine: if a.zip {
-            Combine::Zip
-        } else {
-            Combine::Product
-        },
-        out: Some(out),
-        per_run_csv: !a.no_runs,
-        finals: a
-            .finals
-            .map(|f| {
-                f.split(|c: char| c == ',' || c.is_whitespace())
-                    .filter(|s| !s.is_empty())
-                    .map(String::from)
-                    .collect()
-            })
-            .unwrap_or_default(),
-        jobs: a.jobs,
-        stop: a.stop,
-        progress: !a.quiet,
-    };
-    let mut fmus = FmuSet::default();
-    let table = analysis::sweep(&layout, &opts, &mut fmus)?;
-    let failed = table.rows.iter().filter(|r| r.status != "ok").count();
-    if !a.quiet {
-        let header = table.header();
-        let shown = header.len().min(3 + table.set_names.len() + 4);
-        println!("{}", header[..shown].join("  "));
-        for r in &table.rows {
-            let f = table.fields(r);
-            println!("{}", f[..shown].join("  "));
-        }
-        if let Some(p) = &table.path {
-            eprintln!(
-                "{} runs ({} failed); table {}",
-                table.rows.len(),
-                failed,
-                p.display()
-            );
-        }
-    }
-    if failed > 0 {
-        return Err(Failure::new(format!(
-            "{failed} of {} runs failed (see the status column)",
-            table.rows.len()
-        )));
-    }
-    Ok(())
-}
-
-#[derive(Args)]
-struct FreqArgs {
-    /// The layout (connection) file.
-    layout: PathBuf,
-    /// The driven input, ELEMENT.VARIABLE.
-    #[arg(long)]
-    input: String,
-    /// The measured output, ELEMENT.VARIABLE.
-    #[arg(long)]
-    output: String,
-    /// Frequencies: START:STOP:STEP or W1,W2,... in rad/s; append Hz for
-    /// cycles per second (e.g. 0.01:0.08:0.01Hz).
-    #[arg(long)]
-    freq: String,
-    /// Amplitude of the input, in its unit (rad for a steering angle).
-    #[arg(long)]
-    amplitude: f64,
-    /// Shortest settling time before the fitted window, s.
-    #[arg(long, default_value_t = 30.0)]
-    settle: f64,
-    /// Settle at least this many periods.
-    #[arg(long, default_value_t = 1.0)]
-    settle_periods: f64,
-    /// Whole periods fitted.
-    #[arg(long, default_value_t = 2)]
-    periods: u32,
-    /// ELEMENT.PARAM=VALUES, as for `sweep`: one response curve per case.
-    #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
-    sets: Vec<String>,
-    /// Vary the --set axes together instead of taking their product.
-    #[arg(long)]
-    zip: bool,
-    /// Output folder [default: results/freqresp-<layout name>].
-    #[arg(long, short)]
-    out: Option<PathBuf>,
-    /// Image format of the Bode plot.
-    #[arg(long, value_enum, default_value = "svg")]
-    plot_format: Format,
-    /// Also write each run's CSV (DIR/runs/).
-    #[arg(long)]
-    runs: bool,
-    /// Threads [default: one per core].
-    #[arg(long, short)]
-    jobs: Option<usize>,
-    /// No progress bar, no table on stdout.
-    #[arg(long, short)]
-    quiet: bool,
-}
-
-fn cmd_freqresp(a: FreqArgs) -> Result<(), Failure> {
-    let usage = |m: String| Failure {
-        message: m,
-        code: 2,
-    };
-    let var = |flag: &str, s: &str| {
-        VarRef::parse(s).ok_or_else(|| usage(format!("--{flag} {s}: expected ELEMENT.VARIABLE")))
-    };
-    let input = var("input", &a.input)?;
-    let output = var("output", &a.output)?;
-    let omegas = analysis::parse_frequencies(&a.freq).map_err(usage)?;
-    let layout = Layout::load(&a.layout)?;
-    let out = a.out.unwrap_or_else(|| {
-        PathBuf::from("results").join(format!("freqresp-{}", layout_stem(&a.layout)))
-    });
-    let mut opts = FreqOptions::new(input, output, omegas, a.amplitude);
-    opts.settle = a.settle;
-    opts.settle_periods = a.settle_periods;
-    opts.periods = a.periods;
-    opts.axes = parse_axes(&a.sets)?;
-    opts.combine = if a.zip {
-        Combine::Zip
-    } else {
-        Combine::Product
-    };
-    opts.jobs = a.jobs;
-    opts.out = Some(out);
-    opts.runs_csv = a.runs;
-    opts.plot = Some(match a.plot_format {
-        Format::Svg => PlotFormat::Svg,
-        Format::Png => PlotFormat::Png,
-    });
-    opts.progress = !a.quiet;
-    let mut fmus = FmuSet::default();
-    let report = analysis::frequency_response(&layout, &opts, &mut fmus)?;
-    let mut failed = 0;
-    for c in &report.curves {
-        failed += c.points.iter().filter(|p| p.error.is_some()).count();
-        if a.quiet {
-            continue;
-        }
-        println!("# {}", c.label());
-        println!("omega_rad_s  AFR  PFR_deg");
-        for p in &c.points {
-            match &p.error {
-                None => println!("{:.4}  {:.4}  {:.2}", p.omega, p.afr, p.pfr_deg),
-                Some(e) => println!("{:.4}  failed: {e}", p.omega),
-            }
-        }
-        match c.omega_unity {
-            Some(w) => println!("AFR = 1 at omega = {w:.4} rad/s"),
-            None => println!("AFR does not cross 1 in this range"),
-        }
-    }
-    if !a.quiet {
-        for f in &report.written {
-            eprintln!("wrote       {}", f.display());
-        }
-    }
-    if failed > 0 {
-        return Err(Failure::new(format!("{failed} frequency runs failed")));
-    }
-    Ok(())
 }

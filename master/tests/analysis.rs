@@ -15,13 +15,14 @@ use std::sync::OnceLock;
 
 use fmus::{fmu_path, require_fmus};
 
-use master::analysis::freqresp::{unity_crossing, wrap_degrees};
-use master::analysis::sweep::{AnalysisError, parse_values};
+use master::analysis::cases::parse_values;
+use master::analysis::fit::{unity_crossing, wrap_degrees};
 use master::analysis::{
-    Combine, FmuSet, FreqOptions, FreqReport, SetAxis, SweepOptions, cases, fit_harmonic,
+    AnalysisError, Combine, FreqOptions, FreqReport, SetAxis, SweepOptions, cases, fit_harmonic,
     frequency_response, parse_frequencies, sweep,
 };
 use master::fmu::Fmu;
+use master::import::FmuSet;
 use master::layout::{Layout, VarRef};
 
 fn var(s: &str) -> VarRef {

@@ -9,8 +9,8 @@ use std::io;
 
 use common::Fixture;
 use master::execution::{Execution, RunOptions};
-use master::layout::Resolved;
 use master::observe::{CsvObserver, Observer};
+use master::resolved::Resolved;
 
 /// Keeps every row in memory.
 #[derive(Default)]
@@ -463,7 +463,7 @@ fn interrupt_stops_cleanly() {
         };
         exec.run(&mut observers, &options).unwrap_err()
     };
-    assert!(f.error.interrupted);
+    assert!(f.error.interrupted());
     assert_eq!(f.summary.steps, 0);
     assert_eq!(obs.times, vec![0.0]);
 }

@@ -5,8 +5,8 @@
 mod common;
 
 use common::Fixture;
-use master::layout::check::Column;
 use master::layout::{Algorithm, Every, HingeKind, Layout, LayoutError, Shape};
+use master::resolved::Column;
 
 /// Line numbers matter below: keep this text's layout.
 const GOOD: &str = r#"<?xml version="1.0"?>
@@ -121,7 +121,7 @@ fn defaults_and_other_forms() {
     assert_eq!(h.rot_damping, master::layout::DEFAULT_ROT_DAMPING);
     assert_eq!(r.layout.run.step, 1e-3);
     assert_eq!(r.layout.run.record.every, Every::Interval(0.01));
-    assert!(r.hinges[0].from.1.moment.is_some());
+    assert!(r.hinges[0].from.port.rigid.is_some());
     assert!(r.elements[1].placement.unwrap().yaw0_given);
     assert!(!r.elements[0].placement.unwrap().yaw0_given);
     // default recording: every output, then the hinge quantities

@@ -6,7 +6,7 @@
 mod fmus;
 
 use fmus::{Last, run_with};
-use master::layout::Resolved;
+use master::resolved::Resolved;
 use master::slave::Slave;
 
 const LAYOUTS: [&str; 4] = [

@@ -22,7 +22,7 @@ use nalgebra::Complex;
 use std::f64::consts::PI;
 
 use fmus::{Record, run_with};
-use master::layout::Resolved;
+use master::resolved::Resolved;
 use master::slave::Slave;
 use nalgebra::{Matrix4, Vector4};
 

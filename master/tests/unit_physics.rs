@@ -20,8 +20,8 @@ use std::path::Path;
 
 use fmus::{Record, fmu_path, require_fmus, run_with};
 use master::layout::Layout;
-use master::layout::check::Value;
 use master::observe::Summary;
+use master::resolved::Value;
 
 /// Gravity of the FMUs (mechanics::GRAVITY, DESIGN.md: 9.81 m/s^2).
 const G: f64 = 9.81;

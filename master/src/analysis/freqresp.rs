@@ -25,95 +25,35 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Matrix4, Vector4};
-use plotters::coord::Shift;
-use plotters::prelude::*;
-
-use super::sweep::{
-    AnalysisError, Case, Combine, FmuSet, RunPlan, SetAxis, cases, create_dir, format_value,
-    run_plans,
-};
+use super::bode::{Bode, UnityPlot};
+use super::cases::{Case, Combine, SetAxis, ValuesError, cases, format_value, parse_values};
+use super::fit::{HarmonicFit, fit_harmonic, unity_crossing, unwrap_radians, wrap_degrees};
+use super::runs::{RunPlan, resolve_cases, run_plans};
+use super::{AnalysisError, create_dir, write_csv};
+use crate::import::FmuSet;
 use crate::layout::{Every, Layout, Shape, SignalSpec, VarRef};
-use crate::observe::plot::{PlotFormat, draw_legend, ensure_font, framed_chart, labelled_line};
+use crate::observe::PlotFormat;
+use crate::observe::chart::render;
 
-/// A least-squares fit `y = sin * sin(w t) + cos * cos(w t) + offset +
-/// drift * (t - t_mid)`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HarmonicFit {
-    pub omega: f64,
-    pub sin: f64,
-    pub cos: f64,
-    pub offset: f64,
-    /// Slope of the linear trend, units per s.
-    pub drift: f64,
-    /// Centre of the fitted window, s.
-    pub t_mid: f64,
-    /// RMS of the residual.
-    pub rms_residual: f64,
-}
-
-impl HarmonicFit {
-    /// Amplitude of the harmonic part.
-    pub fn amplitude(&self) -> f64 {
-        self.sin.hypot(self.cos)
-    }
-
-    /// Phase (rad) in `y = amplitude sin(w t + phase)`.
-    pub fn phase(&self) -> f64 {
-        self.cos.atan2(self.sin)
-    }
-}
-
-/// Fit `y(t)` at angular frequency `omega` (rad/s). `None` with fewer than
-/// 5 samples or a singular system (a window far shorter than a period).
-pub fn fit_harmonic(t: &[f64], y: &[f64], omega: f64) -> Option<HarmonicFit> {
-    let n = t.len().min(y.len());
-    if n < 5 || omega.is_nan() || omega <= 0.0 {
-        return None;
-    }
-    let t_mid = 0.5 * (t[0] + t[n - 1]);
-    let basis = |ti: f64| {
-        let (s, c) = (omega * ti).sin_cos();
-        Vector4::new(s, c, 1.0, ti - t_mid)
-    };
-    let mut m = Matrix4::<f64>::zeros();
-    let mut r = Vector4::<f64>::zeros();
-    for (&ti, &yi) in t.iter().zip(y).take(n) {
-        let b = basis(ti);
-        m += b * b.transpose();
-        r += b * yi;
-    }
-    let x = m.cholesky()?.solve(&r);
-    if x.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
-    let ss: f64 = t
-        .iter()
-        .zip(y)
-        .take(n)
-        .map(|(&ti, &yi)| (yi - basis(ti).dot(&x)).powi(2))
-        .sum();
-    Some(HarmonicFit {
-        omega,
-        sin: x[0],
-        cos: x[1],
-        offset: x[2],
-        drift: x[3],
-        t_mid,
-        rms_residual: (ss / n as f64).sqrt(),
-    })
-}
-
-/// Wrap an angle in degrees into (-180, 180].
-pub fn wrap_degrees(a: f64) -> f64 {
-    let w = a - 360.0 * ((a + 180.0) / 360.0).floor();
-    if w <= -180.0 { w + 360.0 } else { w }
+/// A `--freq` list that cannot be used.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum FreqError {
+    #[error("--freq {text}: {source}")]
+    Values {
+        text: String,
+        #[source]
+        source: ValuesError,
+    },
+    #[error("--freq {text}: '{value}' is not a number")]
+    NotANumber { text: String, value: String },
+    #[error("--freq {text}: frequencies must be positive")]
+    NotPositive { text: String },
 }
 
 /// Frequencies: `START:STOP:STEP` (inclusive) or `W1,W2,...`, in rad/s
 /// (s^-1, as seed 001 writes them); a suffix `Hz` on the whole list means
 /// cycles per second (converted: w = 2 pi f), `rad/s` is accepted.
-pub fn parse_frequencies(text: &str) -> Result<Vec<f64>, String> {
+pub fn parse_frequencies(text: &str) -> Result<Vec<f64>, FreqError> {
     let t = text.trim();
     let (body, factor) = if let Some(b) = t.strip_suffix("Hz").or_else(|| t.strip_suffix("hz")) {
         (b.trim(), 2.0 * PI)
@@ -122,14 +62,18 @@ pub fn parse_frequencies(text: &str) -> Result<Vec<f64>, String> {
     } else {
         (t, 1.0)
     };
-    let values = super::sweep::parse_values(body).map_err(|e| format!("--freq {text}: {e}"))?;
+    let text = text.to_string();
+    let values = parse_values(body).map_err(|source| FreqError::Values {
+        text: text.clone(),
+        source,
+    })?;
     let mut out = Vec::with_capacity(values.len());
-    for v in values {
-        let w: f64 = v
-            .parse()
-            .map_err(|_| format!("--freq {text}: '{v}' is not a number"))?;
+    for value in values {
+        let Ok(w) = value.parse::<f64>() else {
+            return Err(FreqError::NotANumber { text, value });
+        };
         if !w.is_finite() || w <= 0.0 {
-            return Err(format!("--freq {text}: frequencies must be positive"));
+            return Err(FreqError::NotPositive { text });
         }
         out.push(w * factor);
     }
@@ -246,29 +190,6 @@ pub struct FreqReport {
     pub written: Vec<PathBuf>,
 }
 
-/// First crossing of AFR = 1 along increasing frequency, interpolated
-/// linearly between the two points around it.
-pub fn unity_crossing(points: &[(f64, f64)]) -> Option<f64> {
-    let pts: Vec<(f64, f64)> = points
-        .iter()
-        .copied()
-        .filter(|(w, a)| w.is_finite() && a.is_finite())
-        .collect();
-    for p in pts.windows(2) {
-        let ((w0, a0), (w1, a1)) = (p[0], p[1]);
-        if a0 == 1.0 {
-            return Some(w0);
-        }
-        if (a0 - 1.0) * (a1 - 1.0) < 0.0 {
-            return Some(w0 + (1.0 - a0) * (w1 - w0) / (a1 - a0));
-        }
-    }
-    match pts.last() {
-        Some(&(w, 1.0)) => Some(w),
-        _ => None,
-    }
-}
-
 /// Replace whatever signal drives `input` by the harmonic one.
 fn drive(layout: &mut Layout, input: &VarRef, amplitude: f64, omega: f64) {
     let mut offset = 0.0;
@@ -298,25 +219,6 @@ fn drive(layout: &mut Layout, input: &VarRef, amplitude: f64, omega: f64) {
     });
 }
 
-/// Unwrap an angle series (rad) that jumps by more than pi between samples.
-fn unwrap_radians(y: &mut [f64]) {
-    let mut shift = 0.0;
-    for i in 1..y.len() {
-        let raw = y[i];
-        let prev = y[i - 1];
-        let mut v = raw + shift;
-        while v - prev > PI {
-            shift -= 2.0 * PI;
-            v -= 2.0 * PI;
-        }
-        while v - prev < -PI {
-            shift += 2.0 * PI;
-            v += 2.0 * PI;
-        }
-        y[i] = v;
-    }
-}
-
 /// Run the frequency response of `layout` for every case of `opts.axes`.
 pub fn frequency_response(
     layout: &Layout,
@@ -324,14 +226,12 @@ pub fn frequency_response(
     fmus: &mut FmuSet,
 ) -> Result<FreqReport, AnalysisError> {
     if opts.omegas.is_empty() {
-        return Err(AnalysisError::Usage("no frequencies".into()));
+        return Err(AnalysisError::NoFrequencies);
     }
     if opts.amplitude.is_nan() || opts.amplitude <= 0.0 || opts.periods == 0 {
-        return Err(AnalysisError::Usage(
-            "--amplitude must be positive and --periods at least 1".into(),
-        ));
+        return Err(AnalysisError::Excitation);
     }
-    let param_cases = cases(&opts.axes, opts.combine).map_err(AnalysisError::Usage)?;
+    let param_cases = cases(&opts.axes, opts.combine)?;
     // one run per (case, frequency), case-major
     let mut runs: Vec<(usize, f64)> = Vec::new();
     for (k, _) in param_cases.iter().enumerate() {
@@ -372,7 +272,7 @@ pub fn frequency_response(
         }
         l.run.record.patterns = Some(patterns);
     };
-    let resolved = fmus.resolve_cases(layout, &run_cases, &adjust)?;
+    let resolved = resolve_cases(fmus, layout, &run_cases, &adjust)?;
     // an angle output (rad) is unwrapped before fitting
     let output_is_angle = resolved.first().is_some_and(|r| {
         r.variable(&opts.output.element, &opts.output.variable)
@@ -480,15 +380,13 @@ pub fn frequency_response(
         write_unity(&report, &path)?;
         report.written.push(path);
         if let Some(format) = opts.plot {
-            let ext = match format {
-                PlotFormat::Svg => "svg",
-                PlotFormat::Png => "png",
-            };
+            let ext = format.extension();
             let path = dir.join(format!("bode.{ext}"));
-            draw_bode(&report, &path, format).map_err(AnalysisError::Io)?;
+            render(&Bode(&report), &path, format, (1000, 900))?;
             report.written.push(path);
-            let path = dir.join(format!("afr_unity.{ext}"));
-            if draw_unity(&report, &path, format).map_err(AnalysisError::Io)? {
+            if let Some(plot) = UnityPlot::of(&report) {
+                let path = dir.join(format!("afr_unity.{ext}"));
+                render(&plot, &path, format, (1000, 640))?;
                 report.written.push(path);
             }
         }
@@ -497,8 +395,6 @@ pub fn frequency_response(
 }
 
 fn write_points(r: &FreqReport, path: &Path) -> Result<(), AnalysisError> {
-    let io = |e: csv::Error| AnalysisError::Io(format!("{}: {e}", path.display()));
-    let mut w = csv::Writer::from_path(path).map_err(io)?;
     let mut header: Vec<String> = r.set_names.clone();
     header.extend(
         [
@@ -517,7 +413,7 @@ fn write_points(r: &FreqReport, path: &Path) -> Result<(), AnalysisError> {
         ]
         .map(String::from),
     );
-    w.write_record(&header).map_err(io)?;
+    let mut records = vec![header];
     for c in &r.curves {
         for p in &c.points {
             let mut f: Vec<String> = c.sets.iter().map(|(_, v)| v.clone()).collect();
@@ -534,199 +430,19 @@ fn write_points(r: &FreqReport, path: &Path) -> Result<(), AnalysisError> {
             f.push(format_value(p.duration));
             f.push(format!("{:.3}", p.wall));
             f.push(p.error.clone().unwrap_or_else(|| "ok".into()));
-            w.write_record(&f).map_err(io)?;
+            records.push(f);
         }
     }
-    w.flush()
-        .map_err(|e| AnalysisError::Io(format!("{}: {e}", path.display())))
+    write_csv(path, records)
 }
 
 fn write_unity(r: &FreqReport, path: &Path) -> Result<(), AnalysisError> {
-    let io = |e: csv::Error| AnalysisError::Io(format!("{}: {e}", path.display()));
-    let mut w = csv::Writer::from_path(path).map_err(io)?;
     let mut header: Vec<String> = r.set_names.clone();
     header.push("omega_afr1_rad_s".into());
-    w.write_record(&header).map_err(io)?;
-    for c in &r.curves {
+    let rows = r.curves.iter().map(|c| {
         let mut f: Vec<String> = c.sets.iter().map(|(_, v)| v.clone()).collect();
         f.push(c.omega_unity.map_or_else(|| "none".into(), format_value));
-        w.write_record(&f).map_err(io)?;
-    }
-    w.flush()
-        .map_err(|e| AnalysisError::Io(format!("{}: {e}", path.display())))
-}
-
-/// The Bode-style plot: AFR (top) and PFR (bottom) against w, linear axes
-/// as in seed 001's figures, with the ideal AFR = 1.
-pub fn draw_bode(r: &FreqReport, path: &Path, format: PlotFormat) -> Result<(), String> {
-    ensure_font()?;
-    let size = (1000, 900);
-    match format {
-        PlotFormat::Svg => bode_on(r, SVGBackend::new(path, size).into_drawing_area()),
-        PlotFormat::Png => bode_on(r, BitMapBackend::new(path, size).into_drawing_area()),
-    }
-    .map_err(|e| format!("{}: {e}", path.display()))
-}
-
-fn bode_on<DB: DrawingBackend>(r: &FreqReport, root: DrawingArea<DB, Shift>) -> Result<(), String>
-where
-    DB::ErrorType: 'static,
-{
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    root.fill(&WHITE).map_err(e)?;
-    let panels = root.split_evenly((2, 1));
-    let w_range = {
-        let ws = r
-            .curves
-            .iter()
-            .flat_map(|c| c.points.iter().map(|p| p.omega));
-        let (lo, hi) = ws.fold((f64::INFINITY, 0.0f64), |(a, b), w| (a.min(w), b.max(w)));
-        let span = (hi - lo).max(1e-6);
-        (lo - 0.02 * span)..(hi + 0.02 * span)
-    };
-    let pick = |f: fn(&FreqPoint) -> f64| -> Vec<(String, Vec<(f64, f64)>)> {
-        r.curves
-            .iter()
-            .map(|c| {
-                (
-                    c.label(),
-                    c.points
-                        .iter()
-                        .map(|p| (p.omega, f(p)))
-                        .filter(|(_, v)| v.is_finite())
-                        .collect(),
-                )
-            })
-            .collect()
-    };
-    let afr = pick(|p| p.afr);
-    let pfr = pick(|p| p.pfr_deg);
-    let y_range = |s: &[(String, Vec<(f64, f64)>)], extra: &[f64]| {
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        for v in s
-            .iter()
-            .flat_map(|(_, p)| p.iter().map(|q| q.1))
-            .chain(extra.iter().copied())
-        {
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
-        if !lo.is_finite() {
-            return 0.0..1.0;
-        }
-        let span = (hi - lo).max(1e-6);
-        (lo - 0.05 * span)..(hi + 0.05 * span)
-    };
-    let panels_spec = [
-        (
-            format!("AFR: amplitude of {} / amplitude of {}", r.output, r.input),
-            "AFR [-]",
-            afr,
-            y_range(&pick(|p| p.afr), &[0.0, 1.0]),
-            true,
-        ),
-        (
-            format!("PFR: phase of {} against {}", r.output, r.input),
-            "PFR [deg]",
-            pfr,
-            y_range(&pick(|p| p.pfr_deg), &[]),
-            false,
-        ),
-    ];
-    for (area, (title, ylabel, series, yr, ideal)) in panels.iter().zip(panels_spec) {
-        let mut chart = framed_chart(
-            area,
-            &title,
-            22,
-            (w_range.clone(), yr),
-            ("w [rad/s]", ylabel),
-        )?;
-        for (i, (name, pts)) in series.iter().enumerate() {
-            let color = labelled_line(&mut chart, i, name, pts)?;
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
-                .map_err(e)?;
-        }
-        if ideal {
-            chart
-                .draw_series(LineSeries::new(
-                    [(w_range.start, 1.0), (w_range.end, 1.0)],
-                    BLACK.stroke_width(1),
-                ))
-                .map_err(e)?
-                .label("ideal (AFR = 1)")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-        }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    }
-    root.present().map_err(e)?;
-    Ok(())
-}
-
-/// With one numeric `--set` axis and at least two curves crossing AFR = 1:
-/// the crossing frequency against the set value (seed 001's Fig. 4).
-/// Returns whether it drew.
-pub fn draw_unity(r: &FreqReport, path: &Path, format: PlotFormat) -> Result<bool, String> {
-    if r.set_names.len() != 1 {
-        return Ok(false);
-    }
-    let pts: Vec<(f64, f64)> = r
-        .curves
-        .iter()
-        .filter_map(|c| Some((c.sets.first()?.1.parse::<f64>().ok()?, c.omega_unity?)))
-        .collect();
-    if pts.len() < 2 {
-        return Ok(false);
-    }
-    ensure_font()?;
-    let size = (1000, 640);
-    let name = r.set_names[0].clone();
-    match format {
-        PlotFormat::Svg => unity_on(&pts, &name, SVGBackend::new(path, size).into_drawing_area()),
-        PlotFormat::Png => unity_on(
-            &pts,
-            &name,
-            BitMapBackend::new(path, size).into_drawing_area(),
-        ),
-    }
-    .map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(true)
-}
-
-fn unity_on<DB: DrawingBackend>(
-    pts: &[(f64, f64)],
-    name: &str,
-    root: DrawingArea<DB, Shift>,
-) -> Result<(), String>
-where
-    DB::ErrorType: 'static,
-{
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    root.fill(&WHITE).map_err(e)?;
-    let span = |v: &mut dyn Iterator<Item = f64>| {
-        let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-            (a.min(x), b.max(x))
-        });
-        let pad = 0.1 * (hi - lo).max(1e-3 * hi.abs().max(1e-6));
-        (lo - pad)..(hi + pad)
-    };
-    let xr = span(&mut pts.iter().map(|p| p.0));
-    let yr = span(&mut pts.iter().map(|p| p.1));
-    let mut chart = framed_chart(
-        &root,
-        "Frequency at which AFR = 1 (steering input matched by the heading)",
-        22,
-        (xr, yr),
-        (name, "w0 [rad/s]"),
-    )?;
-    let color = Palette99::pick(0).to_rgba();
-    chart
-        .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
-        .map_err(e)?;
-    chart
-        .draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))
-        .map_err(e)?;
-    root.present().map_err(e)?;
-    Ok(())
+        f
+    });
+    write_csv(path, std::iter::once(header).chain(rows))
 }

@@ -1,12 +1,13 @@
 //! The coupled system at run time and the two fixed-step algorithms.
 //!
-//! Everything a macro step touches is resolved once into flat arrays: per
-//! element the value references of the outputs it must read each step (hinge
-//! port kinematics, connection sources) and of the inputs it must set (hinge
-//! wrenches, connection targets, signals), with value buffers beside them;
-//! hinges, connections and signals hold indices into those buffers. A macro
-//! step is then one `get_real` and one `set_real` per element (plus Integer /
-//! Boolean calls when there are such connections), with no allocation.
+//! Everything a macro step touches is resolved once into flat arrays
+//! (`element.rs`): per element the value references of the outputs it must
+//! read each step (hinge port kinematics, connection sources) and of the
+//! inputs it must set (hinge wrenches, connection targets, signals), with
+//! value buffers beside them; hinges, connections and signals hold slots in
+//! those buffers. A macro step is then one `get_real` and one `set_real`
+//! per element (plus Integer / Boolean calls when there are such
+//! connections), with no allocation.
 //!
 //! - **Jacobi**: all outputs are at `t`; every hinge wrench, connection and
 //!   signal is computed from them, all inputs are set, and all elements step
@@ -19,214 +20,12 @@
 
 use std::time::{Duration, Instant};
 
+use super::element::{ElementRt, Slot};
 use super::hinge::{HingeLaw, HingeWrench, PortState};
 use super::worker::Worker;
-use crate::layout::HingeKind;
-use crate::layout::Shape;
-use crate::layout::check::{Column, HingeQuantity, PortVrs, Resolved, VarType};
+use crate::layout::{HingeKind, HingeSpec, Shape};
+use crate::resolved::{Column, HingeEnd, HingeQuantity, Resolved};
 use crate::slave::{Slave, SlaveError};
-
-/// A slot in one of an element's typed buffers.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Slot {
-    Real(usize),
-    Integer(usize),
-    Boolean(usize),
-}
-
-/// One element at run time: its slave and its step buffers.
-pub struct ElementRt {
-    pub name: String,
-    pub slave: Box<dyn Slave>,
-    real_out_vrs: Vec<u32>,
-    real_out: Vec<f64>,
-    real_out_names: Vec<String>,
-    int_out_vrs: Vec<u32>,
-    int_out: Vec<i32>,
-    bool_out_vrs: Vec<u32>,
-    bool_out: Vec<bool>,
-    real_in_vrs: Vec<u32>,
-    real_in: Vec<f64>,
-    int_in_vrs: Vec<u32>,
-    int_in: Vec<i32>,
-    bool_in_vrs: Vec<u32>,
-    bool_in: Vec<bool>,
-    // recorded variables, read at recording steps only
-    rec_real_vrs: Vec<u32>,
-    rec_real: Vec<f64>,
-    rec_int_vrs: Vec<u32>,
-    rec_int: Vec<i32>,
-    rec_bool_vrs: Vec<u32>,
-    rec_bool: Vec<bool>,
-    /// Time spent inside this element's `do_step`.
-    pub step_time: Duration,
-}
-
-fn slot_of(vrs: &mut Vec<u32>, vr: u32) -> usize {
-    match vrs.iter().position(|&v| v == vr) {
-        Some(i) => i,
-        None => {
-            vrs.push(vr);
-            vrs.len() - 1
-        }
-    }
-}
-
-impl ElementRt {
-    fn new(name: String, slave: Box<dyn Slave>) -> Self {
-        ElementRt {
-            name,
-            slave,
-            real_out_vrs: Vec::new(),
-            real_out: Vec::new(),
-            real_out_names: Vec::new(),
-            int_out_vrs: Vec::new(),
-            int_out: Vec::new(),
-            bool_out_vrs: Vec::new(),
-            bool_out: Vec::new(),
-            real_in_vrs: Vec::new(),
-            real_in: Vec::new(),
-            int_in_vrs: Vec::new(),
-            int_in: Vec::new(),
-            bool_in_vrs: Vec::new(),
-            bool_in: Vec::new(),
-            rec_real_vrs: Vec::new(),
-            rec_real: Vec::new(),
-            rec_int_vrs: Vec::new(),
-            rec_int: Vec::new(),
-            rec_bool_vrs: Vec::new(),
-            rec_bool: Vec::new(),
-            step_time: Duration::ZERO,
-        }
-    }
-
-    fn out_slot(&mut self, vr: u32, ty: VarType) -> Slot {
-        match ty {
-            VarType::Real => Slot::Real(slot_of(&mut self.real_out_vrs, vr)),
-            VarType::Integer => Slot::Integer(slot_of(&mut self.int_out_vrs, vr)),
-            VarType::Boolean => Slot::Boolean(slot_of(&mut self.bool_out_vrs, vr)),
-        }
-    }
-
-    fn in_slot(&mut self, vr: u32, ty: VarType) -> Slot {
-        match ty {
-            VarType::Real => Slot::Real(slot_of(&mut self.real_in_vrs, vr)),
-            VarType::Integer => Slot::Integer(slot_of(&mut self.int_in_vrs, vr)),
-            VarType::Boolean => Slot::Boolean(slot_of(&mut self.bool_in_vrs, vr)),
-        }
-    }
-
-    fn rec_slot(&mut self, vr: u32, ty: VarType) -> Slot {
-        match ty {
-            VarType::Real => Slot::Real(slot_of(&mut self.rec_real_vrs, vr)),
-            VarType::Integer => Slot::Integer(slot_of(&mut self.rec_int_vrs, vr)),
-            VarType::Boolean => Slot::Boolean(slot_of(&mut self.rec_bool_vrs, vr)),
-        }
-    }
-
-    /// Contiguous output slots for a port's kinematics; returns the first.
-    fn port_outputs(&mut self, p: &PortVrs, rot: bool) -> usize {
-        let base = self.real_out_vrs.len();
-        self.real_out_vrs.extend(p.pos);
-        self.real_out_vrs.extend(p.vel);
-        if rot {
-            self.real_out_vrs.extend(p.quat.unwrap_or([u32::MAX; 4]));
-            self.real_out_vrs.extend(p.omega.unwrap_or([u32::MAX; 3]));
-        }
-        base
-    }
-
-    fn port_inputs(&mut self, p: &PortVrs, rot: bool) -> usize {
-        let base = self.real_in_vrs.len();
-        self.real_in_vrs.extend(p.force);
-        if rot {
-            self.real_in_vrs.extend(p.moment.unwrap_or([u32::MAX; 3]));
-        }
-        base
-    }
-
-    fn finish_buffers(&mut self) {
-        self.real_out = vec![0.0; self.real_out_vrs.len()];
-        self.int_out = vec![0; self.int_out_vrs.len()];
-        self.bool_out = vec![false; self.bool_out_vrs.len()];
-        self.real_in = vec![0.0; self.real_in_vrs.len()];
-        self.int_in = vec![0; self.int_in_vrs.len()];
-        self.bool_in = vec![false; self.bool_in_vrs.len()];
-        self.rec_real = vec![0.0; self.rec_real_vrs.len()];
-        self.rec_int = vec![0; self.rec_int_vrs.len()];
-        self.rec_bool = vec![false; self.rec_bool_vrs.len()];
-    }
-
-    /// Read the outputs the coupling needs.
-    pub fn read_outputs(&mut self) -> Result<(), SlaveError> {
-        if !self.real_out_vrs.is_empty() {
-            self.slave
-                .get_real(&self.real_out_vrs, &mut self.real_out)?;
-        }
-        if !self.int_out_vrs.is_empty() {
-            self.slave
-                .get_integer(&self.int_out_vrs, &mut self.int_out)?;
-        }
-        if !self.bool_out_vrs.is_empty() {
-            self.slave
-                .get_boolean(&self.bool_out_vrs, &mut self.bool_out)?;
-        }
-        Ok(())
-    }
-
-    /// Set the inputs the coupling computed.
-    pub fn write_inputs(&mut self) -> Result<(), SlaveError> {
-        if !self.real_in_vrs.is_empty() {
-            self.slave.set_real(&self.real_in_vrs, &self.real_in)?;
-        }
-        if !self.int_in_vrs.is_empty() {
-            self.slave.set_integer(&self.int_in_vrs, &self.int_in)?;
-        }
-        if !self.bool_in_vrs.is_empty() {
-            self.slave.set_boolean(&self.bool_in_vrs, &self.bool_in)?;
-        }
-        Ok(())
-    }
-
-    fn read_recorded(&mut self) -> Result<(), SlaveError> {
-        if !self.rec_real_vrs.is_empty() {
-            self.slave
-                .get_real(&self.rec_real_vrs, &mut self.rec_real)?;
-        }
-        if !self.rec_int_vrs.is_empty() {
-            self.slave
-                .get_integer(&self.rec_int_vrs, &mut self.rec_int)?;
-        }
-        if !self.rec_bool_vrs.is_empty() {
-            self.slave
-                .get_boolean(&self.rec_bool_vrs, &mut self.rec_bool)?;
-        }
-        Ok(())
-    }
-
-    /// Set the inputs, step, read the outputs: one element's share of a
-    /// parallel Jacobi step.
-    pub(super) fn exchange_and_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
-        self.write_inputs()?;
-        self.timed_step(t, h)?;
-        self.read_outputs()
-    }
-
-    fn timed_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
-        let t0 = Instant::now();
-        let r = self.slave.do_step(t, h);
-        self.step_time += t0.elapsed();
-        r
-    }
-
-    /// The first non-finite Real output, by name.
-    fn non_finite(&self) -> Option<&str> {
-        self.real_out
-            .iter()
-            .position(|v| !v.is_finite())
-            .map(|i| self.real_out_names[i].as_str())
-    }
-}
 
 /// Where a hinge port's values live.
 #[derive(Debug, Clone, Copy)]
@@ -268,16 +67,22 @@ enum ColumnRt {
 }
 
 /// Why a step failed.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum StepError {
+    /// A call into an element failed.
+    #[error("{error}")]
     Slave {
         element: String,
+        #[source]
         error: SlaveError,
     },
-    NonFinite {
-        element: String,
-        variable: String,
-    },
+    #[error(
+        "element '{element}', variable '{variable}': the output is not finite; the run diverged"
+    )]
+    NonFinite { element: String, variable: String },
+    #[error(
+        "hinge '{hinge}' ({ports}): the gap between the ports is {gap:.4} m, beyond max_gap = {max_gap} m; the coupling diverged"
+    )]
     Gap {
         hinge: String,
         ports: String,
@@ -286,23 +91,11 @@ pub enum StepError {
     },
 }
 
-impl std::fmt::Display for StepError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            StepError::Slave { error, .. } => write!(f, "{error}"),
-            StepError::NonFinite { element, variable } => write!(
-                f,
-                "element '{element}', variable '{variable}': the output is not finite; the run diverged"
-            ),
-            StepError::Gap {
-                hinge,
-                ports,
-                gap,
-                max_gap,
-            } => write!(
-                f,
-                "hinge '{hinge}' ({ports}): the gap between the ports is {gap:.4} m, beyond max_gap = {max_gap} m; the coupling diverged"
-            ),
+impl StepError {
+    fn slave(element: &ElementRt, error: SlaveError) -> StepError {
+        StepError::Slave {
+            element: element.name.clone(),
+            error,
         }
     }
 }
@@ -323,7 +116,7 @@ pub struct System {
     worker: Option<Worker>,
 }
 
-fn hinge_law(h: &crate::layout::HingeSpec) -> HingeLaw {
+fn hinge_law(h: &HingeSpec) -> HingeLaw {
     HingeLaw {
         kind: h.kind,
         k: h.stiffness,
@@ -348,11 +141,13 @@ impl System {
         let mut hinges = Vec::new();
         let mut hinges_of = vec![Vec::new(); n];
         for (k, h) in resolved.hinges.iter().enumerate() {
-            let rot = h.spec.kind == HingeKind::Rigid;
-            let mut slot = |(e, p): &(usize, PortVrs)| PortSlot {
-                elem: *e,
-                out: elements[*e].port_outputs(p, rot),
-                inp: elements[*e].port_inputs(p, rot),
+            let mut slot = |end: &HingeEnd| {
+                let e = &mut elements[end.element];
+                PortSlot {
+                    elem: end.element,
+                    out: e.outputs.reals(&end.port.kinematics()),
+                    inp: e.inputs.reals(&end.port.wrench()),
+                }
             };
             let from = slot(&h.from);
             let to = slot(&h.to);
@@ -371,8 +166,8 @@ impl System {
         let mut conns = Vec::new();
         let mut conns_into = vec![Vec::new(); n];
         for c in &resolved.connections {
-            let src = elements[c.from.element].out_slot(c.from.vr, c.from.ty);
-            let dst = elements[c.to.element].in_slot(c.to.vr, c.to.ty);
+            let src = elements[c.from.element].outputs.slot(c.from.vr, c.from.ty);
+            let dst = elements[c.to.element].inputs.slot(c.to.vr, c.to.ty);
             conns_into[c.to.element].push(conns.len());
             conns.push(ConnRt {
                 from_elem: c.from.element,
@@ -384,7 +179,7 @@ impl System {
         let mut signals = Vec::new();
         let mut signals_into = vec![Vec::new(); n];
         for s in &resolved.signals {
-            let dst = elements[s.to.element].in_slot(s.to.vr, s.to.ty);
+            let dst = elements[s.to.element].inputs.slot(s.to.vr, s.to.ty);
             signals_into[s.to.element].push(signals.len());
             signals.push(SignalRt {
                 shape: s.shape.clone(),
@@ -396,28 +191,15 @@ impl System {
             .iter()
             .map(|c| match c {
                 Column::Var { id, .. } => {
-                    ColumnRt::Var(id.element, elements[id.element].rec_slot(id.vr, id.ty))
+                    ColumnRt::Var(id.element, elements[id.element].recorded.slot(id.vr, id.ty))
                 }
                 Column::Hinge {
                     hinge, quantity, ..
                 } => ColumnRt::Hinge(*hinge, *quantity),
             })
             .collect();
-        for (e, re) in elements.iter_mut().zip(&resolved.elements) {
-            let md = &re.md;
-            e.real_out_names = e
-                .real_out_vrs
-                .iter()
-                .map(|&vr| {
-                    md.model_variables
-                        .variables
-                        .iter()
-                        .find(|v| v.value_reference == vr && v.type_name() == "Real")
-                        .map(|v| v.name.clone())
-                        .unwrap_or_else(|| format!("#{vr}"))
-                })
-                .collect();
-            e.finish_buffers();
+        for e in &mut elements {
+            e.allocate();
         }
         System {
             elements,
@@ -435,7 +217,7 @@ impl System {
 
     fn port_state(&self, p: PortSlot, rot: bool) -> PortState {
         let e = &self.elements[p.elem];
-        PortState::from_slice(&e.real_out[p.out..], rot)
+        PortState::from_slice(&e.outputs.real.values[p.out..], rot)
     }
 
     /// Compute hinge `k`'s wrench from the current outputs; tracks its
@@ -459,7 +241,7 @@ impl System {
         let h = &self.hinges[k];
         let (w, from, to, rot) = (h.last, h.from, h.to, h.law.kind == HingeKind::Rigid);
         let mut put = |p: PortSlot, sign: f64| {
-            let inp = &mut self.elements[p.elem].real_in[p.inp..];
+            let inp = &mut self.elements[p.elem].inputs.real.values[p.inp..];
             for (x, f) in inp.iter_mut().zip(w.f) {
                 *x = sign * f;
             }
@@ -479,43 +261,26 @@ impl System {
 
     fn apply_connection(&mut self, i: usize) {
         let c = &self.conns[i];
-        let src = &self.elements[c.from_elem];
-        // types agree (checked); Integer and Boolean are copied exactly
-        let (real, int, boolean) = match c.src {
-            Slot::Real(j) => (src.real_out[j], 0, false),
-            Slot::Integer(j) => (0.0, src.int_out[j], false),
-            Slot::Boolean(j) => (0.0, 0, src.bool_out[j]),
-        };
-        let e = &mut self.elements[c.to_elem];
-        match c.dst {
-            Slot::Real(d) => e.real_in[d] = real,
-            Slot::Integer(d) => e.int_in[d] = int,
-            Slot::Boolean(d) => e.bool_in[d] = boolean,
-        }
+        // the types agree (checked); Integers and Booleans pass exactly
+        // through an f64
+        let v = self.elements[c.from_elem].outputs.get(c.src);
+        self.elements[c.to_elem].inputs.put(c.dst, v);
     }
 
     fn apply_signal(&mut self, i: usize, t: f64) {
         let s = &self.signals[i];
         let v = s.shape.at(t);
-        let (elem, dst) = (s.elem, s.dst);
-        put_slot(&mut self.elements[elem], dst, v);
+        self.elements[s.elem].inputs.put(s.dst, v);
     }
 
     /// Set only the signal-driven inputs, to their values at `t` (before
     /// initialization mode, when nothing else is known yet).
     pub fn set_signal_start_values(&mut self, t: f64) -> Result<(), StepError> {
         for s in &self.signals {
-            let v = s.shape.at(t);
             let e = &mut self.elements[s.elem];
-            let r = match s.dst {
-                Slot::Real(d) => e.slave.set_real(&[e.real_in_vrs[d]], &[v]),
-                Slot::Integer(d) => e.slave.set_integer(&[e.int_in_vrs[d]], &[v.round() as i32]),
-                Slot::Boolean(d) => e.slave.set_boolean(&[e.bool_in_vrs[d]], &[v != 0.0]),
-            };
-            r.map_err(|error| StepError::Slave {
-                element: e.name.clone(),
-                error,
-            })?;
+            e.inputs
+                .write_one(e.slave.as_mut(), s.dst, s.shape.at(t))
+                .map_err(|error| StepError::slave(e, error))?;
         }
         Ok(())
     }
@@ -556,33 +321,21 @@ impl System {
     /// Read the coupling outputs of every element and check them.
     pub fn read_all(&mut self) -> Result<(), StepError> {
         for e in &mut self.elements {
-            e.read_outputs().map_err(|error| StepError::Slave {
-                element: e.name.clone(),
-                error,
-            })?;
+            e.read_outputs()
+                .map_err(|error| StepError::slave(e, error))?;
         }
         self.check_finite()
     }
 
     fn check_finite(&self) -> Result<(), StepError> {
-        for e in &self.elements {
-            if let Some(v) = e.non_finite() {
-                return Err(StepError::NonFinite {
-                    element: e.name.clone(),
-                    variable: v.to_string(),
-                });
-            }
-        }
-        Ok(())
+        self.elements.iter().try_for_each(finite)
     }
 
     /// Set every element's inputs.
     pub fn write_all(&mut self) -> Result<(), StepError> {
         for e in &mut self.elements {
-            e.write_inputs().map_err(|error| StepError::Slave {
-                element: e.name.clone(),
-                error,
-            })?;
+            e.write_inputs()
+                .map_err(|error| StepError::slave(e, error))?;
         }
         Ok(())
     }
@@ -616,10 +369,7 @@ impl System {
             let now = Instant::now();
             e.step_time += now - last;
             last = now;
-            r.map_err(|error| StepError::Slave {
-                element: e.name.clone(),
-                error,
-            })?;
+            r.map_err(|error| StepError::slave(e, error))?;
         }
         self.read_all()?;
         Ok(last - start)
@@ -642,21 +392,12 @@ impl System {
             }
             self.check_gaps()?;
             let e = &mut self.elements[i];
-            let slave_err = |e: &ElementRt, error| StepError::Slave {
-                element: e.name.clone(),
-                error,
-            };
-            e.write_inputs().map_err(|x| slave_err(e, x))?;
+            e.write_inputs().map_err(|x| StepError::slave(e, x))?;
             let before = e.step_time;
-            e.timed_step(t, h).map_err(|x| slave_err(e, x))?;
+            e.timed_step(t, h).map_err(|x| StepError::slave(e, x))?;
             phase += e.step_time - before;
-            e.read_outputs().map_err(|x| slave_err(e, x))?;
-            if let Some(v) = e.non_finite() {
-                return Err(StepError::NonFinite {
-                    element: e.name.clone(),
-                    variable: v.to_string(),
-                });
-            }
+            e.read_outputs().map_err(|x| StepError::slave(e, x))?;
+            finite(e)?;
         }
         Ok(phase)
     }
@@ -665,21 +406,15 @@ impl System {
     /// quantities from the current outputs; `t` is the row's time).
     pub fn record(&mut self, t: f64, row: &mut [f64]) -> Result<(), StepError> {
         for e in &mut self.elements {
-            e.read_recorded().map_err(|error| StepError::Slave {
-                element: e.name.clone(),
-                error,
-            })?;
+            e.read_recorded()
+                .map_err(|error| StepError::slave(e, error))?;
         }
         for k in 0..self.hinges.len() {
             self.compute_hinge(k, t);
         }
         for (c, out) in self.columns.iter().zip(row.iter_mut()) {
             *out = match *c {
-                ColumnRt::Var(e, Slot::Real(i)) => self.elements[e].rec_real[i],
-                ColumnRt::Var(e, Slot::Integer(i)) => f64::from(self.elements[e].rec_int[i]),
-                ColumnRt::Var(e, Slot::Boolean(i)) => {
-                    f64::from(u8::from(self.elements[e].rec_bool[i]))
-                }
+                ColumnRt::Var(e, slot) => self.elements[e].recorded.get(slot),
                 ColumnRt::Hinge(k, q) => {
                     let w = &self.hinges[k].last;
                     match q {
@@ -706,10 +441,13 @@ impl System {
     }
 }
 
-fn put_slot(e: &mut ElementRt, dst: Slot, v: f64) {
-    match dst {
-        Slot::Real(d) => e.real_in[d] = v,
-        Slot::Integer(d) => e.int_in[d] = v.round() as i32,
-        Slot::Boolean(d) => e.bool_in[d] = v != 0.0,
+/// An element's Real outputs are all finite, or which one is not.
+fn finite(e: &ElementRt) -> Result<(), StepError> {
+    match e.non_finite() {
+        None => Ok(()),
+        Some(v) => Err(StepError::NonFinite {
+            element: e.name.clone(),
+            variable: v.to_string(),
+        }),
     }
 }

@@ -19,7 +19,7 @@ use std::collections::VecDeque;
 
 use super::hinge::yaw_of;
 use crate::layout::HingeKind;
-use crate::layout::check::{PortVrs, ResolvedElement, ResolvedHinge};
+use crate::resolved::{PortVrs, ResolvedElement, ResolvedHinge};
 use crate::slave::{Slave, SlaveError};
 
 /// What placement did to one element.
@@ -78,13 +78,14 @@ pub fn chain_order(n_elements: usize, hinges: &[ResolvedHinge]) -> Vec<(usize, u
     let towed = |e: usize| {
         hinges.iter().any(|h| {
             h.spec.kind == HingeKind::Ball
-                && ((h.from.0 == e && h.spec.from.variable == "D_hf")
-                    || (h.to.0 == e && h.spec.to.variable == "D_hf"))
+                && ((h.from.element == e && h.spec.from.variable == "D_hf")
+                    || (h.to.element == e && h.spec.to.variable == "D_hf"))
         })
     };
     let mut roots: Vec<usize> = (0..n_elements).filter(|&e| !towed(e)).collect();
     // elements that are never a hinge's `to` come next, then the rest
-    roots.extend((0..n_elements).filter(|&e| towed(e) && !hinges.iter().any(|h| h.to.0 == e)));
+    roots
+        .extend((0..n_elements).filter(|&e| towed(e) && !hinges.iter().any(|h| h.to.element == e)));
     roots.extend(0..n_elements);
     let mut placed = vec![false; n_elements];
     let mut used = vec![false; hinges.len()];
@@ -100,10 +101,10 @@ pub fn chain_order(n_elements: usize, hinges: &[ResolvedHinge]) -> Vec<(usize, u
                 if used[k] {
                     continue;
                 }
-                let follower = if h.from.0 == leader {
-                    h.to.0
-                } else if h.to.0 == leader {
-                    h.from.0
+                let follower = if h.from.element == leader {
+                    h.to.element
+                } else if h.to.element == leader {
+                    h.from.element
                 } else {
                     continue;
                 };
@@ -132,11 +133,12 @@ pub fn place(
     };
     for (k, leader, follower) in chain_order(elements.len(), hinges) {
         let h = &hinges[k];
-        let (lport, fport, fpz) = if h.from.0 == leader {
-            (&h.from.1, &h.to.1, h.to_pz)
+        let (lead, follow) = if h.from.element == leader {
+            (&h.from, &h.to)
         } else {
-            (&h.to.1, &h.from.1, h.from_pz)
+            (&h.to, &h.from)
         };
+        let (lport, fport, fpz) = (&lead.port, &follow.port, follow.pz);
         out.order.push(k);
         let Some(pv) = elements[follower].placement else {
             continue; // warned about at check time
@@ -174,11 +176,7 @@ pub fn place(
                 message: format!(
                     "setting x0, y0 in initialization mode did not move its port '{}' onto the \
                      leader's (horizontal gap {rest:.3e} m after the shift by ({dx:.4}, {dy:.4}) m)",
-                    if h.from.0 == follower {
-                        &h.spec.from.variable
-                    } else {
-                        &h.spec.to.variable
-                    }
+                    h.port_name(follower)
                 ),
             });
         }
@@ -202,8 +200,8 @@ pub fn place(
         });
     }
     for (k, h) in hinges.iter().enumerate() {
-        let (a, _) = read_port(&mut *slaves[h.from.0], &h.from.1)?;
-        let (b, _) = read_port(&mut *slaves[h.to.0], &h.to.1)?;
+        let (a, _) = read_port(&mut *slaves[h.from.element], &h.from.port)?;
+        let (b, _) = read_port(&mut *slaves[h.to.element], &h.to.port)?;
         out.gaps[k] =
             ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
     }

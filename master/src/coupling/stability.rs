@@ -53,6 +53,7 @@
 //! `h < 2 c / k` is checked.
 
 use crate::layout::{HingeKind, HingeSpec};
+use crate::resolved::StepLimit;
 
 /// The outcome for one hinge.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,21 +63,6 @@ pub enum Verdict {
     Marginal(String),
     /// Beyond the limit: refuse.
     Unstable(String),
-}
-
-/// The limit for one hinge and how the chosen step compares.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Assessment {
-    pub hinge: String,
-    pub step: f64,
-    /// Reduced mass, kg, when both masses are known.
-    pub reduced_mass: Option<f64>,
-    /// Largest stable macro step of the translational spring-damper, s.
-    pub h_max: f64,
-    /// Same for a rigid mount's rotational spring-damper, with the reduced
-    /// smallest principal moment of inertia `J` when known.
-    pub h_max_rot: Option<f64>,
-    pub verdict: Verdict,
 }
 
 /// `h_max = min(2 c / k, 2 mu / c)` (`mu` unknown: `2 c / k`). Zero when
@@ -120,7 +106,7 @@ pub fn assess(
     h: f64,
     masses: (Option<f64>, Option<f64>),
     inertias: (Option<f64>, Option<f64>),
-) -> Assessment {
+) -> (StepLimit, Verdict) {
     let mu = reduced(masses);
     let j_red = reduced(inertias);
     let h_max = step_limit(spec.stiffness, spec.damping, mu);
@@ -155,14 +141,14 @@ pub fn assess(
         };
         judge(r, "rotational spring-damper", law);
     }
-    Assessment {
+    let limit = StepLimit {
         hinge: spec.name.clone(),
         step: h,
         reduced_mass: mu,
         h_max,
         h_max_rot,
-        verdict,
-    }
+    };
+    (limit, verdict)
 }
 
 #[cfg(test)]

@@ -15,7 +15,7 @@ use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::algorithm::ElementRt;
+use super::element::ElementRt;
 use crate::slave::SlaveError;
 
 type StepResults = Vec<Result<(), SlaveError>>;

@@ -7,7 +7,7 @@
 use quick_xml::Reader;
 use quick_xml::events::{BytesStart, Event};
 
-use super::Diagnostic;
+use super::{At, Diagnostics, LayoutError};
 
 /// Tags allowed directly under a parent, and the attributes each takes.
 const VOCABULARY: &[(&str, &str, &[&str])] = &[
@@ -92,28 +92,21 @@ impl LineIndex {
 }
 
 /// Scan `text`; every problem becomes a diagnostic with its line.
-pub fn scan(text: &str, file: &std::path::Path) -> Result<Lines, Vec<Diagnostic>> {
+pub fn scan(text: &str, file: &std::path::Path) -> Result<Lines, LayoutError> {
     let index = LineIndex::new(text);
     let mut reader = Reader::from_str(text);
     let mut stack: Vec<String> = Vec::new();
     let mut lines = Lines::default();
-    let mut errors = Vec::new();
+    let mut diags = Diagnostics::new(file);
     let mut seen_root = false;
-    let diag = |line: usize, message: String| Diagnostic {
-        file: file.to_path_buf(),
-        line: Some(line),
-        element: None,
-        variable: None,
-        message,
-    };
     loop {
         let before = reader.buffer_position();
         let event = match reader.read_event() {
             Ok(e) => e,
             Err(e) => {
                 let line = index.line(reader.error_position());
-                errors.push(diag(line, format!("malformed XML: {e}")));
-                return Err(errors);
+                diags.error(At::line(line), format!("malformed XML: {e}"));
+                return Err(diags.into_error());
             }
         };
         // Skip whitespace before the tag itself: `before` is where the
@@ -134,7 +127,7 @@ pub fn scan(text: &str, file: &std::path::Path) -> Result<Lines, Vec<Diagnostic>
                 let parent = stack.last().map(String::as_str).unwrap_or("");
                 if parent.is_empty() {
                     if seen_root {
-                        errors.push(diag(line, format!("a second root tag <{name}>")));
+                        diags.error(At::line(line), format!("a second root tag <{name}>"));
                     }
                     seen_root = true;
                     lines.root = line;
@@ -159,13 +152,13 @@ pub fn scan(text: &str, file: &std::path::Path) -> Result<Lines, Vec<Diagnostic>
                         } else {
                             format!("expected {}", allowed.join(", "))
                         };
-                        errors.push(diag(
-                            line,
+                        diags.error(
+                            At::line(line),
                             format!("unknown tag <{name}> {where_} ({hint})"),
-                        ));
+                        );
                     }
                     Some((_, _, attrs)) => {
-                        check_attributes(e, attrs, &name, line, &mut errors, &diag);
+                        check_attributes(e, attrs, &name, line, &mut diags);
                     }
                 }
                 match (parent, name.as_str()) {
@@ -182,7 +175,7 @@ pub fn scan(text: &str, file: &std::path::Path) -> Result<Lines, Vec<Diagnostic>
                     }
                     ("run", "record") => {
                         if lines.record.is_some() {
-                            errors.push(diag(line, "more than one <record> in <run>".into()));
+                            diags.error(At::line(line), "more than one <record> in <run>");
                         }
                         lines.record = Some(line);
                     }
@@ -200,31 +193,24 @@ pub fn scan(text: &str, file: &std::path::Path) -> Result<Lines, Vec<Diagnostic>
                 if !raw.trim().is_empty() {
                     let line = tag_line(&reader);
                     let parent = stack.last().map(String::as_str).unwrap_or("(top level)");
-                    errors.push(diag(
-                        line,
+                    diags.error(
+                        At::line(line),
                         format!("unexpected text '{}' in <{parent}>", raw.trim()),
-                    ));
+                    );
                 }
             }
             Event::CData(_) => {
                 let line = tag_line(&reader);
-                errors.push(diag(line, "unexpected CDATA section".into()));
+                diags.error(At::line(line), "unexpected CDATA section");
             }
             Event::Eof => break,
             _ => {}
         }
     }
     if !seen_root {
-        errors.push(diag(
-            1,
-            "empty document: expected a <layout> root tag".into(),
-        ));
+        diags.error(At::line(1), "empty document: expected a <layout> root tag");
     }
-    if errors.is_empty() {
-        Ok(lines)
-    } else {
-        Err(errors)
-    }
+    diags.finish(lines).map(|(lines, _)| lines)
 }
 
 fn check_attributes(
@@ -232,22 +218,24 @@ fn check_attributes(
     allowed: &[&str],
     tag: &str,
     line: usize,
-    errors: &mut Vec<Diagnostic>,
-    diag: &dyn Fn(usize, String) -> Diagnostic,
+    diags: &mut Diagnostics,
 ) {
     for attr in e.attributes() {
         match attr {
-            Err(err) => errors.push(diag(line, format!("malformed attribute in <{tag}>: {err}"))),
+            Err(err) => diags.error(
+                At::line(line),
+                format!("malformed attribute in <{tag}>: {err}"),
+            ),
             Ok(a) => {
                 let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
                 if !allowed.contains(&key.as_str()) {
-                    errors.push(diag(
-                        line,
+                    diags.error(
+                        At::line(line),
                         format!(
                             "unknown attribute '{key}' on <{tag}> (expected one of: {})",
                             allowed.join(", ")
                         ),
-                    ));
+                    );
                 }
             }
         }

@@ -52,65 +52,112 @@ impl Table {
 
     /// Read `file`: a header row, then rows of numbers. The first column is
     /// time; the value column is `column` (by header name) or the second.
-    pub fn from_csv(file: &Path, column: Option<&str>) -> Result<Table, String> {
+    pub fn from_csv(file: &Path, column: Option<&str>) -> Result<Table, TableError> {
+        let at = |line| TableError::at(file, line);
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .trim(csv::Trim::All)
             .comment(Some(b'#'))
             .from_path(file)
-            .map_err(|e| format!("cannot read table {}: {e}", file.display()))?;
-        let headers = reader
-            .headers()
-            .map_err(|e| format!("{}: {e}", file.display()))?
-            .clone();
+            .map_err(|source| TableError::Read {
+                file: file.to_path_buf(),
+                source,
+            })?;
+        let csv_error = |source| TableError::Csv {
+            file: file.to_path_buf(),
+            source,
+        };
+        let headers = reader.headers().map_err(csv_error)?.clone();
         let col = match column {
             None => 1,
             Some(name) => headers.iter().position(|h| h == name).ok_or_else(|| {
-                format!(
-                    "{}: no column '{name}' (columns: {})",
-                    file.display(),
+                at(None).problem(format!(
+                    "no column '{name}' (columns: {})",
                     headers.iter().collect::<Vec<_>>().join(", ")
-                )
+                ))
             })?,
         };
         if col == 0 {
-            return Err(format!(
-                "{}: column '{}' is the time column",
-                file.display(),
+            return Err(at(None).problem(format!(
+                "column '{}' is the time column",
                 column.unwrap_or_default()
-            ));
+            )));
         }
         let mut times = Vec::new();
         let mut values = Vec::new();
         for record in reader.records() {
-            let record = record.map_err(|e| format!("{}: {e}", file.display()))?;
+            let record = record.map_err(csv_error)?;
             let line = record.position().map(|p| p.line()).unwrap_or(0);
-            let num = |i: usize| -> Result<f64, String> {
-                let s = record.get(i).ok_or_else(|| {
-                    format!("{}:{line}: missing column {}", file.display(), i + 1)
-                })?;
+            let num = |i: usize| -> Result<f64, TableError> {
+                let s = record
+                    .get(i)
+                    .ok_or_else(|| at(Some(line)).problem(format!("missing column {}", i + 1)))?;
                 s.parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
-                    .ok_or_else(|| format!("{}:{line}: '{s}' is not a number", file.display()))
+                    .ok_or_else(|| at(Some(line)).problem(format!("'{s}' is not a number")))
             };
             let t = num(0)?;
             let v = num(col)?;
             if let Some(&last) = times.last()
                 && t <= last
             {
-                return Err(format!(
-                    "{}:{line}: times must increase ({t} after {last})",
-                    file.display()
-                ));
+                return Err(
+                    at(Some(line)).problem(format!("times must increase ({t} after {last})"))
+                );
             }
             times.push(t);
             values.push(v);
         }
         if times.is_empty() {
-            return Err(format!("{}: the table has no rows", file.display()));
+            return Err(at(None).problem("the table has no rows".into()));
         }
         Ok(Table { times, values })
+    }
+}
+
+/// A signal table that cannot be used; each names the file (and the line).
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    #[error("cannot read table {}: {source}", .file.display())]
+    Read {
+        file: PathBuf,
+        #[source]
+        source: csv::Error,
+    },
+    #[error("{}: {source}", .file.display())]
+    Csv {
+        file: PathBuf,
+        #[source]
+        source: csv::Error,
+    },
+    #[error("{}{}: {message}", .file.display(), .line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Content {
+        file: PathBuf,
+        line: Option<u64>,
+        message: String,
+    },
+}
+
+/// Where in a table file a content problem is.
+struct TableAt<'a> {
+    file: &'a Path,
+    line: Option<u64>,
+}
+
+impl TableError {
+    fn at(file: &Path, line: Option<u64>) -> TableAt<'_> {
+        TableAt { file, line }
+    }
+}
+
+impl TableAt<'_> {
+    fn problem(&self, message: String) -> TableError {
+        TableError::Content {
+            file: self.file.to_path_buf(),
+            line: self.line,
+            message,
+        }
     }
 }
 

@@ -1,13 +1,15 @@
 //! Observing a run: results as CSV written as the run goes ([`csv`]), the
-//! end-of-run summary ([`summary`]), plots ([`plot`]) and a progress bar
-//! ([`progress`]).
+//! end-of-run summary ([`summary`]), plots ([`plot`], drawn with the
+//! helpers of [`chart`]) and a progress bar ([`progress`]).
 
+pub mod chart;
 pub mod csv;
 pub mod plot;
 pub mod progress;
 pub mod summary;
 
 pub use self::csv::CsvObserver;
+pub use chart::{PlotError, PlotFormat};
 pub use plot::PlotObserver;
 pub use progress::Progress;
 pub use summary::{HingeSummary, Summary};

@@ -7,23 +7,16 @@
 //! common system fonts (DejaVu Sans, Liberation Sans, ...) is used.
 
 use std::io;
-use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
 use plotters::coord::Shift;
-use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::Observer;
-use crate::layout::check::{Column, HingeQuantity, Resolved};
-
-/// Image format of the plots.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PlotFormat {
-    Svg,
-    Png,
-}
+use super::chart::{
+    DrawError, Drawing, PlotError, PlotFormat, draw_legend, framed_chart, labelled_line, render,
+};
+use crate::resolved::{Column, HingeQuantity, Resolved};
 
 /// Keeps the rows in memory and draws the plots when the run ends.
 pub struct PlotObserver {
@@ -42,12 +35,11 @@ pub struct PlotObserver {
 /// `wheel[i].deflection`, `wheel[i].r_dyn` outputs of every element, and
 /// every hinge's force.
 pub fn plot_columns(resolved: &Resolved) -> Vec<Column> {
-    use crate::layout::check::{VarId, VarType};
-    use fmi2_schema::{Causality, VariableKind};
+    use fmi2_schema::{Causality, VarType};
     let mut out = Vec::new();
     for (i, e) in resolved.elements.iter().enumerate() {
         for v in &e.md.model_variables.variables {
-            if v.causality != Causality::Output || !matches!(v.kind, VariableKind::Real(_)) {
+            if v.causality != Causality::Output || v.var_type() != Some(VarType::Real) {
                 continue;
             }
             let n = v.name.as_str();
@@ -57,24 +49,13 @@ pub fn plot_columns(resolved: &Resolved) -> Vec<Column> {
                         || n.ends_with("].deflection")
                         || n.ends_with("].r_dyn")));
             if wanted {
-                out.push(Column::Var {
-                    id: VarId {
-                        element: i,
-                        vr: v.value_reference,
-                        ty: VarType::Real,
-                    },
-                    name: format!("{}.{}", e.name, n),
-                });
+                out.extend(Column::of_variable(i, &e.name, v));
             }
         }
     }
     for (k, h) in resolved.hinges.iter().enumerate() {
         for q in [HingeQuantity::Fx, HingeQuantity::Fy, HingeQuantity::Fz] {
-            out.push(Column::Hinge {
-                hinge: k,
-                quantity: q,
-                name: format!("{}.{}", h.spec.name, q.as_str()),
-            });
+            out.push(Column::of_hinge(k, &h.spec, q));
         }
     }
     out
@@ -136,12 +117,14 @@ impl PlotObserver {
         out
     }
 
-    fn draw_all(&mut self) -> Result<(), String> {
+    fn draw_all(&mut self) -> Result<(), PlotError> {
         if self.times.is_empty() {
             return Ok(());
         }
-        ensure_font()?;
-        std::fs::create_dir_all(&self.dir).map_err(|e| format!("{}: {e}", self.dir.display()))?;
+        std::fs::create_dir_all(&self.dir).map_err(|source| PlotError::Io {
+            path: self.dir.clone(),
+            source,
+        })?;
         let mut charts: Vec<Chart> = Vec::new();
         // trajectories
         let mut series = Vec::new();
@@ -262,17 +245,10 @@ impl PlotObserver {
             if chart.series.is_empty() {
                 continue;
             }
-            let ext = match self.format {
-                PlotFormat::Svg => "svg",
-                PlotFormat::Png => "png",
-            };
-            let path = self.dir.join(format!("{}.{ext}", chart.file));
-            let size = (1000, 640);
-            let r = match self.format {
-                PlotFormat::Svg => chart.draw(SVGBackend::new(&path, size).into_drawing_area()),
-                PlotFormat::Png => chart.draw(BitMapBackend::new(&path, size).into_drawing_area()),
-            };
-            r.map_err(|e| format!("{}: {e}", path.display()))?;
+            let path = self
+                .dir
+                .join(format!("{}.{}", chart.file, self.format.extension()));
+            render(&chart, &path, self.format, (1000, 640))?;
             self.written.push(path);
         }
         Ok(())
@@ -386,13 +362,14 @@ impl Chart {
         let best = (0..4).min_by_key(|&k| counts[k]).unwrap_or(0);
         corners[best].0.clone()
     }
+}
 
-    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+impl Drawing for Chart {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), DrawError>
     where
         DB::ErrorType: 'static,
     {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-        root.fill(&WHITE).map_err(e)?;
+        root.fill(&WHITE)?;
         let (xr, yr) = self.ranges();
         let corner = self.legend_corner(&xr, &yr);
         let mut chart = framed_chart(
@@ -406,123 +383,9 @@ impl Chart {
             labelled_line(&mut chart, i, name, pts)?;
         }
         draw_legend(&mut chart, corner)?;
-        root.present().map_err(e)?;
+        root.present()?;
         Ok(())
     }
-}
-
-/// The chart type of every plot: f64 against f64.
-pub(crate) type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
-
-/// A chart on `area` in the frame every plot shares: a sans-serif caption
-/// of `caption_size`, the same margin and label areas, and the mesh with
-/// the axis titles `x_desc`, `y_desc` drawn.
-pub(crate) fn framed_chart<'a, DB: DrawingBackend>(
-    area: &'a DrawingArea<DB, Shift>,
-    caption: &str,
-    caption_size: u32,
-    (x, y): (Range<f64>, Range<f64>),
-    (x_desc, y_desc): (&str, &str),
-) -> Result<XyChart<'a, DB>, String>
-where
-    DB::ErrorType: 'static,
-{
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", caption_size))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x, y)
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .draw()
-        .map_err(e)?;
-    Ok(chart)
-}
-
-/// Series `i` as a line (its finite points) in the palette's i-th colour,
-/// with `name` in the legend; returns the colour.
-pub(crate) fn labelled_line<'a, DB: DrawingBackend + 'a>(
-    chart: &mut XyChart<'a, DB>,
-    i: usize,
-    name: &str,
-    pts: &[(f64, f64)],
-) -> Result<RGBAColor, String>
-where
-    DB::ErrorType: 'static,
-{
-    let color = Palette99::pick(i).to_rgba();
-    chart
-        .draw_series(LineSeries::new(
-            pts.iter()
-                .copied()
-                .filter(|(a, b)| a.is_finite() && b.is_finite()),
-            color.stroke_width(2),
-        ))
-        .map_err(|e| e.to_string())?
-        .label(name)
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-    Ok(color)
-}
-
-/// The legend of the labelled series, boxed, at `position`.
-pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut XyChart<'a, DB>,
-    position: SeriesLabelPosition,
-) -> Result<(), String>
-where
-    DB::ErrorType: 'static,
-{
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(position)
-        .draw()
-        .map_err(|e| e.to_string())
-}
-
-/// Register a TrueType font as plotters' "sans-serif", once per process:
-/// `$MASTER_PLOT_FONT`, then common system fonts. Every plot (run plots,
-/// the frequency response's Bode plot) calls this before drawing text.
-pub(crate) fn ensure_font() -> Result<(), String> {
-    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
-    FONT.get_or_init(|| {
-        let mut candidates: Vec<PathBuf> = Vec::new();
-        if let Some(p) = std::env::var_os("MASTER_PLOT_FONT") {
-            candidates.push(PathBuf::from(p));
-        }
-        for p in [
-            "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-            "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-            "/usr/share/fonts/TTF/DejaVuSans.ttf",
-            "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-            "/usr/share/fonts/liberation/LiberationSans-Regular.ttf",
-            "/usr/share/fonts/truetype/freefont/FreeSans.ttf",
-            "/Library/Fonts/Arial.ttf",
-            "C:\\Windows\\Fonts\\arial.ttf",
-        ] {
-            candidates.push(PathBuf::from(p));
-        }
-        for p in &candidates {
-            if let Ok(bytes) = std::fs::read(p) {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
-                    return Ok(());
-                }
-            }
-        }
-        Err(
-            "plots need a TrueType font for their labels: set MASTER_PLOT_FONT=/path/to/font.ttf \
-             (on Debian: apt-get install fonts-dejavu-core)"
-                .to_string(),
-        )
-    })
-    .clone()
 }
 
 impl Observer for PlotObserver {

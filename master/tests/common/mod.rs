@@ -428,13 +428,13 @@ impl Fixture {
 }
 
 /// Parse and resolve a layout with the mock descriptions.
-pub fn resolve(path: &Path) -> Result<master::layout::Resolved, master::layout::LayoutError> {
+pub fn resolve(path: &Path) -> Result<master::resolved::Resolved, master::layout::LayoutError> {
     let layout = master::layout::Layout::load(path)?;
-    master::layout::resolve(&layout, &mut describe)
+    master::check::resolve(&layout, &mut describe)
 }
 
 /// One point mass per element.
-pub fn slaves(resolved: &master::layout::Resolved) -> Vec<Box<dyn Slave>> {
+pub fn slaves(resolved: &master::resolved::Resolved) -> Vec<Box<dyn Slave>> {
     resolved
         .elements
         .iter()

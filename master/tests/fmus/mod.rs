@@ -11,12 +11,12 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use master::execution::{Execution, RunOptions};
-use master::fmu::Fmu;
-use master::layout::{self, Layout, LayoutError, Resolved};
+use master::import::FmuSet;
+use master::layout::{Layout, LayoutError};
 use master::observe::{Observer, Summary};
+use master::resolved::Resolved;
 use master::slave::Slave;
 
 /// The workspace root.
@@ -55,21 +55,11 @@ pub fn load_layout(rel: &str) -> Layout {
 /// Check `layout` against its FMUs' model descriptions and instantiate one
 /// slave per element, in the order of `resolved.elements`.
 pub fn instantiate(layout: &Layout) -> Result<(Resolved, Vec<Box<dyn Slave>>), LayoutError> {
-    let mut fmus: Vec<(PathBuf, Arc<Fmu>)> = Vec::new();
-    let resolved = layout::resolve(layout, &mut |p: &Path| {
-        let fmu = Fmu::open(p).map_err(|e| e.to_string())?;
-        let md = Arc::new(fmu.model_description().clone());
-        fmus.push((p.to_path_buf(), fmu));
-        Ok(md)
-    })?;
-    let slaves = resolved
-        .elements
-        .iter()
-        .map(|e| {
-            let fmu = &fmus.iter().find(|(p, _)| *p == e.fmu).unwrap().1;
-            Box::new(fmu.instantiate(&e.name, false).unwrap()) as Box<dyn Slave>
-        })
-        .collect();
+    let mut fmus = FmuSet::default();
+    let resolved = fmus.resolve(layout)?;
+    let slaves = fmus
+        .instantiate(&resolved, false)
+        .unwrap_or_else(|e| panic!("{e}"));
     Ok((resolved, slaves))
 }
 

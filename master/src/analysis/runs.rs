@@ -1,0 +1,218 @@
+//! Running the cases of an analysis: each case's layout resolved before
+//! anything runs (so a wrong `--set` fails at once), then every run an
+//! independent execution with its own FMU instances, in parallel on
+//! rayon's pool. Runs share no state, so a parallel analysis gives the
+//! same numbers as a serial one, bit for bit (tests/analysis.rs checks it).
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::AnalysisError;
+use super::cases::{Case, apply_sets};
+use crate::execution::{Execution, RunOptions};
+use crate::import::FmuSet;
+use crate::layout::Layout;
+use crate::observe::{CsvObserver, Observer, Summary};
+use crate::resolved::Resolved;
+
+/// Resolve `layout` with each case's overrides (and `adjust`); the first
+/// failing case stops it.
+pub fn resolve_cases(
+    fmus: &mut FmuSet,
+    layout: &Layout,
+    cases: &[Case],
+    adjust: &dyn Fn(&mut Layout, &Case),
+) -> Result<Vec<Resolved>, AnalysisError> {
+    let mut out = Vec::with_capacity(cases.len());
+    for c in cases {
+        let mut l = layout.clone();
+        apply_sets(&mut l, &c.sets)?;
+        adjust(&mut l, c);
+        let r = fmus.resolve(&l).map_err(|error| AnalysisError::Layout {
+            sets: c
+                .sets
+                .iter()
+                .map(|(t, v)| format!("--set {t}={v}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+            error,
+        })?;
+        out.push(r);
+    }
+    Ok(out)
+}
+
+/// One run to do.
+pub struct RunPlan {
+    pub resolved: Resolved,
+    /// Write the recorded columns here.
+    pub csv: Option<PathBuf>,
+    /// Columns to keep in memory, every recorded sample (see
+    /// [`RunOutcome::series`]).
+    pub keep: Vec<String>,
+}
+
+/// What one run gave.
+#[derive(Debug, Clone, Default)]
+pub struct RunOutcome {
+    /// `None` if the run failed before it started.
+    pub summary: Option<Summary>,
+    /// Why the run did not reach its stop time.
+    pub error: Option<String>,
+    /// Wall time of the whole run (instantiation to the end), s.
+    pub wall: f64,
+    /// Names of the sampled columns.
+    pub names: Vec<String>,
+    /// The last recorded row (same order as `names`).
+    pub last: Vec<f64>,
+    /// Times of the recorded rows.
+    pub times: Vec<f64>,
+    /// The kept columns, one series per [`RunPlan::keep`] name.
+    pub series: Vec<Vec<f64>>,
+}
+
+impl RunOutcome {
+    /// The last recorded value of a column.
+    pub fn final_value(&self, name: &str) -> Option<f64> {
+        let i = self.names.iter().position(|n| n == name)?;
+        self.last.get(i).copied()
+    }
+}
+
+/// Keeps some columns in memory, and the last row of all.
+#[derive(Default)]
+struct Capture {
+    keep: Vec<String>,
+    index: Vec<usize>,
+    names: Vec<String>,
+    times: Vec<f64>,
+    series: Vec<Vec<f64>>,
+    last: Vec<f64>,
+}
+
+impl Observer for Capture {
+    fn start(&mut self, names: &[String]) -> std::io::Result<()> {
+        self.names = names.to_vec();
+        self.index.clear();
+        for k in &self.keep {
+            let i = names
+                .iter()
+                .position(|n| n == k)
+                .ok_or_else(|| std::io::Error::other(format!("column '{k}' is not recorded")))?;
+            self.index.push(i);
+        }
+        self.series = vec![Vec::new(); self.keep.len()];
+        Ok(())
+    }
+
+    fn expect_rows(&mut self, rows: u64) {
+        let rows = usize::try_from(rows).unwrap_or(0).min(1 << 22);
+        self.times.reserve(rows);
+        for s in &mut self.series {
+            s.reserve(rows);
+        }
+    }
+
+    fn sample(&mut self, t: f64, row: &[f64]) -> std::io::Result<()> {
+        self.times.push(t);
+        for (s, &i) in self.series.iter_mut().zip(&self.index) {
+            s.push(row[i]);
+        }
+        self.last.clear();
+        self.last.extend_from_slice(&row[..self.names.len()]);
+        Ok(())
+    }
+
+    fn finish(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+fn run_one(plan: &RunPlan, fmus: &FmuSet) -> RunOutcome {
+    let started = Instant::now();
+    let failed = |error: String| RunOutcome {
+        error: Some(error),
+        wall: started.elapsed().as_secs_f64(),
+        ..RunOutcome::default()
+    };
+    let slaves = match fmus.instantiate(&plan.resolved, false) {
+        Ok(s) => s,
+        Err(e) => return failed(e.to_string()),
+    };
+    let n_recorded = plan.resolved.columns.len();
+    let mut csv = match &plan.csv {
+        Some(path) => match CsvObserver::create(path, Some(n_recorded)) {
+            Ok(c) => Some(c),
+            Err(e) => return failed(e.to_string()),
+        },
+        None => None,
+    };
+    let mut capture = Capture {
+        keep: plan.keep.clone(),
+        ..Capture::default()
+    };
+    let mut exec = Execution::new(plan.resolved.clone(), slaves, &[]);
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut capture];
+    if let Some(c) = csv.as_mut() {
+        observers.push(c);
+    }
+    let result = exec.run(&mut observers, &RunOptions::default());
+    drop(observers);
+    let (summary, error) = match result {
+        Ok(s) => (s, None),
+        Err(f) => (*f.summary, Some(f.error.to_string())),
+    };
+    RunOutcome {
+        summary: Some(summary),
+        error,
+        wall: started.elapsed().as_secs_f64(),
+        names: capture.names,
+        last: capture.last,
+        times: capture.times,
+        series: capture.series,
+    }
+}
+
+/// Run every plan, in parallel on `jobs` threads (`None`: rayon's global
+/// pool, one thread per core; `Some(1)`: one after the other). Outcomes come
+/// back in plan order.
+pub fn run_plans(
+    plans: &[RunPlan],
+    fmus: &FmuSet,
+    jobs: Option<usize>,
+    progress: bool,
+) -> Result<Vec<RunOutcome>, AnalysisError> {
+    let bar = if progress && std::io::stderr().is_terminal() && plans.len() > 1 {
+        let b = indicatif::ProgressBar::new(plans.len() as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} runs, {elapsed} elapsed, ~{eta} left",
+        ) {
+            b.set_style(style);
+        }
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let work = || -> Vec<RunOutcome> {
+        plans
+            .par_iter()
+            .map(|p| {
+                let o = run_one(p, fmus);
+                bar.inc(1);
+                o
+            })
+            .collect()
+    };
+    let out = match jobs {
+        None => work(),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()?
+            .install(work),
+    };
+    bar.finish_and_clear();
+    Ok(out)
+}

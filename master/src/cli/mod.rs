@@ -1,0 +1,4 @@
+//! The commands of the `master` binary beyond `run`, `check` and `info`.
+
+pub mod analysis;
+pub mod bench;

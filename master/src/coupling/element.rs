@@ -1,0 +1,231 @@
+//! One element at run time: its slave and the values a macro step
+//! exchanges with it, resolved once into value-reference arrays with value
+//! buffers beside them (so a step is one `get_real` and one `set_real` per
+//! element, plus Integer / Boolean calls only where there are such
+//! variables, and allocates nothing).
+
+use std::time::{Duration, Instant};
+
+use crate::resolved::VarType;
+use crate::slave::{Slave, SlaveError, SlaveResult};
+
+/// A value's place in one of an element's typed buffers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Slot {
+    Real(usize),
+    Integer(usize),
+    Boolean(usize),
+}
+
+/// Values of one type exchanged with an element: their value references
+/// and a buffer of the same length.
+#[derive(Default)]
+pub(super) struct Exchange<T> {
+    pub(super) vrs: Vec<u32>,
+    pub(super) values: Vec<T>,
+}
+
+impl<T: Copy + Default> Exchange<T> {
+    /// The index of `vr`, added if new.
+    fn slot(&mut self, vr: u32) -> usize {
+        match self.vrs.iter().position(|&v| v == vr) {
+            Some(i) => i,
+            None => {
+                self.vrs.push(vr);
+                self.vrs.len() - 1
+            }
+        }
+    }
+
+    /// Append `vrs` as contiguous slots; returns the first.
+    fn extend(&mut self, vrs: &[u32]) -> usize {
+        let base = self.vrs.len();
+        self.vrs.extend_from_slice(vrs);
+        base
+    }
+
+    fn allocate(&mut self) {
+        self.values = vec![T::default(); self.vrs.len()];
+    }
+}
+
+/// An element's Real, Integer and Boolean values of one direction (the
+/// outputs a step reads, the inputs it sets, or the recorded values).
+#[derive(Default)]
+pub(super) struct Values {
+    pub(super) real: Exchange<f64>,
+    pub(super) int: Exchange<i32>,
+    pub(super) boolean: Exchange<bool>,
+}
+
+impl Values {
+    /// The slot of variable `vr` of type `ty`, added if new.
+    pub(super) fn slot(&mut self, vr: u32, ty: VarType) -> Slot {
+        match ty {
+            VarType::Real => Slot::Real(self.real.slot(vr)),
+            VarType::Integer => Slot::Integer(self.int.slot(vr)),
+            VarType::Boolean => Slot::Boolean(self.boolean.slot(vr)),
+        }
+    }
+
+    /// Contiguous Real slots for `vrs` (a port's kinematics or wrench);
+    /// returns the first.
+    pub(super) fn reals(&mut self, vrs: &[u32]) -> usize {
+        self.real.extend(vrs)
+    }
+
+    /// Size the buffers once every slot is known.
+    pub(super) fn allocate(&mut self) {
+        self.real.allocate();
+        self.int.allocate();
+        self.boolean.allocate();
+    }
+
+    /// The value in `slot`, as a number (Booleans 0/1; an `i32` is exact in
+    /// an `f64`).
+    pub(super) fn get(&self, slot: Slot) -> f64 {
+        match slot {
+            Slot::Real(i) => self.real.values[i],
+            Slot::Integer(i) => f64::from(self.int.values[i]),
+            Slot::Boolean(i) => f64::from(u8::from(self.boolean.values[i])),
+        }
+    }
+
+    /// Put `v` into `slot`: Integers rounded, Booleans true unless zero.
+    pub(super) fn put(&mut self, slot: Slot, v: f64) {
+        match slot {
+            Slot::Real(i) => self.real.values[i] = v,
+            Slot::Integer(i) => self.int.values[i] = v.round() as i32,
+            Slot::Boolean(i) => self.boolean.values[i] = v != 0.0,
+        }
+    }
+
+    /// Get every value from the slave.
+    fn read(&mut self, s: &mut dyn Slave) -> SlaveResult<()> {
+        if !self.real.vrs.is_empty() {
+            s.get_real(&self.real.vrs, &mut self.real.values)?;
+        }
+        if !self.int.vrs.is_empty() {
+            s.get_integer(&self.int.vrs, &mut self.int.values)?;
+        }
+        if !self.boolean.vrs.is_empty() {
+            s.get_boolean(&self.boolean.vrs, &mut self.boolean.values)?;
+        }
+        Ok(())
+    }
+
+    /// Set every value on the slave.
+    fn write(&self, s: &mut dyn Slave) -> SlaveResult<()> {
+        if !self.real.vrs.is_empty() {
+            s.set_real(&self.real.vrs, &self.real.values)?;
+        }
+        if !self.int.vrs.is_empty() {
+            s.set_integer(&self.int.vrs, &self.int.values)?;
+        }
+        if !self.boolean.vrs.is_empty() {
+            s.set_boolean(&self.boolean.vrs, &self.boolean.values)?;
+        }
+        Ok(())
+    }
+
+    /// Set only the value in `slot` on the slave, to `v`.
+    pub(super) fn write_one(&self, s: &mut dyn Slave, slot: Slot, v: f64) -> SlaveResult<()> {
+        match slot {
+            Slot::Real(i) => s.set_real(&[self.real.vrs[i]], &[v]),
+            Slot::Integer(i) => s.set_integer(&[self.int.vrs[i]], &[v.round() as i32]),
+            Slot::Boolean(i) => s.set_boolean(&[self.boolean.vrs[i]], &[v != 0.0]),
+        }
+    }
+}
+
+/// One element at run time: its slave and its step buffers.
+pub struct ElementRt {
+    pub name: String,
+    pub slave: Box<dyn Slave>,
+    /// The outputs the coupling reads each step.
+    pub(super) outputs: Values,
+    /// The inputs the coupling sets each step.
+    pub(super) inputs: Values,
+    /// The recorded variables, read at recording steps only.
+    pub(super) recorded: Values,
+    /// The names of the Real outputs, for divergence errors.
+    pub(super) output_names: Vec<String>,
+    /// Time spent inside this element's `do_step`.
+    pub step_time: Duration,
+}
+
+impl ElementRt {
+    pub(super) fn new(name: String, slave: Box<dyn Slave>) -> Self {
+        ElementRt {
+            name,
+            slave,
+            outputs: Values::default(),
+            inputs: Values::default(),
+            recorded: Values::default(),
+            output_names: Vec::new(),
+            step_time: Duration::ZERO,
+        }
+    }
+
+    /// Size the buffers and name the Real outputs, once every slot is laid
+    /// out.
+    pub(super) fn allocate(&mut self) {
+        let md = self.slave.model_description();
+        self.output_names = self
+            .outputs
+            .real
+            .vrs
+            .iter()
+            .map(|&vr| {
+                md.model_variables
+                    .variables
+                    .iter()
+                    .find(|v| v.value_reference == vr && v.var_type() == Some(VarType::Real))
+                    .map(|v| v.name.clone())
+                    .unwrap_or_else(|| format!("#{vr}"))
+            })
+            .collect();
+        self.outputs.allocate();
+        self.inputs.allocate();
+        self.recorded.allocate();
+    }
+
+    /// Read the outputs the coupling needs.
+    pub fn read_outputs(&mut self) -> Result<(), SlaveError> {
+        self.outputs.read(self.slave.as_mut())
+    }
+
+    /// Set the inputs the coupling computed.
+    pub fn write_inputs(&mut self) -> Result<(), SlaveError> {
+        self.inputs.write(self.slave.as_mut())
+    }
+
+    pub(super) fn read_recorded(&mut self) -> Result<(), SlaveError> {
+        self.recorded.read(self.slave.as_mut())
+    }
+
+    /// Set the inputs, step, read the outputs: one element's share of a
+    /// parallel Jacobi step.
+    pub(super) fn exchange_and_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
+        self.write_inputs()?;
+        self.timed_step(t, h)?;
+        self.read_outputs()
+    }
+
+    pub(super) fn timed_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
+        let t0 = Instant::now();
+        let r = self.slave.do_step(t, h);
+        self.step_time += t0.elapsed();
+        r
+    }
+
+    /// The first non-finite Real output, by name.
+    pub(super) fn non_finite(&self) -> Option<&str> {
+        self.outputs
+            .real
+            .values
+            .iter()
+            .position(|v| !v.is_finite())
+            .map(|i| self.output_names[i].as_str())
+    }
+}

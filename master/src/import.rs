@@ -1,0 +1,107 @@
+//! The one way the master opens FMUs for layouts: [`FmuSet`] opens each
+//! FMU file once (unpacked and loaded), checks layouts against the opened
+//! interfaces, and makes fresh instances for each run. `master run`,
+//! `check`, `bench`, `sweep`, `freqresp` and the tests all go through it.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use crate::check;
+use crate::fmu::{Fmu, FmuError};
+use crate::layout::{Layout, LayoutError};
+use crate::resolved::Resolved;
+use crate::slave::Slave;
+
+/// Why instances could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ImportError {
+    /// The resolved layout names an FMU this set did not open (it was
+    /// resolved with another set).
+    #[error("{}: not opened", .0.display())]
+    NotOpened(PathBuf),
+    #[error("element '{element}': {source}")]
+    Instantiate {
+        element: String,
+        #[source]
+        source: FmuError,
+    },
+}
+
+/// The FMUs opened so far, by path: each is unpacked and loaded once and
+/// shared by all runs (every run makes its own instances).
+#[derive(Default)]
+pub struct FmuSet {
+    fmus: HashMap<PathBuf, Arc<Fmu>>,
+}
+
+impl FmuSet {
+    /// The FMU at `path`, opened on first use.
+    ///
+    /// # Errors
+    /// What [`Fmu::open`] fails with.
+    pub fn open(&mut self, path: &Path) -> Result<Arc<Fmu>, FmuError> {
+        if let Some(f) = self.fmus.get(path) {
+            return Ok(Arc::clone(f));
+        }
+        let fmu = Fmu::open(path)?;
+        self.fmus.insert(path.to_path_buf(), Arc::clone(&fmu));
+        Ok(fmu)
+    }
+
+    /// Check `layout` against its FMUs (opening those not open yet).
+    ///
+    /// # Errors
+    /// Every problem of the layout; an FMU that does not open is one, on
+    /// its element.
+    pub fn resolve(&mut self, layout: &Layout) -> Result<Resolved, LayoutError> {
+        check::resolve(layout, &mut |p: &Path| {
+            self.open(p)
+                .map(|fmu| Arc::new(fmu.model_description().clone()))
+        })
+    }
+
+    /// Read the layout file at `path`, let `adjust` change it (command-line
+    /// overrides), and check it.
+    ///
+    /// # Errors
+    /// Every problem of the file or of the adjusted layout.
+    pub fn load(
+        &mut self,
+        path: &Path,
+        adjust: impl FnOnce(&mut Layout),
+    ) -> Result<Resolved, LayoutError> {
+        let mut layout = Layout::load(path)?;
+        adjust(&mut layout);
+        self.resolve(&layout)
+    }
+
+    /// Fresh instances of every element of `resolved` (resolved with this
+    /// set), in element order; `logging` turns the FMUs' logging on.
+    ///
+    /// # Errors
+    /// The first element that cannot be instantiated.
+    pub fn instantiate(
+        &self,
+        resolved: &Resolved,
+        logging: bool,
+    ) -> Result<Vec<Box<dyn Slave>>, ImportError> {
+        resolved
+            .elements
+            .iter()
+            .map(|e| {
+                let fmu = self
+                    .fmus
+                    .get(&e.fmu)
+                    .ok_or_else(|| ImportError::NotOpened(e.fmu.clone()))?;
+                let slave = fmu.instantiate(&e.name, logging).map_err(|source| {
+                    ImportError::Instantiate {
+                        element: e.name.clone(),
+                        source,
+                    }
+                })?;
+                Ok(Box::new(slave) as Box<dyn Slave>)
+            })
+            .collect()
+    }
+}
