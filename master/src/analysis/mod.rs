@@ -28,7 +28,7 @@ pub use runs::{RunOutcome, RunPlan, run_plans};
 pub use sweep::{SweepOptions, SweepTable, sweep};
 
 use crate::layout::LayoutError;
-use crate::observe::PlotError;
+use crate::observe::{FileError, PlotError};
 
 /// What went wrong before or around the runs (a run that fails is a row of
 /// the table, not an error).
@@ -53,12 +53,8 @@ pub enum AnalysisError {
     #[error("thread pool: {0}")]
     ThreadPool(#[from] rayon::ThreadPoolBuildError),
     /// Writing results.
-    #[error("{}: {source}", .path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] FileError),
     #[error("{}: {source}", .path.display())]
     Csv {
         path: PathBuf,
@@ -75,17 +71,14 @@ impl AnalysisError {
     pub fn is_usage(&self) -> bool {
         !matches!(
             self,
-            AnalysisError::Io { .. } | AnalysisError::Csv { .. } | AnalysisError::Plot(_)
+            AnalysisError::Io(_) | AnalysisError::Csv { .. } | AnalysisError::Plot(_)
         )
     }
 }
 
 /// Create `dir` (and parents).
 pub(crate) fn create_dir(dir: &Path) -> Result<(), AnalysisError> {
-    std::fs::create_dir_all(dir).map_err(|source| AnalysisError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })
+    Ok(FileError::at(dir, std::fs::create_dir_all(dir))?)
 }
 
 /// Write `records` (the header first) as the CSV file `path`.
@@ -101,8 +94,5 @@ pub(crate) fn write_csv(
     for r in records {
         w.write_record(&r).map_err(csv_error)?;
     }
-    w.flush().map_err(|source| AnalysisError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    Ok(FileError::at(path, w.flush())?)
 }

@@ -66,21 +66,19 @@ fn causalities(
 ) -> bool {
     let (fc, tc) = (fv.causality, tv.causality);
     let (at_from, at_to) = (At::var(c.line, &c.from), At::var(c.line, &c.to));
-    if fc == Causality::Output && tc == Causality::Output {
-        let msg = format!(
-            "output-to-output connection: {} and {} are both outputs",
-            c.from, c.to
-        );
-        ck.diags.error(at_to, msg);
-        return false;
-    }
-    if fc == Causality::Input && tc == Causality::Input {
-        let msg = format!(
-            "input-to-input connection: {} and {} are both inputs",
-            c.from, c.to
-        );
-        ck.diags.error(at_from, msg);
-        return false;
+    // both outputs (reported on `to`) or both inputs (on `from`)
+    for (both, plural, at) in [
+        (Causality::Output, "outputs", at_to),
+        (Causality::Input, "inputs", at_from),
+    ] {
+        if fc == both && tc == both {
+            let msg = format!(
+                "{both}-to-{both} connection: {} and {} are both {plural}",
+                c.from, c.to
+            );
+            ck.diags.error(at, msg);
+            return false;
+        }
     }
     let mut ok = true;
     if fc != Causality::Output {

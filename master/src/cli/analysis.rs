@@ -17,10 +17,32 @@ fn layout_stem(path: &Path) -> String {
         .unwrap_or_else(|| "layout".into())
 }
 
-fn parse_axes(sets: &[String]) -> Result<Vec<SetAxis>, Failure> {
-    sets.iter()
-        .map(|s| SetAxis::parse(s).map_err(|e| usage(e.to_string())))
-        .collect()
+/// The parameter axes of an analysis.
+#[derive(Args)]
+pub struct CaseArgs {
+    /// ELEMENT.PARAM=V1,V2,... or ELEMENT.PARAM=START:STOP:STEP (repeatable).
+    #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
+    sets: Vec<String>,
+    /// Vary the --set axes together instead of taking their product.
+    #[arg(long)]
+    zip: bool,
+}
+
+impl CaseArgs {
+    fn axes(&self) -> Result<Vec<SetAxis>, Failure> {
+        self.sets
+            .iter()
+            .map(|s| SetAxis::parse(s).map_err(|e| usage(e.to_string())))
+            .collect()
+    }
+
+    fn combine(&self) -> Combine {
+        if self.zip {
+            Combine::Zip
+        } else {
+            Combine::Product
+        }
+    }
 }
 
 /// A command line that asks for something impossible.
@@ -32,12 +54,8 @@ fn usage(message: String) -> Failure {
 pub struct SweepArgs {
     /// The layout (connection) file.
     layout: PathBuf,
-    /// ELEMENT.PARAM=V1,V2,... or ELEMENT.PARAM=START:STOP:STEP (repeatable).
-    #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
-    sets: Vec<String>,
-    /// Vary the --set axes together instead of taking their product.
-    #[arg(long)]
-    zip: bool,
+    #[command(flatten)]
+    cases: CaseArgs,
     /// Output folder [default: results/sweep-<layout name>].
     #[arg(long, short)]
     out: Option<PathBuf>,
@@ -65,12 +83,8 @@ pub fn cmd_sweep(a: SweepArgs) -> Result<(), Failure> {
         PathBuf::from("results").join(format!("sweep-{}", layout_stem(&a.layout)))
     });
     let opts = SweepOptions {
-        axes: parse_axes(&a.sets)?,
-        combine: if a.zip {
-            Combine::Zip
-        } else {
-            Combine::Product
-        },
+        axes: a.cases.axes()?,
+        combine: a.cases.combine(),
         out: Some(out),
         per_run_csv: !a.no_runs,
         finals: a
@@ -141,12 +155,9 @@ pub struct FreqArgs {
     /// Whole periods fitted.
     #[arg(long, default_value_t = 2)]
     periods: u32,
-    /// ELEMENT.PARAM=VALUES, as for `sweep`: one response curve per case.
-    #[arg(long = "set", value_name = "ELEMENT.PARAM=VALUES")]
-    sets: Vec<String>,
-    /// Vary the --set axes together instead of taking their product.
-    #[arg(long)]
-    zip: bool,
+    /// One response curve per case of the --set axes.
+    #[command(flatten)]
+    cases: CaseArgs,
     /// Output folder [default: results/freqresp-<layout name>].
     #[arg(long, short)]
     out: Option<PathBuf>,
@@ -179,12 +190,8 @@ pub fn cmd_freqresp(a: FreqArgs) -> Result<(), Failure> {
     opts.settle = a.settle;
     opts.settle_periods = a.settle_periods;
     opts.periods = a.periods;
-    opts.axes = parse_axes(&a.sets)?;
-    opts.combine = if a.zip {
-        Combine::Zip
-    } else {
-        Combine::Product
-    };
+    opts.axes = a.cases.axes()?;
+    opts.combine = a.cases.combine();
     opts.jobs = a.jobs;
     opts.out = Some(out);
     opts.runs_csv = a.runs;

@@ -9,8 +9,8 @@ use std::sync::atomic::Ordering;
 
 use fmi2_schema::ModelDescription;
 use fmi2_sys::{
-    Boolean, CallbackFunctions, Component, FALSE, Fmi2String, GetValues, RawStatus, SetValues,
-    Status, TRUE, status_kind,
+    Boolean, CallbackFunctions, Component, FALSE, Fmi2String, RawStatus, Status, TRUE,
+    ValueReference, status_kind,
 };
 
 use super::binding::{Binding, Functions, c_string};
@@ -348,7 +348,8 @@ impl FmuSlave {
             return Ok(Vec::new());
         }
         let mut ptrs: Vec<Fmi2String> = vec![std::ptr::null(); vrs.len()];
-        self.get_values("fmi2GetString", |f| f.get_string, vrs, &mut ptrs)?;
+        let out = (ptrs.as_mut_ptr(), ptrs.len());
+        self.values_call("fmi2GetString", vrs, out, |f| f.get_string)?;
         // SAFETY: the FMU returned NULL or NUL-terminated strings valid until
         // its next call, and we copy them now.
         Ok(ptrs.iter().map(|p| unsafe { c_string(*p) }).collect())
@@ -364,7 +365,23 @@ impl FmuSlave {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| self.refuse(CALL, "a value contains a NUL byte"))?;
         let ptrs: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        self.set_values(CALL, |f| f.set_string, vrs, &ptrs)
+        self.values_call(CALL, vrs, (ptrs.as_ptr(), ptrs.len()), |f| f.set_string)
+    }
+
+    /// Refuse a call the FMU does not declare (`declared` is its
+    /// capability `flag`) or whose slices do not pair up (`lengths`: value
+    /// references against values).
+    fn preconditions(
+        &self,
+        call: &str,
+        (declared, flag): (bool, &str),
+        lengths: &[(usize, usize)],
+    ) -> SlaveResult<()> {
+        self.require(call, declared, flag)?;
+        for &(vrs, values) in lengths {
+            self.check_len(call, vrs, values)?;
+        }
+        Ok(())
     }
 
     /// fmi2GetDirectionalDerivative: `dv_unknown = J * dv_known`.
@@ -376,10 +393,15 @@ impl FmuSlave {
         dv_unknown: &mut [f64],
     ) -> SlaveResult<()> {
         const CALL: &str = "fmi2GetDirectionalDerivative";
-        let provided = self.cs().provides_directional_derivative;
-        self.require(CALL, provided, "providesDirectionalDerivative")?;
-        self.check_len(CALL, knowns.len(), dv_known.len())?;
-        self.check_len(CALL, unknowns.len(), dv_unknown.len())?;
+        let flag = self.cs().provides_directional_derivative;
+        self.preconditions(
+            CALL,
+            (flag, "providesDirectionalDerivative"),
+            &[
+                (knowns.len(), dv_known.len()),
+                (unknowns.len(), dv_unknown.len()),
+            ],
+        )?;
         // SAFETY: each pointer/length pair comes from one slice.
         self.call(CALL, |c, f| unsafe {
             (f.get_directional_derivative)(
@@ -404,19 +426,13 @@ impl FmuSlave {
         values: &[f64],
     ) -> SlaveResult<()> {
         const CALL: &str = "fmi2SetRealInputDerivatives";
-        let can = self.cs().can_interpolate_inputs;
-        self.require(CALL, can, "canInterpolateInputs")?;
-        self.check_len(CALL, vrs.len(), values.len())?;
-        self.check_len(CALL, vrs.len(), order.len())?;
-        // SAFETY: the three slices have vrs.len() elements.
+        let flag = self.cs().can_interpolate_inputs;
+        let lengths = [(vrs.len(), values.len()), (vrs.len(), order.len())];
+        self.preconditions(CALL, (flag, "canInterpolateInputs"), &lengths)?;
+        let (n, vrs, order, values) = (vrs.len(), vrs.as_ptr(), order.as_ptr(), values.as_ptr());
+        // SAFETY: the three slices have n elements.
         self.call(CALL, |c, f| unsafe {
-            (f.set_real_input_derivatives)(
-                c,
-                vrs.as_ptr(),
-                vrs.len(),
-                order.as_ptr(),
-                values.as_ptr(),
-            )
+            (f.set_real_input_derivatives)(c, vrs, n, order, values)
         })
         .map(drop)
     }
@@ -430,67 +446,44 @@ impl FmuSlave {
     ) -> SlaveResult<()> {
         const CALL: &str = "fmi2GetRealOutputDerivatives";
         let max = self.cs().max_output_derivative_order;
-        self.require(
-            CALL,
-            order.iter().all(|&o| o >= 1 && o as u32 <= max),
-            &format!("maxOutputDerivativeOrder >= the requested order (it declares {max})"),
-        )?;
-        self.check_len(CALL, vrs.len(), values.len())?;
-        self.check_len(CALL, vrs.len(), order.len())?;
-        // SAFETY: the three slices have vrs.len() elements.
+        let flag = format!("maxOutputDerivativeOrder >= the requested order (it declares {max})");
+        let declared = order.iter().all(|&o| o >= 1 && o as u32 <= max);
+        let lengths = [(vrs.len(), values.len()), (vrs.len(), order.len())];
+        self.preconditions(CALL, (declared, &flag), &lengths)?;
+        let (n, vrs, order, values) =
+            (vrs.len(), vrs.as_ptr(), order.as_ptr(), values.as_mut_ptr());
+        // SAFETY: the three slices have n elements.
         self.call(CALL, |c, f| unsafe {
-            (f.get_real_output_derivatives)(
-                c,
-                vrs.as_ptr(),
-                vrs.len(),
-                order.as_ptr(),
-                values.as_mut_ptr(),
-            )
+            (f.get_real_output_derivatives)(c, vrs, n, order, values)
         })
         .map(drop)
     }
 
-    /// One typed getter call (fmi2GetReal / Integer / Boolean / String):
-    /// lengths checked, nothing called for no variables.
-    fn get_values<T>(
+    /// One getter or setter call (fmi2GetReal / SetReal / ... by the
+    /// function `f` picks, `values` its value array of `n_values`): lengths
+    /// checked, nothing called for no variables.
+    fn values_call<P>(
         &mut self,
         call: &str,
-        getter: impl FnOnce(&Functions) -> GetValues<T>,
         vrs: &[u32],
-        values: &mut [T],
+        (values, n_values): (P, usize),
+        f: impl FnOnce(&Functions) -> ValuesFn<P>,
     ) -> SlaveResult<()> {
-        self.check_len(call, vrs.len(), values.len())?;
+        self.check_len(call, vrs.len(), n_values)?;
         if vrs.is_empty() {
             return Ok(());
         }
-        // SAFETY: `getter` picks this library's getter for element type T;
-        // vrs and values have the same length.
-        self.call(call, |c, f| unsafe {
-            getter(f)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        })
-        .map(drop)
-    }
-
-    /// One typed setter call, as [`FmuSlave::get_values`].
-    fn set_values<T>(
-        &mut self,
-        call: &str,
-        setter: impl FnOnce(&Functions) -> SetValues<T>,
-        vrs: &[u32],
-        values: &[T],
-    ) -> SlaveResult<()> {
-        self.check_len(call, vrs.len(), values.len())?;
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        // SAFETY: `setter` picks this library's setter for element type T;
-        // vrs and values have the same length.
-        self.call(call, |c, f| unsafe {
-            setter(f)(c, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        // SAFETY: `f` picks this library's getter or setter for the element
+        // type behind P; `values` points to vrs.len() elements (checked).
+        self.call(call, |c, fns| unsafe {
+            f(fns)(c, vrs.as_ptr(), vrs.len(), values)
         })
         .map(drop)
     }
 }
+
+/// A getter (`P = *mut T`) or setter (`P = *const T`) of fmi2-sys.
+type ValuesFn<P> = unsafe extern "C" fn(Component, *const ValueReference, usize, P) -> RawStatus;
 
 impl Drop for FmuSlave {
     fn drop(&mut self) {
@@ -563,19 +556,23 @@ impl Slave for FmuSlave {
     }
 
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> SlaveResult<()> {
-        self.get_values("fmi2GetReal", |f| f.get_real, vrs, values)
+        let out = (values.as_mut_ptr(), values.len());
+        self.values_call("fmi2GetReal", vrs, out, |f| f.get_real)
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> SlaveResult<()> {
-        self.set_values("fmi2SetReal", |f| f.set_real, vrs, values)
+        let input = (values.as_ptr(), values.len());
+        self.values_call("fmi2SetReal", vrs, input, |f| f.set_real)
     }
 
     fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> SlaveResult<()> {
-        self.get_values("fmi2GetInteger", |f| f.get_integer, vrs, values)
+        let out = (values.as_mut_ptr(), values.len());
+        self.values_call("fmi2GetInteger", vrs, out, |f| f.get_integer)
     }
 
     fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> SlaveResult<()> {
-        self.set_values("fmi2SetInteger", |f| f.set_integer, vrs, values)
+        let input = (values.as_ptr(), values.len());
+        self.values_call("fmi2SetInteger", vrs, input, |f| f.set_integer)
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> SlaveResult<()> {
@@ -584,7 +581,8 @@ impl Slave for FmuSlave {
         let mut scratch = std::mem::take(&mut self.bool_scratch);
         scratch.clear();
         scratch.resize(vrs.len(), FALSE);
-        let result = self.get_values("fmi2GetBoolean", |f| f.get_boolean, vrs, &mut scratch);
+        let out = (scratch.as_mut_ptr(), scratch.len());
+        let result = self.values_call("fmi2GetBoolean", vrs, out, |f| f.get_boolean);
         if result.is_ok() {
             for (v, b) in values.iter_mut().zip(&scratch) {
                 *v = *b != FALSE;
@@ -599,7 +597,8 @@ impl Slave for FmuSlave {
         let mut scratch = std::mem::take(&mut self.bool_scratch);
         scratch.clear();
         scratch.extend(values.iter().map(|&b| boolean(b)));
-        let result = self.set_values("fmi2SetBoolean", |f| f.set_boolean, vrs, &scratch);
+        let input = (scratch.as_ptr(), scratch.len());
+        let result = self.values_call("fmi2SetBoolean", vrs, input, |f| f.set_boolean);
         self.bool_scratch = scratch;
         result
     }

@@ -39,12 +39,8 @@ pub enum PlotError {
          (on Debian: apt-get install fonts-dejavu-core)"
     )]
     NoFont,
-    #[error("{}: {source}", .path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] super::FileError),
     #[error("{}: {source}", .path.display())]
     Draw {
         path: PathBuf,

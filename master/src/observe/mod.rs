@@ -14,6 +14,25 @@ pub use plot::PlotObserver;
 pub use progress::Progress;
 pub use summary::{HingeSummary, Summary};
 
+/// An I/O failure on a named file or folder of results.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {source}", .path.display())]
+pub struct FileError {
+    pub path: std::path::PathBuf,
+    #[source]
+    pub source: std::io::Error,
+}
+
+impl FileError {
+    /// `result`'s error, naming `path`.
+    pub fn at<T>(path: &std::path::Path, result: std::io::Result<T>) -> Result<T, FileError> {
+        result.map_err(|source| FileError {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+}
+
 /// Something that sees the recorded rows of a run. `names` are the columns
 /// after `time`; every row has one value per name.
 pub trait Observer {

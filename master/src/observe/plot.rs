@@ -12,10 +12,10 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::Observer;
 use super::chart::{
     DrawError, Drawing, PlotError, PlotFormat, draw_legend, framed_chart, labelled_line, render,
 };
+use super::{FileError, Observer};
 use crate::resolved::{Column, HingeQuantity, Resolved};
 
 /// Keeps the rows in memory and draws the plots when the run ends.
@@ -94,6 +94,15 @@ impl PlotObserver {
             .collect()
     }
 
+    /// A column against time, its values converted by `unit`.
+    fn scaled(&self, col: usize, unit: fn(f64) -> f64) -> Vec<(f64, f64)> {
+        let mut s = self.series(col);
+        for p in &mut s {
+            p.1 = unit(p.1);
+        }
+        s
+    }
+
     fn xy(&self, cx: usize, cy: usize) -> Vec<(f64, f64)> {
         let n = self.names.len();
         let stride = (self.times.len() / 4000).max(1);
@@ -121,10 +130,7 @@ impl PlotObserver {
         if self.times.is_empty() {
             return Ok(());
         }
-        std::fs::create_dir_all(&self.dir).map_err(|source| PlotError::Io {
-            path: self.dir.clone(),
-            source,
-        })?;
+        FileError::at(&self.dir, std::fs::create_dir_all(&self.dir))?;
         let mut charts: Vec<Chart> = Vec::new();
         // trajectories
         let mut series = Vec::new();
@@ -136,14 +142,16 @@ impl PlotObserver {
                 series.push((e.clone(), self.xy(cx, cy)));
             }
         }
-        charts.push(Chart::new(
-            "trajectories",
-            "Trajectories (centres of mass)",
-            "x [m]",
-            "y [m]",
-            series,
-            true,
-        ));
+        charts.push(Chart {
+            x_label: "x [m]",
+            equal_axes: true,
+            ..Chart::time(
+                "trajectories",
+                "Trajectories (centres of mass)",
+                "y [m]",
+                series,
+            )
+        });
         let time_series = |names: Vec<(String, usize)>| -> Vec<(String, Vec<(f64, f64)>)> {
             names
                 .into_iter()
@@ -165,81 +173,67 @@ impl PlotObserver {
                 })
                 .collect();
             // at least 1 m: a straight run's flat Y shows as a line at 0
-            charts.push(
-                Chart::new(file, title, "t [s]", y_label, time_series(cols), false)
-                    .with_min_y_span(1.0),
-            );
+            charts.push(Chart {
+                min_y_span: 1.0,
+                ..Chart::time(file, title, y_label, time_series(cols))
+            });
         }
         let speeds: Vec<(String, usize)> = self
             .elements
             .iter()
             .filter_map(|e| self.column(&format!("{e}.speed")).map(|c| (e.clone(), c)))
             .collect();
-        charts.push(Chart::new(
+        charts.push(Chart::time(
             "speeds",
             "Forward speed",
-            "t [s]",
             "speed [m/s]",
             time_series(speeds),
-            false,
         ));
-        charts.push(Chart::new(
-            "wheel_speeds",
-            "Wheel speeds",
-            "t [s]",
-            "omega [rad/s]",
-            time_series(self.wheel_columns("].omega")),
-            false,
-        ));
-        let defl: Vec<(String, usize)> = self.wheel_columns("].deflection");
-        let defl: Vec<(String, Vec<(f64, f64)>)> = defl
-            .into_iter()
-            .map(|(n, c)| {
-                (
-                    n,
-                    self.series(c)
-                        .into_iter()
-                        .map(|(t, v)| (t, v * 1e3))
-                        .collect(),
-                )
-            })
-            .collect();
-        charts.push(Chart::new(
-            "tire_deflections",
-            "Tyre deflections",
-            "t [s]",
-            "deflection [mm]",
-            defl,
-            false,
-        ));
-        charts.push(Chart::new(
-            "wheel_radii",
-            "Dynamic wheel radii",
-            "t [s]",
-            "r_dyn [m]",
-            time_series(self.wheel_columns("].r_dyn")),
-            false,
-        ));
+        // per wheel: (file, title, y label, column suffix, unit conversion)
+        let same: fn(f64) -> f64 = |v| v;
+        for (file, title, y_label, suffix, unit) in [
+            (
+                "wheel_speeds",
+                "Wheel speeds",
+                "omega [rad/s]",
+                "].omega",
+                same,
+            ),
+            (
+                "tire_deflections",
+                "Tyre deflections",
+                "deflection [mm]",
+                "].deflection",
+                |v| v * 1e3,
+            ),
+            (
+                "wheel_radii",
+                "Dynamic wheel radii",
+                "r_dyn [m]",
+                "].r_dyn",
+                same,
+            ),
+        ] {
+            let series = self
+                .wheel_columns(suffix)
+                .into_iter()
+                .map(|(n, c)| (n, self.scaled(c, unit)))
+                .collect();
+            charts.push(Chart::time(file, title, y_label, series));
+        }
         let mut forces = Vec::new();
         for h in &self.hinges {
             for q in ["Fx", "Fy", "Fz"] {
                 if let Some(c) = self.column(&format!("{h}.{q}")) {
-                    let s = self
-                        .series(c)
-                        .into_iter()
-                        .map(|(t, v)| (t, v / 1e3))
-                        .collect();
-                    forces.push((format!("{h}.{q}"), s));
+                    forces.push((format!("{h}.{q}"), self.scaled(c, |v| v / 1e3)));
                 }
             }
         }
-        charts.push(Chart::new(
+        charts.push(Chart::time(
             "hinge_forces",
             "Hinge forces on the 'from' port (world frame)",
-            "t [s]",
             "force [kN]",
             forces,
-            false,
         ));
         for chart in charts {
             if chart.series.is_empty() {
@@ -268,28 +262,22 @@ struct Chart {
 }
 
 impl Chart {
-    fn new(
+    /// Series against time, into `file`.svg (or .png).
+    fn time(
         file: &'static str,
         title: &'static str,
-        x_label: &'static str,
         y_label: &'static str,
         series: Vec<(String, Vec<(f64, f64)>)>,
-        equal_axes: bool,
     ) -> Self {
         Chart {
             file,
             title,
-            x_label,
+            x_label: "t [s]",
             y_label,
             series,
-            equal_axes,
+            equal_axes: false,
             min_y_span: 0.0,
         }
-    }
-
-    fn with_min_y_span(mut self, span: f64) -> Self {
-        self.min_y_span = span;
-        self
     }
 
     fn ranges(&self) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
