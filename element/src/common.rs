@@ -1,5 +1,6 @@
 //! The variables every element has (DESIGN.md), and their mapping to the chassis.
 
+use crate::ElementError;
 use fmi2::{Values, Variable, VariableTable, Vr};
 use mechanics::chassis::WHEELS;
 use mechanics::math::{Mat3, Vec3};
@@ -431,13 +432,11 @@ impl ChassisVars {
     }
 
     /// The chassis the parameters describe (free-rolling wheels, on the ground).
-    pub fn chassis_params(&self, v: &Values) -> Result<ChassisParams, String> {
+    pub fn chassis_params(&self, v: &Values) -> Result<ChassisParams, ElementError> {
         let [jxx, jyy, jzz, jxz] = self.inertia.map(|vr| v[vr]);
         let inertia = Mat3::new(jxx, 0.0, -jxz, 0.0, jyy, 0.0, -jxz, 0.0, jzz);
         if jxx * jzz <= jxz * jxz {
-            return Err(format!(
-                "Jxz = {jxz} is too large for Jxx = {jxx}, Jzz = {jzz} (inertia must be positive definite)"
-            ));
+            return Err(ElementError::Inertia { jxx, jzz, jxz });
         }
         let h_cg = v[self.h_cg];
         let tire = |a: usize| {

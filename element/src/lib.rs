@@ -11,7 +11,9 @@ pub mod testing;
 
 pub use common::{AxleDefaults, ChassisVars, Defaults};
 
-use fmi2::{CoSimModel, Experiment, Log, ModelInfo, Values, Variable, VariableTable, Vr};
+use fmi2::{
+    CoSimModel, Experiment, Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr,
+};
 use mechanics::{Chassis, ChassisParams, Inputs, Kinematics, Wrench};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -53,6 +55,16 @@ pub fn declare_outputs<const N: usize>(
     outputs.map(|(name, unit, desc)| t.add(Variable::output(name, unit, desc)))
 }
 
+/// Common parameters an element cannot run with (the chassis checks the
+/// rest, see [`mechanics::ChassisError`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ElementError {
+    #[error(
+        "Jxz = {jxz} is too large for Jxx = {jxx}, Jzz = {jzz} (inertia must be positive definite)"
+    )]
+    Inertia { jxx: f64, jzz: f64, jxz: f64 },
+}
+
 /// What makes an element itself.
 pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
     /// Value references of the element's own variables.
@@ -73,12 +85,13 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
     }
 
     /// Adjust the chassis to the element (drivetrain, contact, mass) and
-    /// build its own state; reject bad parameters with a message naming them.
+    /// build its own state; reject bad parameters with an error (of the
+    /// element's own type) naming them.
     fn configure(
         vars: &Self::Vars,
         values: &Values,
         chassis: &mut ChassisParams,
-    ) -> Result<Self, String>;
+    ) -> Result<Self, ModelError>;
 
     /// Before each step: read own inputs, set steer and drive torques.
     fn prepare(
@@ -89,7 +102,7 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
         inputs: &mut Inputs,
         step: f64,
         log: &mut Log,
-    ) -> Result<(), String>;
+    ) -> Result<(), ModelError>;
 
     /// Further forces on the body (soil forces), evaluated at every stage.
     fn body_wrench(&self, _kin: &Kinematics) -> Wrench {
@@ -140,7 +153,7 @@ impl<P: Physics> CoSimModel for Element<P> {
         vars: &Self::Vars,
         values: &Values,
         experiment: &Experiment,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ModelError> {
         let (common, own) = vars;
         let mut params = common.chassis_params(values)?;
         if let Some(tol) = experiment.tolerance {
@@ -168,7 +181,7 @@ impl<P: Physics> CoSimModel for Element<P> {
         _time: f64,
         step: f64,
         log: &mut Log,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         let (common, own) = vars;
         self.inputs.ports = common.port_wrenches(values);
         self.physics

@@ -4,7 +4,7 @@
 //! one the variable table generates.
 
 use crate::{Element, Physics};
-use fmi2::{CoSimModel, Definition, Experiment, Log, Values, Vr};
+use fmi2::{CoSimModel, Definition, Experiment, Log, ModelError, Values, Vr};
 use std::path::Path;
 
 /// One element instance and its variable values.
@@ -22,7 +22,7 @@ impl<P: Physics> Harness<P> {
     pub fn new(
         def: &'static Definition<Element<P>>,
         params: &[(&str, f64)],
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ModelError> {
         let mut values = def.table.start_values();
         for (name, value) in params {
             let vr = vr(def, name);
@@ -58,7 +58,7 @@ impl<P: Physics> Harness<P> {
     }
 
     /// One communication step of `h`.
-    pub fn step(&mut self, h: f64) -> Result<(), String> {
+    pub fn step(&mut self, h: f64) -> Result<(), ModelError> {
         let mut log = Log::default();
         let result = self
             .model

@@ -288,6 +288,15 @@ impl ScalarVariable {
     }
 }
 
+/// A value that is not one of an attribute's enumerated values.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("unknown {attribute} '{value}'")]
+pub struct UnknownValue {
+    /// `Causality`, `Variability`, `Initial`.
+    pub attribute: &'static str,
+    pub value: String,
+}
+
 /// The numeric value types of FMI 2.0 (fmi2Real, fmi2Integer, fmi2Boolean):
 /// what the export layer declares and what the master moves between
 /// elements. Strings are not exchanged.
@@ -433,11 +442,14 @@ macro_rules! string_enum {
             }
         }
         impl FromStr for $name {
-            type Err = String;
-            fn from_str(s: &str) -> Result<Self, String> {
+            type Err = UnknownValue;
+            fn from_str(s: &str) -> Result<Self, UnknownValue> {
                 match s {
                     $($text => Ok($name::$variant),)+
-                    other => Err(format!("unknown {} '{}'", stringify!($name), other)),
+                    other => Err(UnknownValue {
+                        attribute: stringify!($name),
+                        value: other.to_string(),
+                    }),
                 }
             }
         }

@@ -6,6 +6,7 @@
 //! the safe [`Instance`], then the status and any messages to the logger.
 //! `export_fmu!` generates the `#[no_mangle]` functions as one-line forwards.
 
+use crate::error::{CallError, CallResult};
 use crate::instance::{Instance, Message, Snapshot, State, Status};
 use crate::model::{CoSimModel, Definition};
 use crate::table::VarType;
@@ -83,7 +84,7 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 pub unsafe fn guard<M: CoSimModel>(
     c: Fmi2Component,
     call: &str,
-    f: impl FnOnce(&mut Instance<M>) -> Result<Status, String>,
+    f: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> RawStatus {
     if c.is_null() {
         return Status::Error.raw();
@@ -96,12 +97,12 @@ pub unsafe fn guard<M: CoSimModel>(
     let mut messages = component.instance.take_messages();
     let status = match outcome {
         Ok(Ok(status)) => status,
-        Ok(Err(text)) => {
+        Ok(Err(error)) => {
             component.instance.fail();
             messages.push(Message {
                 status: Status::Error,
                 category: "logStatusError",
-                text: format!("{call}: {text}"),
+                text: format!("{call}: {error}"),
             });
             Status::Error
         }
@@ -130,11 +131,11 @@ pub unsafe fn guard<M: CoSimModel>(
 ///
 /// # Safety
 /// `ptr` must be null or point to `n` valid elements.
-unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &'static str) -> Result<&'a [T], CallError> {
     if n == 0 {
         Ok(&[])
     } else if ptr.is_null() {
-        Err(format!("{what} is a null pointer"))
+        Err(CallError::NullPointer(what))
     } else {
         // SAFETY: non-null and, by the caller's contract, `n` elements long.
         Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
@@ -143,11 +144,15 @@ unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], S
 
 /// # Safety
 /// As [`slice`], for a mutable array.
-unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+unsafe fn slice_mut<'a, T>(
+    ptr: *mut T,
+    n: usize,
+    what: &'static str,
+) -> Result<&'a mut [T], CallError> {
     if n == 0 {
         Ok(&mut [])
     } else if ptr.is_null() {
-        Err(format!("{what} is a null pointer"))
+        Err(CallError::NullPointer(what))
     } else {
         // SAFETY: non-null and, by the caller's contract, `n` elements long.
         Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
@@ -254,7 +259,7 @@ pub unsafe fn set_debug_logging<M: CoSimModel>(
             let raw = slice(categories, n, "categories")?;
             let mut names = Vec::with_capacity(n);
             for &p in raw {
-                names.push(string(p).ok_or("a category name is a null pointer")?);
+                names.push(string(p).ok_or(CallError::NullPointer("a category name"))?);
             }
             let names: Vec<&str> = names.iter().map(String::as_str).collect();
             inst.set_debug_logging(on != 0, &names)
@@ -311,9 +316,9 @@ pub unsafe fn transition<M: CoSimModel>(c: Fmi2Component, which: Transition) -> 
             Transition::ExitInitializationMode => inst.exit_initialization_mode(),
             Transition::Terminate => inst.terminate(),
             Transition::Reset => inst.reset(),
-            Transition::CancelStep => {
-                Err("doStep never runs asynchronously, so there is nothing to cancel".into())
-            }
+            Transition::CancelStep => Err(CallError::Unsupported(
+                "doStep never runs asynchronously, so there is nothing to cancel",
+            )),
         })
     }
 }
@@ -418,7 +423,7 @@ pub unsafe fn strings<M: CoSimModel>(c: Fmi2Component, call: &str, nvr: usize) -
             if nvr == 0 {
                 Ok(Status::Ok)
             } else {
-                Err("this FMU has no String variables".into())
+                Err(CallError::Unsupported("this FMU has no String variables"))
             }
         })
     }
@@ -428,9 +433,13 @@ pub unsafe fn strings<M: CoSimModel>(c: Fmi2Component, call: &str, nvr: usize) -
 ///
 /// # Safety
 /// `c` as for [`guard`].
-pub unsafe fn unsupported<M: CoSimModel>(c: Fmi2Component, call: &str, why: &str) -> RawStatus {
+pub unsafe fn unsupported<M: CoSimModel>(
+    c: Fmi2Component,
+    call: &str,
+    why: &'static str,
+) -> RawStatus {
     // SAFETY: forwarded contract.
-    unsafe { guard::<M>(c, call, |_| Err(why.to_string())) }
+    unsafe { guard::<M>(c, call, |_| Err(CallError::Unsupported(why))) }
 }
 
 /// # Safety
@@ -454,7 +463,7 @@ pub unsafe fn get_status<M: CoSimModel, T>(
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, call, |inst| {
-            let out = value.as_mut().ok_or("value is a null pointer")?;
+            let out = value.as_mut().ok_or(CallError::NullPointer("value"))?;
             match answer(inst, kind) {
                 Some(v) => {
                     *out = v;
@@ -492,7 +501,7 @@ pub unsafe fn get_fmu_state<M: CoSimModel>(
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, "fmi2GetFMUstate", |inst| {
-            let slot = state.as_mut().ok_or("FMUstate is a null pointer")?;
+            let slot = state.as_mut().ok_or(CallError::NullPointer("FMUstate"))?;
             inst.may_get_fmu_state()?;
             let snap = inst.to_snapshot();
             if let Some(existing) = (*slot as *mut Snapshot<M>).as_mut() {
@@ -516,7 +525,7 @@ pub unsafe fn set_fmu_state<M: CoSimModel>(
         guard::<M>(c, "fmi2SetFMUstate", |inst| {
             let snap = (state as *const Snapshot<M>)
                 .as_ref()
-                .ok_or("FMUstate is a null pointer")?;
+                .ok_or(CallError::NullPointer("FMUstate"))?;
             inst.restore(snap)
         })
     }
@@ -554,8 +563,8 @@ pub unsafe fn serialized_size<M: CoSimModel>(
         guard::<M>(c, "fmi2SerializedFMUstateSize", |_| {
             let snap = (state as *const Snapshot<M>)
                 .as_ref()
-                .ok_or("FMUstate is a null pointer")?;
-            let out = size.as_mut().ok_or("size is a null pointer")?;
+                .ok_or(CallError::NullPointer("FMUstate"))?;
+            let out = size.as_mut().ok_or(CallError::NullPointer("size"))?;
             *out = Instance::serialize(snap)?.len();
             Ok(Status::Ok)
         })
@@ -575,13 +584,13 @@ pub unsafe fn serialize<M: CoSimModel>(
         guard::<M>(c, "fmi2SerializeFMUstate", |_| {
             let snap = (state as *const Snapshot<M>)
                 .as_ref()
-                .ok_or("FMUstate is a null pointer")?;
+                .ok_or(CallError::NullPointer("FMUstate"))?;
             let data = Instance::serialize(snap)?;
             if data.len() > size {
-                return Err(format!(
-                    "the buffer holds {size} bytes, the state needs {}",
-                    data.len()
-                ));
+                return Err(CallError::BufferTooSmall {
+                    size,
+                    needed: data.len(),
+                });
             }
             slice_mut(bytes, data.len(), "serializedState")?.copy_from_slice(&data);
             Ok(Status::Ok)
@@ -601,7 +610,7 @@ pub unsafe fn deserialize<M: CoSimModel>(
     unsafe {
         guard::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
             let data = slice(bytes, size, "serializedState")?;
-            let slot = state.as_mut().ok_or("FMUstate is a null pointer")?;
+            let slot = state.as_mut().ok_or(CallError::NullPointer("FMUstate"))?;
             let snap = inst.deserialize(data)?;
             if let Some(existing) = (*slot as *mut Snapshot<M>).as_mut() {
                 *existing = snap;

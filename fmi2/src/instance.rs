@@ -6,6 +6,7 @@
 //! getters, fmi2SetDebugLogging, the FMU state functions (get, set, free,
 //! serialize), fmi2Reset and fmi2FreeInstance are accepted.
 
+use crate::error::{CallError, CallResult};
 use crate::model::{CoSimModel, Definition, Experiment, LOG_CATEGORIES, Log};
 use crate::table::{SetPhase, Values, VarType};
 use fmi2_schema::Causality;
@@ -14,17 +15,7 @@ use serde::{Deserialize, Serialize};
 /// The status values of the standard (fmi2Status).
 pub use fmi2_sys::Status;
 
-/// The states of the FMI 2.0 co-simulation state machine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum State {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    Terminated,
-    Error,
-}
-
-pub type CallResult = Result<Status, String>;
+pub use crate::state::State;
 
 /// A message for the logger: status, category, text.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,11 +53,14 @@ pub struct Instance<M: CoSimModel> {
     outbox: Vec<Message>,
 }
 
-fn expect_state(call: &str, state: State, allowed: &[State]) -> Result<(), String> {
+fn expect_state(call: &str, state: State, allowed: &[State]) -> Result<(), CallError> {
     if allowed.contains(&state) {
         Ok(())
     } else {
-        Err(format!("{call} is not allowed in state {state:?}"))
+        Err(CallError::NotAllowed {
+            call: call.to_string(),
+            state,
+        })
     }
 }
 
@@ -133,10 +127,10 @@ impl<M: CoSimModel> Instance<M> {
                 .position(|(c, _)| c == name)
                 .ok_or_else(|| {
                     let known: Vec<_> = LOG_CATEGORIES.iter().map(|(c, _)| *c).collect();
-                    format!(
-                        "unknown log category '{name}' (known: {})",
-                        known.join(", ")
-                    )
+                    CallError::UnknownCategory {
+                        name: name.to_string(),
+                        known: known.join(", "),
+                    }
                 })?;
             self.categories[i] = on;
         }
@@ -151,19 +145,17 @@ impl<M: CoSimModel> Instance<M> {
     ) -> CallResult {
         expect_state("fmi2SetupExperiment", self.state, &[State::Instantiated])?;
         if !start.is_finite() {
-            return Err(format!("startTime = {start} must be finite"));
+            return Err(CallError::StartTime(start));
         }
         if let Some(tol) = tolerance
             && !(tol.is_finite() && tol > 0.0)
         {
-            return Err(format!("tolerance = {tol} must be a positive number"));
+            return Err(CallError::Tolerance(tol));
         }
         if let Some(stop) = stop
             && !(stop.is_finite() && stop >= start)
         {
-            return Err(format!(
-                "stopTime = {stop} must be finite and >= startTime = {start}"
-            ));
+            return Err(CallError::StopTime { start, stop });
         }
         self.experiment = Experiment {
             start_time: start,
@@ -174,9 +166,9 @@ impl<M: CoSimModel> Instance<M> {
         Ok(Status::Ok)
     }
 
-    fn rebuild_model(&mut self) -> Result<(), String> {
+    fn rebuild_model(&mut self) -> Result<(), CallError> {
         let model = M::initialize(&self.def.vars, &self.values, &self.experiment)
-            .map_err(|e| format!("bad parameters: {e}"))?;
+            .map_err(CallError::Parameters)?;
         model.outputs(&self.def.vars, &mut self.values);
         self.model = Some(model);
         self.dirty = false;
@@ -261,20 +253,24 @@ impl<M: CoSimModel> Instance<M> {
             State::Instantiated => SetPhase::Instantiated,
             State::InitializationMode => SetPhase::Initialization,
             State::StepComplete => SetPhase::Stepping,
-            other => return Err(format!("{call} is not allowed in state {other:?}")),
+            state => {
+                return Err(CallError::NotAllowed {
+                    call: call.to_string(),
+                    state,
+                });
+            }
         };
         // Check everything first, so a rejected call changes nothing.
         for (i, &vr) in vrs.iter().enumerate() {
             let var = self.variable(vr, ty)?;
             if !var.settable(phase) {
-                return Err(format!(
-                    "{} ({} {}, {}) cannot be set in state {:?}",
-                    var.name,
-                    var.causality,
-                    var.variability,
-                    ty.name(),
-                    self.state
-                ));
+                return Err(CallError::NotSettable {
+                    name: var.name.clone(),
+                    causality: var.causality,
+                    variability: var.variability,
+                    ty,
+                    state: self.state,
+                });
             }
             var.check(value(i))?;
         }
@@ -295,19 +291,15 @@ impl<M: CoSimModel> Instance<M> {
         Ok(Status::Ok)
     }
 
-    fn variable(&self, vr: u32, ty: VarType) -> Result<&'static crate::table::Variable, String> {
-        let var = self
-            .def
-            .table
-            .get(vr)
-            .ok_or_else(|| format!("unknown value reference {vr}"))?;
+    fn variable(&self, vr: u32, ty: VarType) -> Result<&'static crate::table::Variable, CallError> {
+        let var = self.def.table.get(vr).ok_or(CallError::UnknownVr(vr))?;
         if var.ty != ty {
-            return Err(format!(
-                "{} (value reference {vr}) is {}, not {}",
-                var.name,
-                var.ty.name(),
-                ty.name()
-            ));
+            return Err(CallError::WrongType {
+                name: var.name.clone(),
+                vr,
+                actual: var.ty,
+                asked: ty,
+            });
         }
         Ok(var)
     }
@@ -315,24 +307,18 @@ impl<M: CoSimModel> Instance<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
         expect_state("fmi2DoStep", self.state, &[State::StepComplete])?;
         if !(h.is_finite() && h > 0.0) {
-            return Err(format!("communicationStepSize = {h} must be > 0"));
+            return Err(CallError::StepSize(h));
         }
         if !same_time(t, self.time) {
-            return Err(format!(
-                "currentCommunicationPoint = {t} does not match the FMU's time {}",
-                self.time
-            ));
+            return Err(CallError::CommunicationPoint { t, time: self.time });
         }
         if let Some(stop) = self.experiment.stop_time
             && t + h > stop
             && !same_time(t + h, stop)
         {
-            return Err(format!("the step to {} goes past stopTime = {stop}", t + h));
+            return Err(CallError::PastStop { end: t + h, stop });
         }
-        let model = self
-            .model
-            .as_mut()
-            .ok_or("no model: initialization did not run")?;
+        let model = self.model.as_mut().ok_or(CallError::NoModel)?;
         let mut log = Log::default();
         let result = model.do_step(&self.def.vars, &mut self.values, t, h, &mut log);
         for text in log.events {
@@ -350,17 +336,22 @@ impl<M: CoSimModel> Instance<M> {
                 text,
             });
         }
-        result.map_err(|e| format!("step from t = {t} failed: {e}"))?;
+        result.map_err(|source| CallError::Step { t, source })?;
         if let Some(vr) = self
             .def
             .outputs
             .iter()
             .find(|vr| !self.values[**vr].is_finite())
         {
-            return Err(format!(
-                "step from t = {t} diverged: output {} is not finite",
-                self.def.table.get(vr.0).map_or("?", |v| v.name.as_str())
-            ));
+            return Err(CallError::NotFinite {
+                t,
+                name: self
+                    .def
+                    .table
+                    .get(vr.0)
+                    .map_or("?", |v| v.name.as_str())
+                    .to_string(),
+            });
         }
         self.time = t + h;
         Ok(if warned { Status::Warning } else { Status::Ok })
@@ -403,7 +394,7 @@ impl<M: CoSimModel> Instance<M> {
 
     pub fn restore(&mut self, snap: &Snapshot<M>) -> CallResult {
         if snap.guid != self.def.guid || snap.values.0.len() != self.values.0.len() {
-            return Err("the FMU state belongs to another model".into());
+            return Err(CallError::ForeignState);
         }
         self.state = snap.state;
         self.values = snap.values.clone();
@@ -414,15 +405,14 @@ impl<M: CoSimModel> Instance<M> {
         Ok(Status::Ok)
     }
 
-    pub fn serialize(snap: &Snapshot<M>) -> Result<Vec<u8>, String> {
-        postcard::to_allocvec(snap).map_err(|e| format!("cannot serialize the FMU state: {e}"))
+    pub fn serialize(snap: &Snapshot<M>) -> Result<Vec<u8>, CallError> {
+        postcard::to_allocvec(snap).map_err(CallError::Serialize)
     }
 
-    pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, String> {
-        let snap: Snapshot<M> = postcard::from_bytes(bytes)
-            .map_err(|e| format!("not a serialized state of this FMU: {e}"))?;
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, CallError> {
+        let snap: Snapshot<M> = postcard::from_bytes(bytes).map_err(CallError::Deserialize)?;
         if snap.guid != self.def.guid {
-            return Err("the serialized state belongs to another model".into());
+            return Err(CallError::ForeignSerializedState);
         }
         Ok(snap)
     }

@@ -5,10 +5,13 @@
 //! modelDescription, the GUID, the state machine and the C ABI.
 
 pub mod abi;
+pub mod error;
 pub mod instance;
 pub mod model;
+mod state;
 pub mod table;
 
+pub use error::{CallError, CallResult, ModelError, RangeError};
 pub use instance::{Instance, State, Status};
 pub use model::{CoSimModel, Definition, Experiment, Log, ModelInfo};
 pub use table::{Values, VarType, Variable, VariableTable, Vr};

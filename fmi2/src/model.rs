@@ -1,6 +1,7 @@
 //! What a model implements, and the description the layer derives from it.
 //! A model never sees FMI types: it reads and writes [`Values`] by [`Vr`].
 
+use crate::error::ModelError;
 use crate::table::{Values, VariableTable, base_unit};
 use fmi2_schema::{
     Category, CoSimulation, DefaultExperiment, LogCategories, ModelDescription, ModelStructure,
@@ -85,7 +86,7 @@ pub trait CoSimModel: Clone + Send + Serialize + DeserializeOwned + 'static {
         vars: &Self::Vars,
         values: &Values,
         experiment: &Experiment,
-    ) -> Result<Self, String>;
+    ) -> Result<Self, ModelError>;
 
     /// Write the outputs for the current state.
     fn outputs(&self, vars: &Self::Vars, values: &mut Values);
@@ -99,7 +100,7 @@ pub trait CoSimModel: Clone + Send + Serialize + DeserializeOwned + 'static {
         time: f64,
         step: f64,
         log: &mut Log,
-    ) -> Result<(), String>;
+    ) -> Result<(), ModelError>;
 }
 
 /// Everything derived once from a model type: its table, value references,

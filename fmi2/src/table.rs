@@ -4,6 +4,7 @@
 //! its index in the table, so getters and setters are plain array accesses and
 //! the modelDescription.xml is generated from the same table.
 
+use crate::error::RangeError;
 pub use fmi2_schema::VarType;
 use fmi2_schema::{
     BaseUnit, BooleanType, Causality, Initial, IntegerType, RealType, ScalarVariable, Variability,
@@ -149,26 +150,33 @@ impl Variable {
         }
     }
 
-    /// Check a value against type, finiteness and bounds; the message names the variable.
-    pub fn check(&self, value: f64) -> Result<(), String> {
+    /// Check a value against type, finiteness and bounds; the error names
+    /// the variable.
+    pub fn check(&self, value: f64) -> Result<(), RangeError> {
+        let name = || self.name.clone();
         if !value.is_finite() {
-            return Err(format!("{} = {value}: the value must be finite", self.name));
+            return Err(RangeError::NotFinite {
+                name: name(),
+                value,
+            });
         }
         if let Some(min) = self.min
             && value < min
         {
-            return Err(format!(
-                "{} = {value} is below its minimum {min}",
-                self.name
-            ));
+            return Err(RangeError::Below {
+                name: name(),
+                value,
+                min,
+            });
         }
         if let Some(max) = self.max
             && value > max
         {
-            return Err(format!(
-                "{} = {value} is above its maximum {max}",
-                self.name
-            ));
+            return Err(RangeError::Above {
+                name: name(),
+                value,
+                max,
+            });
         }
         Ok(())
     }
@@ -396,12 +404,11 @@ mod tests {
     fn check_names_the_variable_and_the_bound() {
         let v = Variable::param("mass", 1.0, "kg", "").min(1.0);
         assert!(v.check(2.0).is_ok());
-        assert!(
-            v.check(-5.0)
-                .unwrap_err()
-                .contains("mass = -5 is below its minimum 1")
+        assert_eq!(
+            v.check(-5.0).unwrap_err().to_string(),
+            "mass = -5 is below its minimum 1"
         );
-        assert!(v.check(f64::NAN).unwrap_err().contains("mass"));
+        assert!(v.check(f64::NAN).unwrap_err().to_string().contains("mass"));
     }
 
     #[test]

@@ -24,7 +24,9 @@ use fmi2::abi::sys::{
     CallbackFunctions, CallbackLogger as LoggerFn, Component as Fmi2Component,
     FmuState as Fmi2FmuState,
 };
-use fmi2::{CoSimModel, Experiment, Log, ModelInfo, Values, Variable, VariableTable, Vr};
+use fmi2::{
+    CoSimModel, Experiment, Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr,
+};
 use fmi2_schema::Variability;
 use serde::{Deserialize, Serialize};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
@@ -85,7 +87,7 @@ impl CoSimModel for Oscillator {
         }
     }
 
-    fn initialize(v: &OscVars, values: &Values, _: &Experiment) -> Result<Self, String> {
+    fn initialize(v: &OscVars, values: &Values, _: &Experiment) -> Result<Self, ModelError> {
         Ok(Oscillator {
             mass: values[v.mass],
             stiffness: values[v.stiffness],
@@ -106,7 +108,7 @@ impl CoSimModel for Oscillator {
         _time: f64,
         step: f64,
         log: &mut Log,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         if values.bool(v.explode) {
             panic!("the oscillator was told to explode");
         }

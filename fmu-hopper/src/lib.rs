@@ -26,7 +26,7 @@
 //! estimates [E] to be checked against the 1910 operator's manual.
 
 use element::{AxleDefaults, Defaults, Element, Param, Physics, declare_outputs, declare_params};
-use fmi2::{Log, ModelInfo, Values, Variable, VariableTable, Vr};
+use fmi2::{Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr};
 use mechanics::math::{Mat3, Vec3};
 use mechanics::{Chassis, ChassisParams, Ground, Inputs, Tire};
 use serde::{Deserialize, Serialize};
@@ -269,7 +269,7 @@ impl Physics for Hopper {
         v: &HopperVars,
         values: &Values,
         chassis: &mut ChassisParams,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ModelError> {
         let [x, y, z, l, w, h] = v.tank.map(|vr| values[vr]);
         let hopper = Hopper {
             empty_mass: chassis.mass,
@@ -284,10 +284,11 @@ impl Physics for Hopper {
             told_empty: false,
         };
         if hopper.product > hopper.tank.capacity {
-            return Err(format!(
-                "product_mass0 = {} kg is more than the tank holds (product_capacity = {} kg)",
-                hopper.product, hopper.tank.capacity
-            ));
+            return Err(HopperError::Overfull {
+                product: hopper.product,
+                capacity: hopper.tank.capacity,
+            }
+            .into());
         }
         (chassis.mass, chassis.inertia, chassis.com) = hopper.mass_properties();
         chassis.ground_contact = !values.bool(v.carried);
@@ -302,7 +303,7 @@ impl Physics for Hopper {
         _inputs: &mut Inputs,
         step: f64,
         log: &mut Log,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         let outflow = values[v.seed_outflow].max(0.0);
         if self.product > 0.0 {
             self.product = (self.product - outflow * step).max(0.0);
@@ -330,6 +331,15 @@ impl Physics for Hopper {
         values[product] = self.product;
         values[total] = self.empty_mass + self.product;
     }
+}
+
+/// Hopper parameters it cannot run with.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HopperError {
+    #[error(
+        "product_mass0 = {product} kg is more than the tank holds (product_capacity = {capacity} kg)"
+    )]
+    Overfull { product: f64, capacity: f64 },
 }
 
 pub type HopperModel = Element<Hopper>;

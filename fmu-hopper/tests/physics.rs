@@ -107,5 +107,12 @@ fn more_product_than_the_tank_holds_is_rejected_by_name() {
     let err = Harness::<Hopper>::new(definition(), &[("product_mass0", 20_000.0)])
         .err()
         .unwrap();
-    assert!(err.contains("product_mass0") && err.contains("product_capacity"));
+    // the hopper's own error, with the numbers
+    let overfull = err.downcast_ref::<fmu_hopper::HopperError>();
+    assert!(
+        matches!(overfull, Some(fmu_hopper::HopperError::Overfull { product, .. }) if *product == 20_000.0),
+        "{err:?}"
+    );
+    let msg = err.to_string();
+    assert!(msg.contains("product_mass0") && msg.contains("product_capacity"));
 }

@@ -56,7 +56,7 @@
 //! | `D_hf.pz`, `D_hr.px` | -0.2, -1.5 | [E] |
 
 use element::{AxleDefaults, Defaults, Element, Param, Physics, declare_outputs, declare_params};
-use fmi2::{Log, ModelInfo, Values, Variable, VariableTable, Vr};
+use fmi2::{Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr};
 use mechanics::math::Vec3;
 use mechanics::{Chassis, ChassisParams, Ground, Inputs, Kinematics, Tire, Wrench};
 use serde::{Deserialize, Serialize};
@@ -326,7 +326,7 @@ impl Physics for Seeder {
         v: &SeederVars,
         values: &Values,
         chassis: &mut ChassisParams,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ModelError> {
         let [a, b, c, texture] = v.draft.map(|vr| values[vr]);
         let [lateral_coefficient, lateral_ratio] = v.lateral.map(|vr| values[vr]);
         let [x, y, depth] = v.opener.map(|vr| values[vr]);
@@ -359,7 +359,7 @@ impl Physics for Seeder {
         _inputs: &mut Inputs,
         _step: f64,
         _log: &mut Log,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         self.lowered = values.bool(v.lowered);
         Ok(())
     }

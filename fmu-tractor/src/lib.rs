@@ -11,7 +11,7 @@
 //! 8345R spec sheet / Nebraska test.
 
 use element::{AxleDefaults, Defaults, Element, Physics};
-use fmi2::{Log, ModelInfo, Values, Variable, VariableTable, Vr};
+use fmi2::{Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr};
 use mechanics::math::{Matrix4, Vec3, Vector4};
 use mechanics::{Chassis, ChassisParams, Ground, Inputs, SpinMap, Tire};
 use serde::{Deserialize, Serialize};
@@ -32,6 +32,13 @@ pub struct TractorVars {
     drivetrain_inertia: Vr,
     drive_force: Vr,
     drive_power: Vr,
+}
+
+/// Tractor parameters it cannot run with.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TractorError {
+    #[error("axle_f.x - axle_r.x = {0} m: the front axle must be ahead of the rear")]
+    Wheelbase(f64),
 }
 
 /// The tractor's own state: the governor.
@@ -235,13 +242,11 @@ impl Physics for Tractor {
         v: &TractorVars,
         values: &Values,
         chassis: &mut ChassisParams,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ModelError> {
         let [fl, _, rl, _] = &chassis.wheels;
         let wheelbase = fl.position.x - rl.position.x;
         if wheelbase <= 0.1 {
-            return Err(format!(
-                "axle_f.x - axle_r.x = {wheelbase} m: the front axle must be ahead of the rear"
-            ));
+            return Err(TractorError::Wheelbase(wheelbase).into());
         }
         // Spin coordinates q = (rear carrier, rear differential, front differential, unused):
         // rear wheels spin at q0 +- q1, front wheels at i q0 +- q2 with the MFWD
@@ -287,7 +292,7 @@ impl Physics for Tractor {
         inputs: &mut Inputs,
         step: f64,
         _log: &mut Log,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         // Ackermann: each front wheel points at the turn centre on the rear-axle line.
         let steer = values[v.steer];
         let t = steer.tan();

@@ -175,10 +175,39 @@ pub struct Chassis {
     contact: Option<(Contact, [f64; WHEELS])>,
 }
 
+/// Parameters a chassis cannot be built from, or a step it cannot take.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ChassisError {
+    #[error("mass = {0} must be positive")]
+    Mass(f64),
+    #[error("the inertia tensor must be symmetric positive definite")]
+    Inertia,
+    #[error("the inertia tensor became singular")]
+    SingularInertia,
+    #[error("the wheel-spin mass matrix is singular (a spin coordinate has no inertia)")]
+    SpinMass,
+    /// Wheel `0` (numbered from 1) has a tire parameter that is not positive.
+    #[error("wheel[{0}]: tire parameters must be positive")]
+    Tire(usize),
+    #[error("the internal step must be positive")]
+    MaxStep,
+    #[error(
+        "a step of {h} s takes {n} internal steps of max_step = {max_step} s; the limit is {limit} per step"
+    )]
+    TooManySubsteps {
+        h: f64,
+        n: usize,
+        max_step: f64,
+        limit: usize,
+    },
+    #[error("the body state is no longer finite (diverged)")]
+    Diverged,
+}
+
 impl Chassis {
-    pub fn new(params: ChassisParams) -> Result<Self, String> {
+    pub fn new(params: ChassisParams) -> Result<Self, ChassisError> {
         if !is_positive(params.mass) {
-            return Err(format!("mass = {} must be positive", params.mass));
+            return Err(ChassisError::Mass(params.mass));
         }
         let inertia_inv = params
             .inertia
@@ -190,16 +219,14 @@ impl Chassis {
                     .iter()
                     .all(|&e| e > 0.0)
             })
-            .ok_or("the inertia tensor must be symmetric positive definite")?;
+            .ok_or(ChassisError::Inertia)?;
         let m = Matrix4::from_diagonal(&params.spin.inertia)
             + params.spin.g.transpose()
                 * Matrix4::from_diagonal(&Vector4::from_fn(|i, _| {
                     params.wheels[i].tire.spin_inertia
                 }))
                 * params.spin.g;
-        let spin_mass_inv = m
-            .try_inverse()
-            .ok_or("the wheel-spin mass matrix is singular (a spin coordinate has no inertia)")?;
+        let spin_mass_inv = m.try_inverse().ok_or(ChassisError::SpinMass)?;
         for (i, w) in params.wheels.iter().enumerate() {
             let t = &w.tire;
             let positive = [
@@ -212,14 +239,11 @@ impl Chassis {
                 t.relaxation_lat,
             ];
             if !positive.iter().all(|v| is_positive(*v)) || t.damping < 0.0 {
-                return Err(format!(
-                    "wheel[{}]: tire parameters must be positive",
-                    i + 1
-                ));
+                return Err(ChassisError::Tire(i + 1));
             }
         }
         if !is_positive(params.max_step) {
-            return Err("the internal step must be positive".into());
+            return Err(ChassisError::MaxStep);
         }
         let mut y = State::zeros();
         y[QUAT] = 1.0;
@@ -334,10 +358,8 @@ impl Chassis {
         mass: f64,
         inertia: Mat3,
         com: Vec3,
-    ) -> Result<(), String> {
-        let inertia_inv = inertia
-            .try_inverse()
-            .ok_or("the inertia tensor became singular")?;
+    ) -> Result<(), ChassisError> {
+        let inertia_inv = inertia.try_inverse().ok_or(ChassisError::SingularInertia)?;
         let kin = self.kinematics();
         let shift = kin.rotation * (com - self.params.com);
         let new_pos = kin.position + shift;
@@ -384,13 +406,15 @@ impl Chassis {
         h: f64,
         inputs: &Inputs,
         extra: impl Fn(&Kinematics) -> Wrench,
-    ) -> Result<(), String> {
+    ) -> Result<(), ChassisError> {
         let n = substeps(h, self.params.max_step);
         if n > MAX_SUBSTEPS {
-            return Err(format!(
-                "a step of {h} s takes {n} internal steps of max_step = {} s; the limit is {MAX_SUBSTEPS} per step",
-                self.params.max_step
-            ));
+            return Err(ChassisError::TooManySubsteps {
+                h,
+                n,
+                max_step: self.params.max_step,
+                limit: MAX_SUBSTEPS,
+            });
         }
         let dt = h / n as f64;
         let steer = steer_trig(inputs);
@@ -409,7 +433,7 @@ impl Chassis {
             self.normalize();
         }
         if self.y.iter().any(|v| !v.is_finite()) {
-            return Err("the body state is no longer finite (diverged)".into());
+            return Err(ChassisError::Diverged);
         }
         self.refresh_outputs(inputs);
         let (roll, pitch, wrapped) = self.kinematics().rotation.euler_angles();

@@ -11,7 +11,9 @@ pub mod integrator;
 pub mod math;
 pub mod tire;
 
-pub use chassis::{Chassis, ChassisParams, Inputs, Kinematics, SpinMap, WheelSpec, Wrench};
+pub use chassis::{
+    Chassis, ChassisError, ChassisParams, Inputs, Kinematics, SpinMap, WheelSpec, Wrench,
+};
 pub use ground::Ground;
 pub use tire::{Tire, TireForces};
 

@@ -4,7 +4,9 @@
 use approx::assert_relative_eq;
 use mechanics::chassis::WHEELS;
 use mechanics::math::{Mat3, Vec3};
-use mechanics::{Chassis, ChassisParams, Ground, Inputs, SpinMap, Tire, WheelSpec, Wrench};
+use mechanics::{
+    Chassis, ChassisError, ChassisParams, Ground, Inputs, SpinMap, Tire, WheelSpec, Wrench,
+};
 
 fn box_body(ground_contact: bool, damping: f64) -> ChassisParams {
     let tire = Tire {
@@ -171,7 +173,11 @@ fn a_step_too_large_to_integrate_is_refused_not_run() {
     let err = c
         .step(1e6, &Inputs::default(), |_| Wrench::default())
         .unwrap_err();
-    assert!(err.contains("max_step"), "{err}");
+    assert!(
+        matches!(err, ChassisError::TooManySubsteps { n, .. } if n == 1_000_000_000),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("max_step"), "{err}");
 }
 
 #[test]
