@@ -5,6 +5,8 @@
 //! variables of DESIGN.md (pose, body outputs, both hinge ports, four wheels,
 //! ground, tires), builds the chassis from them, and runs the step.
 
+#![forbid(unsafe_code)]
+
 mod common;
 #[cfg(feature = "testing")]
 pub mod testing;

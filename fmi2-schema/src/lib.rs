@@ -6,6 +6,8 @@
 //! [`ModelDescription::from_xml`]. Only the co-simulation part of the standard
 //! is typed in full; model-exchange elements are tolerated on reading.
 
+#![forbid(unsafe_code)]
+
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;

@@ -4,6 +4,7 @@
 //! [`export_fmu!`] once; this crate supplies the variable table, the
 //! modelDescription, the GUID, the state machine and the C ABI.
 
+#[allow(unsafe_code)]
 pub mod abi;
 pub mod error;
 pub mod instance;

@@ -18,6 +18,9 @@
 //!
 //! `unsafe` appears only in the small wrapper layer ([`Fmu`] and friends), so
 //! every test reads as safe code.
+
+// These tests call the exported C functions as a host does.
+#![allow(unsafe_code)]
 #![cfg(not(all(target_arch = "aarch64", target_vendor = "apple")))]
 
 use fmi2::abi::sys::{

@@ -25,6 +25,8 @@
 //! fertiliser, so 13862 kg of product); geometry, inertia and tires are
 //! estimates [E] to be checked against the 1910 operator's manual.
 
+#![forbid(unsafe_code)]
+
 use element::{AxleDefaults, Defaults, Element, Param, Physics, declare_outputs, declare_params};
 use fmi2::{Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr};
 use mechanics::math::{Mat3, Vec3};

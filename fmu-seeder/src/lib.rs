@@ -55,6 +55,8 @@
 //! | `h_cg` | 0.7 | [E] |
 //! | `D_hf.pz`, `D_hr.px` | -0.2, -1.5 | [E] |
 
+#![forbid(unsafe_code)]
+
 use element::{AxleDefaults, Defaults, Element, Param, Physics, declare_outputs, declare_params};
 use fmi2::{Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr};
 use mechanics::math::Vec3;

@@ -10,6 +10,8 @@
 //! inertia, wheelbase, track and hitch positions are to be checked against the
 //! 8345R spec sheet / Nebraska test.
 
+#![forbid(unsafe_code)]
+
 use element::{AxleDefaults, Defaults, Element, Physics};
 use fmi2::{Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr};
 use mechanics::math::{Matrix4, Vec3, Vector4};

@@ -86,3 +86,40 @@ fn the_elements_follow_each_other_in_layout_chain_order() {
         "the hopper did not empty"
     );
 }
+
+#[test]
+fn an_fmu_packaged_before_its_sources_changed_is_refused() {
+    // The guard every FMU test goes through (fmus::fmu_path): an FMU older
+    // than a file its `.inputs` list names is stale, and so is one without
+    // the list. Mtimes are set explicitly, so the order is certain.
+    use std::fs::{File, FileTimes};
+    use std::time::{Duration, SystemTime};
+    let dir = tempfile::tempdir().unwrap();
+    let (fmu, source) = (dir.path().join("x.fmu"), dir.path().join("lib.rs"));
+    let at = |path: &std::path::Path, secs: u64| {
+        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(secs);
+        File::options()
+            .write(true)
+            .open(path)
+            .unwrap()
+            .set_times(FileTimes::new().set_modified(t))
+            .unwrap();
+    };
+    std::fs::write(&fmu, b"zip").unwrap();
+    std::fs::write(&source, b"fn main() {}").unwrap();
+    let why = fmus::packaged_from_current_sources(&fmu, dir.path()).unwrap_err();
+    assert!(why.contains("no list of its sources"), "{why}");
+    std::fs::write(dir.path().join("x.inputs"), "lib.rs\n").unwrap();
+    at(&source, 2_000_000_000);
+    at(&fmu, 1_000_000_000);
+    let why = fmus::packaged_from_current_sources(&fmu, dir.path()).unwrap_err();
+    assert!(why.contains("lib.rs"), "{why}");
+    at(&fmu, 2_000_000_001);
+    assert_eq!(
+        fmus::packaged_from_current_sources(&fmu, dir.path()),
+        Ok(())
+    );
+    // a listed source that is gone counts as changed
+    std::fs::remove_file(&source).unwrap();
+    assert!(fmus::packaged_from_current_sources(&fmu, dir.path()).is_err());
+}

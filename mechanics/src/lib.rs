@@ -5,6 +5,8 @@
 //! - [`chassis`]: a 6-DOF rigid body on its wheels, with wheel-spin coordinates;
 //! - [`integrator`]: the fixed-step RK4 used inside doStep.
 
+#![forbid(unsafe_code)]
+
 pub mod chassis;
 pub mod ground;
 pub mod integrator;

@@ -6,23 +6,20 @@ issue (a constant force at D_hf, and a prescribed velocity through a stiff
 spring-damper hitch).
 """
 
-from pathlib import Path
 import shutil
 
 import numpy as np
-import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-ROOT = Path(__file__).resolve().parents[2]
+from conftest import fmu_file
+
 GRAVITY = 9.81
 
 
 def fmu_archive(identifier):
-    path = ROOT / "target" / "fmu" / f"{identifier}.fmu"
-    if not path.exists():
-        pytest.fail(f"{path} is missing: run `cargo xtask package`")
-    return str(path)
+    """target/fmu/<identifier>.fmu, packaged from the current sources."""
+    return str(fmu_file(identifier))
 
 
 class Slave:

@@ -14,12 +14,36 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmu"
 
 
+def stale_inputs(path: pathlib.Path) -> list[str]:
+    """The sources of the FMU at `path` (listed in <id>.inputs by
+    `cargo xtask package`, relative to the workspace root) that changed
+    after it was packaged or are gone; the list itself if it is missing."""
+    inputs = path.with_suffix(".inputs")
+    if not inputs.is_file():
+        return [inputs.name]
+    packaged = path.stat().st_mtime
+    stale = []
+    for line in inputs.read_text().splitlines():
+        source = ROOT / line
+        if line and (not source.is_file() or source.stat().st_mtime > packaged):
+            stale.append(line)
+    return stale
+
+
 def fmu_file(name: str) -> pathlib.Path:
-    """target/fmu/<name>.fmu, or a test failure that says how to build it."""
+    """target/fmu/<name>.fmu, packaged from the current sources, or a test
+    failure that says how to build it."""
     path = FMU_DIR / f"{name}.fmu"
     if not path.is_file():
         pytest.fail(
             f"{path} does not exist: run `cargo xtask package` in {ROOT} first",
+            pytrace=False,
+        )
+    stale = stale_inputs(path)
+    if stale:
+        pytest.fail(
+            f"{path} was packaged before its sources changed ({', '.join(stale[:5])}): "
+            f"run `cargo xtask package` in {ROOT} first",
             pytrace=False,
         )
     return path

@@ -1,21 +1,33 @@
 //! `cargo xtask <task>`:
 //!
-//! - `package`: build the FMU crates and write `target/fmu/<id>.fmu` (and the
-//!   generated `modelDescription/<id>.xml`, committed, checked by a test);
+//! - `package`: build the FMU crates and write `target/fmu/<id>.fmu`, and
+//!   regenerate the committed `modelDescription/<id>.xml`;
+//! - `package --check`: the same, but fail (writing nothing into
+//!   `modelDescription/`) when a committed file differs from what the
+//!   variable table generates;
 //! - `demo`: package, then run the default layout (seed 000's unit) with the
 //!   master, writing `results/`;
-//! - `test`: every test: packaging, cargo tests, and the fmpy tests in a
-//!   local Python venv (`.venv`);
+//! - `test`: every test: `package --check`, the cargo tests (against the
+//!   FMUs just packaged) and the fmpy tests in a local Python venv
+//!   (`.venv`);
 //! - `bench`: `master bench` on the default layout, then the master against
 //!   fmpy on the same FMU (`bench/fmpy_compare.py`).
+//!
+//! Next to each `<id>.fmu` packaging writes `<id>.inputs`: the workspace
+//! files the binary was built from (cargo's dep-info of the library, the
+//! manifests and the lock file). The tests that run the FMUs refuse an FMU
+//! older than any of them, so a stale `target/fmu` cannot pass them.
 
+#![forbid(unsafe_code)]
+
+use std::fmt;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-/// The FMUs: (crate, modelIdentifier).
-const FMUS: [(&str, &str); 3] = [
+/// The FMUs: one row each, (crate, modelIdentifier).
+const FMUS: &[(&str, &str)] = &[
     ("fmu-tractor", "tractor"),
     ("fmu-hopper", "hopper"),
     ("fmu-seeder", "seeder"),
@@ -23,25 +35,95 @@ const FMUS: [(&str, &str); 3] = [
 
 const DEFAULT_LAYOUT: &str = "layouts/tractor-hopper-seeder.xml";
 
-type Result<T = ()> = std::result::Result<T, String>;
+/// Why a task failed.
+#[derive(Debug)]
+enum Error {
+    /// A command could not start, or failed.
+    Command {
+        command: String,
+        detail: String,
+    },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    Zip {
+        path: PathBuf,
+        source: zip::result::ZipError,
+    },
+    /// Committed modelDescription files differ from the generated ones.
+    Stale(Vec<PathBuf>),
+    Usage,
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Command { command, detail } => write!(f, "{command}: {detail}"),
+            Error::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            Error::Zip { path, source } => write!(f, "{}: {source}", path.display()),
+            Error::Stale(files) => {
+                let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+                let verb = if names.len() == 1 {
+                    "differs"
+                } else {
+                    "differ"
+                };
+                write!(
+                    f,
+                    "{} {verb} from what the variable tables generate: run `cargo xtask package` \
+                     and commit the result",
+                    names.join(", ")
+                )
+            }
+            Error::Usage => write!(f, "usage: cargo xtask <package [--check]|demo|test|bench>"),
+        }
+    }
+}
+
+impl std::error::Error for Error {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Error::Io { source, .. } => Some(source),
+            Error::Zip { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
+
+type Result<T = ()> = std::result::Result<T, Error>;
+
+fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T> {
+    r.map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
-        .unwrap()
+        .expect("xtask sits in the workspace")
         .to_path_buf()
 }
 
 fn run(cmd: &mut Command) -> Result {
     eprintln!("+ {cmd:?}");
+    let command = format!("{cmd:?}");
     let status = cmd
         .current_dir(root())
         .status()
-        .map_err(|e| format!("{cmd:?}: {e}"))?;
+        .map_err(|e| Error::Command {
+            command: command.clone(),
+            detail: e.to_string(),
+        })?;
     if status.success() {
         Ok(())
     } else {
-        Err(format!("{cmd:?} failed ({status})"))
+        Err(Error::Command {
+            command,
+            detail: format!("failed ({status})"),
+        })
     }
 }
 
@@ -49,64 +131,146 @@ fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
 
-fn available_fmus() -> Vec<(&'static str, &'static str)> {
-    FMUS.iter()
-        .copied()
-        .filter(|(krate, _)| root().join(krate).join("Cargo.toml").exists())
-        .collect()
+/// Whether `package` may rewrite the committed modelDescription files.
+#[derive(Clone, Copy, PartialEq)]
+enum Committed {
+    Regenerate,
+    Check,
 }
 
-fn package() -> Result {
-    let fmus = available_fmus();
+fn package(committed: Committed) -> Result {
     let mut build = cargo();
     build.args(["build", "--release"]);
-    for (krate, _) in &fmus {
+    for (krate, _) in FMUS {
         build.args(["-p", krate]);
     }
     run(&mut build)?;
     let release = root().join("target/release");
     let out_dir = root().join("target/fmu");
-    fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
-    for (krate, id) in &fmus {
-        let describe = release.join(format!("{id}-model-description"));
-        let output = Command::new(&describe)
-            .output()
-            .map_err(|e| format!("{}: {e}", describe.display()))?;
-        if !output.status.success() {
-            return Err(format!("{} failed", describe.display()));
+    io(&out_dir, fs::create_dir_all(&out_dir))?;
+    let mut stale = Vec::new();
+    for (krate, id) in FMUS {
+        let xml = model_description(&release, id)?;
+        let path = root().join(format!("modelDescription/{id}.xml"));
+        if fs::read_to_string(&path).ok().as_deref() != Some(xml.as_str()) {
+            match committed {
+                Committed::Check => stale.push(path),
+                Committed::Regenerate => {
+                    io(&path, fs::write(&path, &xml))?;
+                    eprintln!("updated {} (commit it)", path.display());
+                }
+            }
         }
-        let xml = String::from_utf8(output.stdout).map_err(|e| e.to_string())?;
-        let committed = root().join(format!("modelDescription/{id}.xml"));
-        if fs::read_to_string(&committed).ok().as_deref() != Some(xml.as_str()) {
-            fs::write(&committed, &xml).map_err(|e| e.to_string())?;
-            eprintln!("updated {} (commit it)", committed.display());
-        }
-        let library = release.join(format!("lib{}.so", krate.replace('-', "_")));
-        let binary = fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+        let lib = krate.replace('-', "_");
+        let library = release.join(format!("lib{lib}.so"));
+        let binary = io(&library, fs::read(&library))?;
         let fmu = out_dir.join(format!("{id}.fmu"));
         write_fmu(&fmu, id, &xml, &binary)?;
+        write_inputs(&out_dir.join(format!("{id}.inputs")), &release, &lib)?;
         eprintln!("wrote {}", fmu.display());
     }
-    Ok(())
+    if stale.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Stale(stale))
+    }
+}
+
+/// What `<id>-model-description` (built with the FMU) prints.
+fn model_description(release: &Path, id: &str) -> Result<String> {
+    let describe = release.join(format!("{id}-model-description"));
+    let command = describe.display().to_string();
+    let output = Command::new(&describe)
+        .output()
+        .map_err(|e| Error::Command {
+            command: command.clone(),
+            detail: e.to_string(),
+        })?;
+    if !output.status.success() {
+        return Err(Error::Command {
+            command,
+            detail: format!("failed ({})", output.status),
+        });
+    }
+    String::from_utf8(output.stdout).map_err(|e| Error::Command {
+        command,
+        detail: format!("printed no UTF-8: {e}"),
+    })
 }
 
 fn write_fmu(path: &Path, id: &str, xml: &str, binary: &[u8]) -> Result {
-    let tmp = path.with_extension("fmu.tmp");
-    let file = fs::File::create(&tmp).map_err(|e| e.to_string())?;
+    let tmp = path.with_extension(format!("fmu.{}.tmp", std::process::id()));
+    let file = io(&tmp, fs::File::create(&tmp))?;
     let mut zip = zip::ZipWriter::new(file);
     let file_options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
     let exec_options = file_options.unix_permissions(0o755);
-    let err = |e: zip::result::ZipError| e.to_string();
+    let zip_err = |source| Error::Zip {
+        path: tmp.clone(),
+        source,
+    };
     zip.start_file("modelDescription.xml", file_options)
-        .map_err(err)?;
-    zip.write_all(xml.as_bytes()).map_err(|e| e.to_string())?;
+        .map_err(zip_err)?;
+    io(&tmp, zip.write_all(xml.as_bytes()))?;
     zip.start_file(format!("binaries/linux64/{id}.so"), exec_options)
-        .map_err(err)?;
-    zip.write_all(binary).map_err(|e| e.to_string())?;
-    zip.finish().map_err(err)?;
+        .map_err(zip_err)?;
+    io(&tmp, zip.write_all(binary))?;
+    zip.finish().map_err(zip_err)?;
     // rename last, so a reader never sees a half-written archive
-    fs::rename(&tmp, path).map_err(|e| e.to_string())
+    io(path, fs::rename(&tmp, path))
+}
+
+/// `<id>.inputs`: the workspace files the library `lib<lib>` was built
+/// from, relative to the workspace root, one a line: the sources cargo's
+/// dep-info lists, every manifest and the lock file.
+fn write_inputs(path: &Path, release: &Path, lib: &str) -> Result {
+    let dep_info = release.join(format!("lib{lib}.d"));
+    let text = io(&dep_info, fs::read_to_string(&dep_info))?;
+    let root = root();
+    let mut files: Vec<PathBuf> = text
+        .lines()
+        .filter_map(|l| l.split_once(": ").map(|(_, deps)| deps))
+        .flat_map(dep_info_paths)
+        .filter_map(|p| p.strip_prefix(&root).ok().map(Path::to_path_buf))
+        .collect();
+    files.push("Cargo.toml".into());
+    files.push("Cargo.lock".into());
+    let crates: Vec<PathBuf> = files
+        .iter()
+        .filter_map(|f| f.components().next())
+        .map(|c| PathBuf::from(c.as_os_str()).join("Cargo.toml"))
+        .filter(|m| root.join(m).is_file())
+        .collect();
+    files.extend(crates);
+    files.sort();
+    files.dedup();
+    let list: String = files.iter().map(|f| format!("{}\n", f.display())).collect();
+    io(path, fs::write(path, list))
+}
+
+/// The paths of a dep-info line: separated by spaces, `\ ` an escaped one.
+fn dep_info_paths(deps: &str) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut current = String::new();
+    let mut chars = deps.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if chars.peek() == Some(&' ') => {
+                current.push(' ');
+                chars.next();
+            }
+            ' ' => {
+                if !current.is_empty() {
+                    out.push(PathBuf::from(std::mem::take(&mut current)));
+                }
+            }
+            c => current.push(c),
+        }
+    }
+    if !current.is_empty() {
+        out.push(PathBuf::from(current));
+    }
+    out
 }
 
 fn venv_python() -> Result<PathBuf> {
@@ -128,15 +292,16 @@ fn venv_python() -> Result<PathBuf> {
 }
 
 fn test() -> Result {
-    // the master's layout tests run the packaged FMUs: package first
-    package()?;
+    // the tests that run FMUs run these, packaged from the current sources;
+    // a committed modelDescription that is out of date fails here
+    package(Committed::Check)?;
     run(cargo().args(["test", "--workspace"]))?;
     let python = venv_python()?;
     run(Command::new(python).args(["-m", "pytest", "tests/python", "-q"]))
 }
 
 fn bench() -> Result {
-    package()?;
+    package(Committed::Regenerate)?;
     run(cargo().args(["build", "--release", "-q", "-p", "master"]))?;
     run(Command::new(root().join("target/release/master")).arg("bench"))?;
     let python = venv_python()?;
@@ -144,8 +309,9 @@ fn bench() -> Result {
 }
 
 fn demo() -> Result {
-    package()?;
-    fs::create_dir_all(root().join("results")).map_err(|e| e.to_string())?;
+    package(Committed::Regenerate)?;
+    let results = root().join("results");
+    io(&results, fs::create_dir_all(&results))?;
     run(cargo().args([
         "run",
         "--release",
@@ -163,19 +329,38 @@ fn demo() -> Result {
 }
 
 fn main() -> ExitCode {
-    let task = std::env::args().nth(1).unwrap_or_default();
-    let result = match task.as_str() {
-        "package" => package(),
-        "demo" => demo(),
-        "test" => test(),
-        "bench" => bench(),
-        _ => Err("usage: cargo xtask <package|demo|test|bench>".into()),
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let result = match args.as_slice() {
+        ["package"] => package(Committed::Regenerate),
+        ["package", "--check"] => package(Committed::Check),
+        ["demo"] => demo(),
+        ["test"] => test(),
+        ["bench"] => bench(),
+        _ => Err(Error::Usage),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("xtask {task}: {e}");
+            eprintln!("xtask {}: {e}", args.join(" "));
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dep_info_paths_keep_escaped_spaces() {
+        assert_eq!(
+            dep_info_paths("/a/b.rs /c\\ d/e.rs  /f.rs"),
+            vec![
+                PathBuf::from("/a/b.rs"),
+                PathBuf::from("/c d/e.rs"),
+                PathBuf::from("/f.rs")
+            ]
+        );
     }
 }

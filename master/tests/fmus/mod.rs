@@ -3,8 +3,9 @@
 //! and instantiating a layout on them, and observers that record a run.
 //!
 //! Used as `mod fmus;` by layouts.rs, seed000.rs, unit_physics.rs and
-//! analysis.rs. The tests fail (not skip) when the FMUs are missing, naming
-//! the command that builds them.
+//! analysis.rs. The tests fail (not skip) when the FMUs are missing or were
+//! packaged before their sources last changed, naming the command that
+//! builds them.
 
 // Every test file is its own crate and uses only part of this module; the
 // rest would warn as dead code in each of them.
@@ -24,32 +25,69 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// The packaged FMU `name` (tractor, hopper, seeder).
+/// The packaged FMU `name` (tractor, hopper, seeder), checked to be built
+/// from the current sources.
 pub fn fmu_path(name: &str) -> PathBuf {
-    root().join("target/fmu").join(format!("{name}.fmu"))
+    let path = root().join("target/fmu").join(format!("{name}.fmu"));
+    assert_packaged(&path);
+    path
 }
 
 /// Panics, naming the command that builds them, when a packaged FMU is
-/// missing.
+/// missing or older than its sources.
 pub fn require_fmus() {
-    let missing: Vec<String> = ["tractor", "hopper", "seeder"]
-        .iter()
-        .map(|n| fmu_path(n))
-        .filter(|p| !p.exists())
-        .map(|p| p.display().to_string())
+    for name in ["tractor", "hopper", "seeder"] {
+        fmu_path(name);
+    }
+}
+
+/// Panics unless `fmu` exists and is newer than every file its
+/// `<id>.inputs` (written by `cargo xtask package`) lists: an FMU built
+/// from older sources would test those, not the current ones.
+pub fn assert_packaged(fmu: &Path) {
+    if let Err(why) = packaged_from_current_sources(fmu, &root()) {
+        panic!(
+            "{}: {why}\nbuild it with `cargo xtask package` (from the workspace root), then run the tests again",
+            fmu.display()
+        );
+    }
+}
+
+/// Whether `fmu` is at least as new as each input its `.inputs` file lists
+/// (paths relative to `root`); the reason if not.
+pub fn packaged_from_current_sources(fmu: &Path, root: &Path) -> Result<(), String> {
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified());
+    let packaged = modified(fmu).map_err(|e| format!("missing FMU ({e})"))?;
+    let list = fmu.with_extension("inputs");
+    let inputs = std::fs::read_to_string(&list)
+        .map_err(|e| format!("no list of its sources {} ({e})", list.display()))?;
+    let newer: Vec<&str> = inputs
+        .lines()
+        .filter(|l| !l.is_empty())
+        .filter(|l| modified(&root.join(l)).map_or(true, |m| m > packaged))
         .collect();
-    assert!(
-        missing.is_empty(),
-        "missing FMU(s): {}\nbuild them with `cargo xtask package` (from the workspace root), then run the tests again",
-        missing.join(", ")
-    );
+    if newer.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "packaged before its sources changed ({} newer or missing: {})",
+            newer.len(),
+            newer.iter().take(5).copied().collect::<Vec<_>>().join(", ")
+        ))
+    }
 }
 
 /// The layout file at `rel` below the workspace root, after checking that
-/// the FMUs exist.
+/// the packaged FMUs it names are current.
 pub fn load_layout(rel: &str) -> Layout {
     require_fmus();
-    Layout::load(&root().join(rel)).unwrap_or_else(|e| panic!("{e}"))
+    let layout = Layout::load(&root().join(rel)).unwrap_or_else(|e| panic!("{e}"));
+    for e in &layout.elements {
+        if e.fmu.extension().is_some_and(|x| x == "fmu") {
+            assert_packaged(&e.fmu);
+        }
+    }
+    layout
 }
 
 /// Check `layout` against its FMUs' model descriptions and instantiate one
