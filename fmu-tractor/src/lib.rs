@@ -295,18 +295,8 @@ impl Physics for Tractor {
         step: f64,
         _log: &mut Log,
     ) -> Result<(), ModelError> {
-        // Ackermann: each front wheel points at the turn centre on the rear-axle line.
-        let steer = values[v.steer];
-        let t = steer.tan();
-        let l = self.wheelbase;
-        let half = 0.5 * self.track_front;
-        // (the inner wheel turns more, for either sign of steer)
-        inputs.steer = [
-            (l * t).atan2(l - half * t),
-            (l * t).atan2(l + half * t),
-            0.0,
-            0.0,
-        ];
+        let [left, right] = ackermann(values[v.steer], self.wheelbase, self.track_front);
+        inputs.steer = [left, right, 0.0, 0.0];
 
         // Governor. The engine governor is a PI on the rim speed of the rear
         // axle (the drivetrain coordinate it drives, so the loop is collocated
@@ -362,6 +352,17 @@ impl Physics for Tractor {
         values[v.drive_force] = self.drive_force;
         values[v.drive_power] = self.drive_power;
     }
+}
+
+/// The angles of the left and right front wheels for the bicycle-equivalent
+/// steer angle `steer` (rad): Ackermann steering, each wheel pointing at the
+/// turn centre on the rear axle's line, `wheelbase` behind the front axle
+/// and `track` the distance between the front wheels. The inner wheel turns
+/// more, for either sign of `steer`.
+pub fn ackermann(steer: f64, wheelbase: f64, track: f64) -> [f64; 2] {
+    let t = steer.tan();
+    let (l, half) = (wheelbase, 0.5 * track);
+    [(l * t).atan2(l - half * t), (l * t).atan2(l + half * t)]
 }
 
 pub type TractorModel = Element<Tractor>;

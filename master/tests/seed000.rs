@@ -22,9 +22,10 @@ use nalgebra::Complex;
 use std::f64::consts::PI;
 
 use fmus::{Record, run_with};
+use master::analysis::fit::wrap_degrees;
+use master::analysis::fit_harmonic;
 use master::resolved::Resolved;
 use master::slave::Slave;
-use nalgebra::{Matrix4, Vector4};
 
 /// A study's layout, checked, with its slaves.
 fn load(name: &str) -> (Resolved, Vec<Box<dyn Slave>>) {
@@ -77,30 +78,13 @@ fn run(name: &str) -> (Record, impl Fn(&str) -> f64) {
     (rec, param)
 }
 
-/// Least-squares fit y = a sin(w (t - t0)) + b cos(w (t - t0)) + c + d (t - t0)
-/// at the known frequency `f` (Hz): (amplitude, phase rad, mean, rms residual).
-fn fit_sine(t: &[f64], y: &[f64], f: f64, t0: f64) -> (f64, f64, f64, f64) {
-    let w = 2.0 * PI * f;
-    let basis = |s: f64| {
-        let p = w * (s - t0);
-        Vector4::new(p.sin(), p.cos(), 1.0, s - t0)
-    };
-    let mut a = Matrix4::zeros();
-    let mut b = Vector4::zeros();
-    for (&s, &v) in t.iter().zip(y) {
-        let g = basis(s);
-        a += g * g.transpose();
-        b += g * v;
-    }
-    let x = a.lu().solve(&b).expect("fit matrix singular");
-    let rms = (t
-        .iter()
-        .zip(y)
-        .map(|(&s, &v)| (v - basis(s).dot(&x)).powi(2))
-        .sum::<f64>()
-        / t.len() as f64)
-        .sqrt();
-    (x[0].hypot(x[1]), x[1].atan2(x[0]), x[2], rms)
+/// The least-squares fit of sine + cosine + offset + drift at the known
+/// frequency `f` (Hz), the one `master freqresp` uses (tested against
+/// synthetic signals in tests/analysis.rs): (amplitude, phase rad, offset at
+/// the window's centre, rms residual).
+fn fit_sine(t: &[f64], y: &[f64], f: f64) -> (f64, f64, f64, f64) {
+    let fit = fit_harmonic(t, y, 2.0 * PI * f).expect("fit matrix singular");
+    (fit.amplitude(), fit.phase(), fit.offset, fit.rms_residual)
 }
 
 /// Frequency (Hz) in [lo, hi] at which the fitted sine amplitude is largest:
@@ -109,7 +93,7 @@ fn dominant_frequency(t: &[f64], y: &[f64], lo: f64, hi: f64) -> f64 {
     let n = 400;
     (0..=n)
         .map(|k| lo + (hi - lo) * k as f64 / n as f64)
-        .map(|f| (f, fit_sine(t, y, f, t[0]).0))
+        .map(|f| (f, fit_sine(t, y, f).0))
         .fold((lo, -1.0), |best, x| if x.1 > best.1 { x } else { best })
         .0
 }
@@ -181,7 +165,7 @@ fn a_harmonic_speed_command_makes_every_element_oscillate_at_its_frequency() {
     // (the speed loop's time constant is ~5 s); fit six periods
     let (t0, t1) = (t_on + 20.0, 120.0);
     let (tc, rc) = rec.window("tractor.speed_ref", t0, t1);
-    let (a_ref, ph_ref, _, _) = fit_sine(&tc, &rc, f_cmd, t_on);
+    let (a_ref, ph_ref, _, _) = fit_sine(&tc, &rc, f_cmd);
     assert!((a_ref - a_cmd).abs() < 1e-9, "command amplitude {a_ref}");
 
     // The linear speed loop, from the parameters alone (fmu-tractor's
@@ -268,8 +252,8 @@ fn a_harmonic_speed_command_makes_every_element_oscillate_at_its_frequency() {
     for e in ["tractor", "hopper", "seeder"] {
         let (t, v) = rec.window(&format!("{e}.speed"), t0, t1);
         let f_dom = dominant_frequency(&t, &v, 0.02, 0.5);
-        let (a, ph, mean, rms) = fit_sine(&t, &v, f_cmd, t_on);
-        let phase = (ph - ph_ref).to_degrees();
+        let (a, ph, mean, rms) = fit_sine(&t, &v, f_cmd);
+        let phase = wrap_degrees((ph - ph_ref).to_degrees());
         println!(
             "  {e:8}: dominant {f_dom:.4} Hz, amplitude {a:.5} m/s (gain {:.4}), \
              phase {phase:.2} deg, mean {mean:.4} m/s, rms residual {rms:.2e} m/s",
