@@ -8,7 +8,7 @@
   distributor (its product is fertiliser), the seeder FMU the grain drill,
   hitched through a trailing arm (a long front hitch: D_hf 5.5 m ahead of the
   drill's centre of mass). The machine figures are estimates for a
-  distributor module and a 6 m drill, not sourced: see PHYSICS.md.
+  distributor module and a 6 m drill, not sourced: see docs/machines.md.
   The drill's demand drives the distributor's outflow, as in every layout.
 
   Stability (docs/master.md): tractor-distributor mu = 2.2 t, distributor-

@@ -1,4 +1,4 @@
-//! The variables every element has (DESIGN.md), and their mapping to the chassis.
+//! The variables every element has (docs/conventions.md), and their mapping to the chassis.
 
 use crate::ElementError;
 use fmi2::{Values, Variable, VariableTable, Vr};

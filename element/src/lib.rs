@@ -2,7 +2,7 @@
 //!
 //! An element crate implements [`Physics`] (its own parameters, variables and
 //! forces) and exports `Element<ItsPhysics>`; this crate declares the common
-//! variables of DESIGN.md (pose, body outputs, both hinge ports, four wheels,
+//! variables of docs/conventions.md (pose, body outputs, both hinge ports, four wheels,
 //! ground, tires), builds the chassis from them, and runs the step.
 
 #![forbid(unsafe_code)]

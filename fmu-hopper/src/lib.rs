@@ -21,7 +21,7 @@
 //! - Front wheels are casters (cornering coefficient 0), rear wheels fixed.
 //!
 //! Default figures: empty and full mass of the 430 bu tow-behind cart are
-//! sourced (PHYSICS.md section 1: 4876 kg empty, 18738 kg full with grain +
+//! sourced (docs/machines.md: 4876 kg empty, 18738 kg full with grain +
 //! fertiliser, so 13862 kg of product); geometry, inertia and tires are
 //! estimates [E] to be checked against the 1910 operator's manual.
 

@@ -28,9 +28,9 @@
 //!   only while lowered; wire it to the hopper's `seed_outflow`.
 //!
 //! Defaults [E] unless noted: mass, inertia, geometry and tires of the 1895
-//! are not sourced (PHYSICS.md section 1: 30-43 ft, ~10-17 t). 52 rows at
+//! are not sourced (docs/machines.md: 30-43 ft, ~10-17 t). 52 rows at
 //! 10 in (0.254 m) make the 13.2 m working width. draft.A = 300 N/row is
-//! D497's grain drill with press wheels wider than 3.7 m (PHYSICS.md: ~200-400
+//! D497's grain drill with press wheels wider than 3.7 m (docs/machines.md: ~200-400
 //! N/row, recalled, check D497.4); B = 0 as in D497; C = 8 N s^2/m^2 per row is
 //! an estimate giving the drill a mild speed dependence (+17 % at 2.5 m/s).
 //!

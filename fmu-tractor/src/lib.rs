@@ -6,7 +6,7 @@
 //! ground-speed governor that holds `speed_ref` within the engine's power and
 //! the tires' traction.
 //!
-//! Default figures are estimates [E] where PHYSICS.md has no source: mass,
+//! Default figures are estimates [E] where no source gives them (docs/machines.md): mass,
 //! inertia, wheelbase, track and hitch positions are to be checked against the
 //! 8345R spec sheet / Nebraska test.
 
@@ -89,7 +89,7 @@ impl Physics for Tractor {
 
     fn defaults() -> Defaults {
         // 710/70R42 rear (group 48, R0 = 1.03 m) and 600/70R30 front (group 43,
-        // R0 = 0.80 m): PHYSICS.md section 1. Stiffness from k = W/delta with the
+        // R0 = 0.80 m): docs/machines.md. Stiffness from k = W/delta with the
         // ~0.07 m deflection seed 000 reports under these loads [D].
         let rear = Tire {
             radius: 1.03,

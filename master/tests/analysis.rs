@@ -1,6 +1,6 @@
 //! The analyses (master::analysis): the harmonic fit against synthetic
 //! signals, the frequency response of the real tractor FMU against an
-//! independent linear single-track model (PHYSICS.md section 3), the phase
+//! independent linear single-track model (docs/models.md), the phase
 //! behaviour, seed 001's unit, and the sweep machinery (table shape, checks
 //! of the overrides, parallel = serial).
 //!
@@ -199,7 +199,7 @@ fn tractor_parameter(name: &str) -> f64 {
         .unwrap_or_else(|| panic!("no start value for {name}"))
 }
 
-/// The linear single-track (bicycle) model of PHYSICS.md section 3, built
+/// The linear single-track (bicycle) model of docs/models.md, built
 /// here from the FMU's parameters, without the hitch axle:
 /// r/delta = (b1 s + b0) / (s^2 + a1 s + a0), heading = r / s.
 /// Returns (|psi/delta|, arg(psi/delta) in degrees) at w.
@@ -222,7 +222,7 @@ fn bicycle_heading_response(w: f64, v: f64) -> (f64, f64) {
     let a0 = (sc * scx2 - scx * scx) / (m * iz * v * v) - scx / iz;
     let b1 = lf * cf / iz;
     let b0 = cf * cr * l / (m * iz * v);
-    // check against the C_h = 0 forms PHYSICS.md gives
+    // check against the C_h = 0 forms docs/models.md gives
     let a0_alt = cf * cr * l * l / (m * iz * v * v) + (lr * cr - lf * cf) / iz;
     assert!((a0 - a0_alt).abs() < 1e-9 * a0.abs());
     // G(jw) = (b0 + j b1 w) / (a0 - w^2 + j a1 w); heading: G / (j w)

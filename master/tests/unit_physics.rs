@@ -1,5 +1,5 @@
 //! The coupled unit (tractor -> hopper -> seeder, the three real FMUs in
-//! target/fmu/) against analytic truths of PHYSICS.md section 3 and against
+//! target/fmu/) against the analytic truths of docs/models.md and against
 //! itself at halved macro steps (issue 4, item 7):
 //!
 //! - steady drawbar pull = rolling resistance + opener draft of everything
@@ -23,7 +23,7 @@ use master::layout::Layout;
 use master::observe::Summary;
 use master::resolved::Value;
 
-/// Gravity of the FMUs (mechanics::GRAVITY, DESIGN.md: 9.81 m/s^2).
+/// Gravity of the FMUs (mechanics::GRAVITY, docs/conventions.md: 9.81 m/s^2).
 const G: f64 = 9.81;
 
 /// A finished run: its rows, summary, the layout's warnings, and every
@@ -123,7 +123,7 @@ fn unit_xml(u: &Unit) -> String {
     )
 }
 
-/// Steady drawbar pull on a straight run at 2.8 m/s (PHYSICS.md section 3:
+/// Steady drawbar pull on a straight run at 2.8 m/s (docs/models.md, analytic checks:
 /// `F_db = sum f_i W_i + opener draft`), with the seeder lifted (t in
 /// [50, 60] s) and lowered from t = 60 s (t in [105, 120] s).
 ///
@@ -288,13 +288,13 @@ fn fit_circle(x: &[f64], y: &[f64]) -> (f64, f64, f64, f64) {
 /// `alpha` to the outside of the body axis; positive for a tire force
 /// towards the centre): exact rigid-body geometry,
 /// `R^2 = d^2 cos^2(alpha) + (r_a - d sin(alpha))^2`. With `alpha = 0` this
-/// is PHYSICS.md's `R_h = sqrt(R_r^2 + e^2)`.
+/// is docs/models.md's `R_h = sqrt(R_r^2 + e^2)`.
 fn radius_at(r_a: f64, d: f64, alpha: f64) -> f64 {
     ((d * alpha.cos()).powi(2) + (r_a - d * alpha.sin()).powi(2)).sqrt()
 }
 
 /// The inverse: the radius of A from the radius `r_p` of the point `d`
-/// ahead of it (PHYSICS.md's `R_t = sqrt(R_h^2 - L_t^2)` with `alpha = 0`).
+/// ahead of it (docs/models.md's `R_t = sqrt(R_h^2 - L_t^2)` with `alpha = 0`).
 fn radius_behind(r_p: f64, d: f64, alpha: f64) -> f64 {
     d * alpha.sin() + (r_p * r_p - (d * alpha.cos()).powi(2)).sqrt()
 }
@@ -316,7 +316,7 @@ const TURN_SPEED: f64 = 1.0;
 /// parameters' body offsets (the hopper's `x y` is the centre of mass of
 /// cart + product, not its body origin).
 ///
-/// Predicted (PHYSICS.md section 3), from the measured tractor rear-axle
+/// Predicted (docs/models.md, analytic checks), from the measured tractor rear-axle
 /// radius `R_r`, down the chain: `R_h = sqrt(R_r^2 + e^2)`,
 /// `R_t = sqrt(R_h^2 - L_t^2)`. The seeder has two axles with the same
 /// cornering coefficient: a towed body on two axles turns about its
@@ -466,7 +466,7 @@ fn in_a_steady_turn_each_towed_axle_tracks_inside_as_the_off_tracking_formula_pr
     let r = |k: usize| fits[k].1.2;
     let (r_r, r_th, r_ha, r_hh, r_s, r_s0) = (r(0), r(1), r(2), r(3), r(4), r(5));
 
-    // PHYSICS.md's kinematic chain from the measured R_r
+    // the off-tracking chain of docs/models.md from the measured R_r
     let k_th = radius_at(r_r, -e_t, 0.0);
     let k_ha = radius_behind(k_th, l_h, 0.0);
     let k_hh = radius_at(k_ha, -e_h, 0.0);

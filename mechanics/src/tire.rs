@@ -2,7 +2,7 @@
 //!
 //! - Vertical: linear radial spring and damper in parallel (Taylor, Bashford &
 //!   Schrock 2000), no tension: Fz = max(0, k*delta + c*delta_dot).
-//! - Rolling radius: r_dyn = R0 - delta/3 (PHYSICS.md section 2).
+//! - Rolling radius: r_dyn = R0 - delta/3 (docs/models.md).
 //! - Longitudinal: the Brixius (ASAE D497) gross-traction curve
 //!   mu(s) = 0.88 (1 - exp(-0.1 Bn)) (1 - exp(-7.5 s)), odd in s, driven by a
 //!   slip state with relaxation length sigma_x (Pacejka, *Tire and Vehicle

@@ -10,7 +10,7 @@
   Plots: com_x / com_y / com_z (Fig. 4, coordinates of the centres of mass),
   speeds, wheel_speeds (Fig. 8), tire_deflections and wheel_radii (Fig. 9),
   trajectories, hinge_forces. Default parameters of all three FMUs (seed
-  000's machines, PHYSICS.md); the 430 bu cart full. See docs/seed000.md.
+  000's machines, docs/machines.md); the 430 bu cart full. See docs/seed000.md.
 -->
 <layout name="seed000-straight-run">
   <element name="tractor" fmu="../../target/fmu/tractor.fmu">

@@ -6,7 +6,7 @@
   replaces that signal with the harmonic one).
 
   The same machines as layouts/seed001-distributor-drill.xml (estimates, see
-  PHYSICS.md), with the distributor's hitch geometry set to the study's
+  docs/machines.md), with the distributor's hitch geometry set to the study's
   baseline in seed 001's terms:
     alpha2 = distance hitch point -> centre of mass of the distributor
            = distributor.D_hf.px                          = 2.15 m

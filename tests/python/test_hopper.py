@@ -13,7 +13,7 @@ from _towed import (
     pull_by_velocity,
 )
 
-EMPTY, FULL = 4876.0, 18738.0  # PHYSICS.md: 1910 430 bu, empty / full grain + fertiliser
+EMPTY, FULL = 4876.0, 18738.0  # docs/machines.md: 1910 430 bu, empty / full grain + fertiliser
 
 
 def test_fmpy_validation_finds_no_problem():

@@ -129,7 +129,7 @@ def test_static_tire_deflection_is_load_over_stiffness(tractor_fmu, tractor_star
 
     The loads themselves are checked against statics of the rigid body:
     the front axle carries m g l_r / L, the rear m g l_f / L, half per wheel
-    (PHYSICS.md 3, 'Statics'). Tolerance 0.1 %: the body pitches slightly
+    (docs/models.md, analytic checks, 'Statics'). Tolerance 0.1 %: the body pitches slightly
     under the unequal deflections, which moves the hubs (below the centre of
     mass) horizontally and shifts the lever arms by well under 0.05 %."""
     p = tractor_start
@@ -217,7 +217,7 @@ def circle_fit(x, y):
 def test_steady_turn_matches_the_kinematic_yaw_rate(tractor_fmu, tractor_start, case):
     """Steady turn at 1 m/s with steer = 0.1 rad, steady state over 30...60 s.
 
-    Truth 1, kinematics (PHYSICS.md 3): yaw rate r = v tan(steer) / L and the
+    Truth 1, kinematics (docs/models.md): yaw rate r = v tan(steer) / L and the
     rear-axle centre on a circle of radius R = L / tan(steer), with
     L = axle_f.x - axle_r.x and v the forward speed (equal at the centre of
     mass and the rear-axle centre, both on the body's x axis). R is fitted to
