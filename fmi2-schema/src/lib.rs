@@ -5,6 +5,9 @@
 //! [`ModelDescription::to_xml`]; the master reads any FMU's file with
 //! [`ModelDescription::from_xml`]. Only the co-simulation part of the standard
 //! is typed in full; model-exchange elements are tolerated on reading.
+//!
+//! One file: the schema in the standard's order, to read beside the FMI 2.0
+//! specification.
 
 #![forbid(unsafe_code)]
 

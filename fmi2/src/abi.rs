@@ -5,6 +5,9 @@
 //! component, `catch_unwind` so no panic crosses into the host, the call into
 //! the safe [`Instance`], then the status and any messages to the logger.
 //! `export_fmu!` generates the `#[no_mangle]` functions as one-line forwards.
+//!
+//! One file on purpose: it is every line of unsafe code on the FMU side
+//! (the crate denies unsafe code elsewhere), to be reviewed as a whole.
 
 use crate::error::{CallError, CallResult};
 use crate::instance::{Instance, Message, Snapshot, State, Status};

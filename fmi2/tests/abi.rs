@@ -5,6 +5,9 @@
 //! directly, the way a (careless) host would call them from C: null pointers,
 //! calls out of order, bad values, FMU states, panics, threads.
 //!
+//! One file on purpose: `export_fmu!` defines the `fmi2*` symbols once per
+//! binary, so every case that calls them lives in this test binary.
+//!
 //! # The logger callback
 //!
 //! `fmi2CallbackLogger` is variadic in C, and stable Rust cannot define a

@@ -1,6 +1,9 @@
 //! The FMU loading layer against small standard FMUs that the tests build
 //! themselves (C sources in tests/fixtures, compiled with the system C
 //! compiler and packaged both as a folder and as a .fmu archive).
+//!
+//! One file: the C fixtures are compiled and packaged once per test
+//! binary (`built()`), and every case here uses them.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -12,6 +12,9 @@
 //! reads the machines' figures from the FMUs' start values, so a change of a
 //! default parameter moves the prediction with it. They need the packaged
 //! FMUs and fail (not skip) when the .fmu files are missing.
+//!
+//! One file: the three studies share the unit they build (`unit_xml`) and
+//! its runs; each study is a section of its own.
 
 mod fmus;
 

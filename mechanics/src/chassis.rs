@@ -10,6 +10,9 @@
 //!
 //! Newton-Euler with the full inertia tensor: m dv/dt = F,
 //! I dw/dt + w x (I w) = tau (body frame), dq/dt = q (0, w) / 2.
+//!
+//! One file: the state vector's layout, the right-hand side, the contact
+//! and the outputs share the private offsets and caches of one state.
 
 use crate::GRAVITY;
 use crate::ground::Ground;
