@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Seeder (John Deere 1895 air drill, 43 ft)" guid="{115bf78d-9dd8-5cda-855c-6a5e2c4d4cf8}" description="Seeder (drill) of a combined sowing unit: 6-DOF body on four lumped gauge/press wheels, ASAE D497 opener draft and lateral soil resistance while lowered, seed_demand, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Seeder (John Deere 1895 air drill, 43 ft)" guid="{5fb694c6-ef4b-5783-bead-e05b33a0ff7e}" description="Seeder (drill) of a combined sowing unit: 6-DOF body on four lumped gauge/press wheels, ASAE D497 opener draft and lateral soil resistance while lowered, seed_demand, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="seeder" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -440,46 +440,49 @@
     <ScalarVariable name="rows" valueReference="126" description="number of opener rows" causality="parameter" variability="fixed" initial="exact">
       <Real start="52" min="1"/>
     </ScalarVariable>
-    <ScalarVariable name="draft.A" valueReference="127" description="ASAE D497 draft per row, constant term A" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="draft.along_axis" valueReference="127" description="draft along the opener line (the body's heading), as seed 001's working resistances; false: against the opener point's velocity" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="draft.A" valueReference="128" description="ASAE D497 draft per row, constant term A" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="300" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="draft.B" valueReference="128" description="ASAE D497 draft per row, speed term B (SI: 3.6 x D497's per km/h)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="draft.B" valueReference="129" description="ASAE D497 draft per row, speed term B (SI: 3.6 x D497's per km/h)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="draft.C" valueReference="129" description="ASAE D497 draft per row, speed-squared term C (SI: 12.96 x D497's per (km/h)^2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="draft.C" valueReference="130" description="ASAE D497 draft per row, speed-squared term C (SI: 12.96 x D497's per (km/h)^2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s2/m2" start="8"/>
     </ScalarVariable>
-    <ScalarVariable name="draft.F" valueReference="130" description="ASAE D497 soil texture factor F_i (1 fine ... coarser soils lower)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="draft.F" valueReference="131" description="ASAE D497 soil texture factor F_i (1 fine ... coarser soils lower)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="soil.lateral_coefficient" valueReference="131" description="lateral soil resistance of the opener line per unit draft per rad of slip angle" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="soil.lateral_coefficient" valueReference="132" description="lateral soil resistance of the opener line per unit draft per rad of slip angle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/rad" start="10" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="soil.lateral_ratio" valueReference="132" description="largest lateral soil resistance per unit draft" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="soil.lateral_ratio" valueReference="133" description="largest lateral soil resistance per unit draft" causality="parameter" variability="fixed" initial="exact">
       <Real start="1" min="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="opener.x" valueReference="133" description="opener point (where the soil forces act) along body x from the centre of mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="opener.x" valueReference="134" description="opener point (where the soil forces act) along body x from the centre of mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="-0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="opener.y" valueReference="134" description="opener point along body y from the centre of mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="opener.y" valueReference="135" description="opener point along body y from the centre of mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="opener.depth" valueReference="135" description="working depth of the openers below the ground under the unloaded tires" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="opener.depth" valueReference="136" description="working depth of the openers below the ground under the unloaded tires" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.05" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="seeding_rate" valueReference="136" description="seed per area sown" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="seeding_rate" valueReference="137" description="seed per area sown" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/ha" start="100" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="working_width" valueReference="137" description="working width of the openers" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="working_width" valueReference="138" description="working width of the openers" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="13.2" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="seed_demand" valueReference="138" description="seed the openers place: seeding_rate x working_width x forward speed (0 while lifted)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="seed_demand" valueReference="139" description="seed the openers place: seeding_rate x working_width x forward speed (0 while lifted)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg/s"/>
     </ScalarVariable>
-    <ScalarVariable name="draft" valueReference="139" description="soil draft of the openers (against the opener point's velocity)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="draft" valueReference="140" description="soil draft of the openers (against the opener point's velocity)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="soil_lateral" valueReference="140" description="lateral soil resistance across the opener line (positive to the left)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="soil_lateral" valueReference="141" description="lateral soil resistance across the opener line (positive to the left)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
   </ModelVariables>
@@ -551,9 +554,9 @@
       <Unknown index="123"/>
       <Unknown index="124"/>
       <Unknown index="125"/>
-      <Unknown index="139"/>
       <Unknown index="140"/>
       <Unknown index="141"/>
+      <Unknown index="142"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="60"/>
@@ -622,9 +625,9 @@
       <Unknown index="123"/>
       <Unknown index="124"/>
       <Unknown index="125"/>
-      <Unknown index="139"/>
       <Unknown index="140"/>
       <Unknown index="141"/>
+      <Unknown index="142"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

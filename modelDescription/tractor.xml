@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{7f7a4367-e321-5321-a804-4863c6c29371}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{eacadf23-40d4-5f58-8955-a4827fd5deca}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tractor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -467,13 +467,16 @@
     <ScalarVariable name="mfwd_lead" valueReference="134" description="front-axle lead of the mechanical front-wheel drive (0 ... 0.05)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.03" min="-0.1" max="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="drivetrain_inertia" valueReference="135" description="engine and gearbox inertia seen at the rear axle" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="mfwd" valueReference="135" description="front axle driven (MFWD engaged); false declutches it: the front wheels roll freely on their own bearings, as seed 001's two-wheel-drive model has them" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="drivetrain_inertia" valueReference="136" description="engine and gearbox inertia seen at the rear axle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" start="6000" min="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="drive_force" valueReference="136" description="drive force the governor commands (rear-axle torque / rear radius)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="drive_force" valueReference="137" description="drive force the governor commands (rear-axle torque / rear radius)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="drive_power" valueReference="137" description="power delivered to the axles" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="drive_power" valueReference="138" description="power delivered to the axles" causality="output" variability="continuous" initial="calculated">
       <Real unit="W"/>
     </ScalarVariable>
   </ModelVariables>
@@ -545,8 +548,8 @@
       <Unknown index="123"/>
       <Unknown index="124"/>
       <Unknown index="125"/>
-      <Unknown index="137"/>
       <Unknown index="138"/>
+      <Unknown index="139"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="60"/>
@@ -615,8 +618,8 @@
       <Unknown index="123"/>
       <Unknown index="124"/>
       <Unknown index="125"/>
-      <Unknown index="137"/>
       <Unknown index="138"/>
+      <Unknown index="139"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

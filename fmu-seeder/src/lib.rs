@@ -17,6 +17,9 @@
 //!   `opener.depth` below the ground under the unloaded tires, i.e. at body z =
 //!   -h_cg - depth), opposite that point's horizontal velocity, and fades as
 //!   tanh(v / 0.1 m/s) so it is continuous through standstill.
+//!   With `draft.along_axis` it acts along the opener line instead (the
+//!   body's heading on the ground), as seed 001's model has its working
+//!   resistances.
 //! - Lateral soil resistance of the opener line: with beta = atan2(v_y, |v_x|)
 //!   the slip angle of the opener point's velocity against the opener line
 //!   (body x on the ground), F_y = -r D tanh(c beta / r) across the line: linear
@@ -71,6 +74,7 @@ pub const SOIL_FADE_SPEED: f64 = 0.1;
 pub struct SeederVars {
     lowered: Vr,
     rows: Vr,
+    along_axis: Vr,
     draft: [Vr; 4],
     lateral: [Vr; 2],
     opener: [Vr; 3],
@@ -166,6 +170,9 @@ pub struct Openers {
     pub lateral_ratio: f64,
     /// Opener point in the body frame, from the centre of mass, m.
     pub point: Vec3,
+    /// Draft along the opener line (the body's heading on the ground)
+    /// instead of against the opener point's velocity.
+    pub along_axis: bool,
 }
 
 /// Soil forces at one instant.
@@ -199,7 +206,14 @@ impl Openers {
         let beta = horizontal.dot(&ey).atan2(horizontal.dot(&ex).abs());
         let r = self.lateral_ratio;
         let lateral = -r * draft * (self.lateral_coefficient * beta / r).tanh();
-        let force = -horizontal * (draft / speed) + ey * lateral;
+        // the draft opposes the opener's motion, or (as seed 001's model has
+        // its working resistances) the opener line's forward direction
+        let against = if self.along_axis {
+            ex * horizontal.dot(&ex).signum()
+        } else {
+            horizontal / speed
+        };
+        let force = -against * draft + ey * lateral;
         let arm = kin.point(&self.point) - kin.position;
         SoilForces {
             draft,
@@ -289,6 +303,11 @@ impl Physics for Seeder {
                 "openers in the soil: draft, lateral soil resistance and seed_demand (false: lifted, it only rolls)",
             )),
             rows: t.add(Variable::param("rows", 52.0, "", "number of opener rows").min(1.0)),
+            along_axis: t.add(Variable::bool_param(
+                "draft.along_axis",
+                false,
+                "draft along the opener line (the body's heading), as seed 001's working resistances; false: against the opener point's velocity",
+            )),
             draft: declare_params(t, DRAFT),
             lateral: declare_params(t, LATERAL),
             opener: declare_params(t, OPENER),
@@ -343,6 +362,7 @@ impl Physics for Seeder {
                 lateral_coefficient,
                 lateral_ratio,
                 point: Vec3::new(x, y, ground_z - depth),
+                along_axis: values.bool(v.along_axis),
             },
             // kg/ha -> kg/m^2
             seed_per_area: values[v.seeding_rate] * 1e-4,

@@ -2,7 +2,8 @@
 //!
 //! What makes it a tractor: Ackermann steering of the front wheels from the
 //! `steer` input; a mechanical front-wheel drive whose front axle is geared to
-//! the rear one with a lead (front tires run a few per cent faster); and a
+//! the rear one with a lead (front tires run a few per cent faster), or
+//! declutched (`mfwd` false: rear-wheel drive, free-rolling front wheels); and a
 //! ground-speed governor that holds `speed_ref` within the engine's power and
 //! the tires' traction.
 //!
@@ -29,6 +30,7 @@ pub struct TractorVars {
     max_accel: Vr,
     v0: Vr,
     lead: Vr,
+    mfwd: Vr,
     drivetrain_inertia: Vr,
     drive_force: Vr,
     drive_power: Vr,
@@ -209,6 +211,11 @@ impl Physics for Tractor {
                 .min(-0.1)
                 .max(0.1),
             ),
+            mfwd: t.add(Variable::bool_param(
+                "mfwd",
+                true,
+                "front axle driven (MFWD engaged); false declutches it: the front wheels roll freely on their own bearings, as seed 001's two-wheel-drive model has them",
+            )),
             drivetrain_inertia: t.add(
                 Variable::param(
                     "drivetrain_inertia",
@@ -246,17 +253,34 @@ impl Physics for Tractor {
         // Spin coordinates q = (rear carrier, rear differential, front differential, unused):
         // rear wheels spin at q0 +- q1, front wheels at i q0 +- q2 with the MFWD
         // ratio i = (R_rear / R_front)(1 + lead): front and rear geared together.
+        // Declutched, the front wheels spin on their own: q = (rear carrier,
+        // rear differential, front left, front right).
         let ratio = rl.tire.radius / fl.tire.radius * (1.0 + values[v.lead]);
-        #[rustfmt::skip]
-        let g = Matrix4::new(
-            ratio, 0.0, 1.0, 0.0,
-            ratio, 0.0, -1.0, 0.0,
-            1.0, 1.0, 0.0, 0.0,
-            1.0, -1.0, 0.0, 0.0,
-        );
-        chassis.spin = SpinMap {
-            g,
-            inertia: Vector4::new(values[v.drivetrain_inertia], 0.0, 0.0, 1.0),
+        let drivetrain = values[v.drivetrain_inertia];
+        chassis.spin = if values.bool(v.mfwd) {
+            #[rustfmt::skip]
+            let g = Matrix4::new(
+                ratio, 0.0, 1.0, 0.0,
+                ratio, 0.0, -1.0, 0.0,
+                1.0, 1.0, 0.0, 0.0,
+                1.0, -1.0, 0.0, 0.0,
+            );
+            SpinMap {
+                g,
+                inertia: Vector4::new(drivetrain, 0.0, 0.0, 1.0),
+            }
+        } else {
+            #[rustfmt::skip]
+            let g = Matrix4::new(
+                0.0, 0.0, 1.0, 0.0,
+                0.0, 0.0, 0.0, 1.0,
+                1.0, 1.0, 0.0, 0.0,
+                1.0, -1.0, 0.0, 0.0,
+            );
+            SpinMap {
+                g,
+                inertia: Vector4::new(drivetrain, 0.0, 0.0, 0.0),
+            }
         };
         Ok(Tractor {
             mass: chassis.mass,

@@ -7,7 +7,9 @@
 //! - `test`: every test: packaging, cargo tests, and the fmpy tests in a
 //!   local Python venv (`.venv`);
 //! - `bench`: `master bench` on the default layout, then the master against
-//!   fmpy on the same FMU (`bench/fmpy_compare.py`).
+//!   fmpy on the same FMU (`bench/fmpy_compare.py`);
+//! - `seed001`: run seed 001's studies and regenerate its figures and
+//!   tables (docs/seed001/, docs/seed001.md).
 
 use std::fs;
 use std::io::Write;
@@ -15,10 +17,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 /// The FMUs: (crate, modelIdentifier).
-const FMUS: [(&str, &str); 3] = [
+const FMUS: [(&str, &str); 4] = [
     ("fmu-tractor", "tractor"),
     ("fmu-hopper", "hopper"),
     ("fmu-seeder", "seeder"),
+    ("fmu-seed001", "seed001"),
 ];
 
 const DEFAULT_LAYOUT: &str = "layouts/tractor-hopper-seeder.xml";
@@ -143,6 +146,24 @@ fn bench() -> Result {
     run(Command::new(python).arg("bench/fmpy_compare.py"))
 }
 
+/// Seed 001's studies and figures: the paper model, its FMU and the
+/// co-simulated unit through `master freqresp`, drawn beside the paper's
+/// values into docs/seed001/ and the tables of docs/seed001.md.
+fn seed001() -> Result {
+    package()?;
+    run(cargo().args([
+        "build",
+        "--release",
+        "-q",
+        "-p",
+        "master",
+        "-p",
+        "seed001-figures",
+    ]))?;
+    run(Command::new(root().join("target/release/seed001-figures"))
+        .args(["--master", "target/release/master"]))
+}
+
 fn demo() -> Result {
     package()?;
     fs::create_dir_all(root().join("results")).map_err(|e| e.to_string())?;
@@ -169,7 +190,8 @@ fn main() -> ExitCode {
         "demo" => demo(),
         "test" => test(),
         "bench" => bench(),
-        _ => Err("usage: cargo xtask <package|demo|test|bench>".into()),
+        "seed001" => seed001(),
+        _ => Err("usage: cargo xtask <package|demo|test|bench|seed001>".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

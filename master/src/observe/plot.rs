@@ -412,12 +412,12 @@ impl Chart {
 }
 
 /// The chart type of every plot: f64 against f64.
-pub(crate) type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// A chart on `area` in the frame every plot shares: a sans-serif caption
 /// of `caption_size`, the same margin and label areas, and the mesh with
 /// the axis titles `x_desc`, `y_desc` drawn.
-pub(crate) fn framed_chart<'a, DB: DrawingBackend>(
+pub fn framed_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     caption: &str,
     caption_size: u32,
@@ -446,7 +446,7 @@ where
 
 /// Series `i` as a line (its finite points) in the palette's i-th colour,
 /// with `name` in the legend; returns the colour.
-pub(crate) fn labelled_line<'a, DB: DrawingBackend + 'a>(
+pub fn labelled_line<'a, DB: DrawingBackend + 'a>(
     chart: &mut XyChart<'a, DB>,
     i: usize,
     name: &str,
@@ -470,7 +470,7 @@ where
 }
 
 /// The legend of the labelled series, boxed, at `position`.
-pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a>(
+pub fn draw_legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut XyChart<'a, DB>,
     position: SeriesLabelPosition,
 ) -> Result<(), String>
@@ -489,7 +489,7 @@ where
 /// Register a TrueType font as plotters' "sans-serif", once per process:
 /// `$MASTER_PLOT_FONT`, then common system fonts. Every plot (run plots,
 /// the frequency response's Bode plot) calls this before drawing text.
-pub(crate) fn ensure_font() -> Result<(), String> {
+pub fn ensure_font() -> Result<(), String> {
     static FONT: OnceLock<Result<(), String>> = OnceLock::new();
     FONT.get_or_init(|| {
         let mut candidates: Vec<PathBuf> = Vec::new();
