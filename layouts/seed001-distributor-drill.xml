@@ -1,54 +1,131 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Seed 001's combined unit: tractor -> fertiliser distributor -> (trailing
-  arm) -> grain drill, on loose, sown soil (rolling resistance f = 0.14; seed
-  001 gives 0.10 ... 0.16).
-
-  The same FMUs as the other layouts: the hopper FMU is the fertiliser
-  distributor (its product is fertiliser), the seeder FMU the grain drill,
-  hitched through a trailing arm (a long front hitch: D_hf 5.5 m ahead of the
-  drill's centre of mass). The machine figures are estimates for a
-  distributor module and a 6 m drill, not sourced: see PHYSICS.md.
-  The drill's demand drives the distributor's outflow, as in every layout.
-
-  Stability (docs/master.md): tractor-distributor mu = 2.2 t, distributor-
-  drill mu = 1.4 t (empty distributor): h < min(2c/k, 2 mu/c) = 22 ms and
-  14 ms with c = 2e5; margin 14x at 1 ms.
+  Seed 001's combined unit: tractor -> fertiliser distributor -> grain
+  drill (the paper's trailing arm of zero length), with our full models:
+  the machines of seed 001's own linear model (a traction class 1.4
+  tractor, a trailed fertiliser distributor with coulters, a 3.6 m drill;
+  estimates [E], docs/seed001.md) on tires with cornering force, with the
+  lateral soil reaction of coulters and openers and the tractor's front
+  axle driven. The same file as studies/seed001/distributor-drill.xml
+  (the study runs that one; a test checks both give the paper model's
+  machines). The distributor is the seeder FMU: its coulters are openers
+  with a draft; its fertiliser is part of its mass.
+  Stability (docs/master.md): h < min(2c/k, 2 mu/c) = 10 ms for both hinges
+  (k = 1e7, c = 5e4, lower than elsewhere: these bodies are light and their
+  hitches long, see the study layout).
 -->
 <layout name="seed001-distributor-drill">
   <element name="tractor" fmu="../target/fmu/tractor.fmu">
-    <param name="ground.f" value="0.14"/>
+    <param name="mass" value="3900"/>
+    <param name="Jxx" value="1500"/>
+    <param name="Jyy" value="5000"/>
+    <param name="Jzz" value="5500"/>
+    <param name="h_cg" value="0.95"/>
+    <param name="axle_f.x" value="1.47"/>
+    <param name="axle_r.x" value="-0.98"/>
+    <param name="axle_f.track" value="1.45"/>
+    <param name="axle_r.track" value="1.6"/>
+    <param name="tire_f.radius" value="0.51"/>
+    <param name="tire_f.width" value="0.28"/>
+    <param name="tire_f.section_height" value="0.25"/>
+    <param name="tire_f.stiffness" value="250e3"/>
+    <param name="tire_f.damping" value="1.5e3"/>
+    <param name="tire_f.spin_inertia" value="3"/>
+    <param name="tire_r.radius" value="0.775"/>
+    <param name="tire_r.width" value="0.39"/>
+    <param name="tire_r.section_height" value="0.36"/>
+    <param name="tire_r.stiffness" value="330e3"/>
+    <param name="tire_r.damping" value="2.0e3"/>
+    <param name="tire_r.spin_inertia" value="20"/>
+    <param name="D_hf.px" value="2.3"/>
+    <param name="D_hf.pz" value="-0.5"/>
+    <param name="D_hr.px" value="-1.53"/>
+    <param name="D_hr.pz" value="-0.5"/>
+    <param name="engine_power" value="60e3"/>
+    <param name="max_drive_force" value="30e3"/>
+    <param name="drivetrain_inertia" value="800"/>
+    <param name="v0" value="2.5"/>
+    <param name="ground.f" value="0.12"/>
   </element>
-  <element name="distributor" fmu="../target/fmu/hopper.fmu">
-    <param name="mass" value="2500"/>
-    <param name="product_mass0" value="3000"/>
-    <param name="product_capacity" value="3000"/>
-    <param name="D_hf.px" value="3.0"/>
-    <param name="D_hr.px" value="-2.0"/>
-    <param name="ground.f" value="0.14"/>
+  <element name="distributor" fmu="../target/fmu/seeder.fmu">
+    <param name="mass" value="1500"/>
+    <param name="Jxx" value="800"/>
+    <param name="Jyy" value="1200"/>
+    <param name="Jzz" value="1900"/>
+    <param name="h_cg" value="0.8"/>
+    <param name="axle_f.x" value="0.6"/>
+    <param name="axle_r.x" value="-0.6"/>
+    <param name="axle_f.track" value="2.0"/>
+    <param name="axle_r.track" value="2.0"/>
+    <param name="tire_f.radius" value="0.4"/>
+    <param name="tire_f.width" value="0.2"/>
+    <param name="tire_f.section_height" value="0.15"/>
+    <param name="tire_f.stiffness" value="150e3"/>
+    <param name="tire_f.spin_inertia" value="1.5"/>
+    <param name="tire_r.radius" value="0.4"/>
+    <param name="tire_r.width" value="0.2"/>
+    <param name="tire_r.section_height" value="0.15"/>
+    <param name="tire_r.stiffness" value="150e3"/>
+    <param name="tire_r.spin_inertia" value="1.5"/>
+    <param name="D_hf.px" value="2.15"/>
+    <param name="D_hf.pz" value="-0.36"/>
+    <param name="D_hr.px" value="-1.0"/>
+    <param name="D_hr.pz" value="-0.36"/>
+    <param name="rows" value="6"/>
+    <param name="draft.A" value="400"/>
+    <param name="draft.B" value="0"/>
+    <param name="draft.C" value="0"/>
+    <param name="working_width" value="3.6"/>
+    <param name="seeding_rate" value="0"/>
+    <param name="opener.x" value="0"/>
+    <param name="v0" value="2.5"/>
+    <param name="ground.f" value="0.12"/>
   </element>
   <element name="drill" fmu="../target/fmu/seeder.fmu">
-    <param name="mass" value="3200"/>
-    <param name="working_width" value="6"/>
-    <param name="rows" value="40"/>
-    <param name="seeding_rate" value="200"/>
-    <param name="D_hf.px" value="5.5"/>
-    <param name="ground.f" value="0.14"/>
+    <param name="mass" value="1800"/>
+    <param name="Jxx" value="2500"/>
+    <param name="Jyy" value="700"/>
+    <param name="Jzz" value="2800"/>
+    <param name="h_cg" value="0.7"/>
+    <param name="axle_f.x" value="0.5"/>
+    <param name="axle_r.x" value="-0.5"/>
+    <param name="axle_f.track" value="3.3"/>
+    <param name="axle_r.track" value="3.3"/>
+    <param name="tire_f.radius" value="0.35"/>
+    <param name="tire_f.width" value="0.18"/>
+    <param name="tire_f.section_height" value="0.14"/>
+    <param name="tire_f.stiffness" value="150e3"/>
+    <param name="tire_f.spin_inertia" value="1.2"/>
+    <param name="tire_r.radius" value="0.35"/>
+    <param name="tire_r.width" value="0.18"/>
+    <param name="tire_r.section_height" value="0.14"/>
+    <param name="tire_r.stiffness" value="150e3"/>
+    <param name="tire_r.spin_inertia" value="1.2"/>
+    <param name="D_hf.px" value="2.15"/>
+    <param name="D_hf.pz" value="-0.255"/>
+    <param name="D_hr.px" value="-1.0"/>
+    <param name="rows" value="24"/>
+    <param name="draft.A" value="100"/>
+    <param name="draft.B" value="0"/>
+    <param name="draft.C" value="0"/>
+    <param name="working_width" value="3.6"/>
+    <param name="opener.x" value="-0.45"/>
+    <param name="v0" value="2.5"/>
+    <param name="ground.f" value="0.12"/>
   </element>
 
   <hinge name="drawbar" kind="ball" from="tractor.D_hr" to="distributor.D_hf"
-         stiffness="1e7" damping="2e5"/>
-  <hinge name="trailing_arm" kind="ball" from="distributor.D_hr" to="drill.D_hf"
-         stiffness="1e7" damping="2e5"/>
+         stiffness="1e7" damping="5e4"/>
+  <hinge name="rear_joint" kind="ball" from="distributor.D_hr" to="drill.D_hf"
+         stiffness="1e7" damping="5e4"/>
 
-  <connect from="drill.seed_demand" to="distributor.seed_outflow"/>
-
-  <signal to="tractor.speed_ref" kind="ramp" t0="0" t1="4" v0="0" v1="2.8" unit="m/s"/>
+  <signal to="tractor.speed_ref" kind="constant" value="2.5" unit="m/s"/>
   <signal to="tractor.steer" kind="constant" value="0" unit="rad"/>
-  <signal to="drill.lowered" kind="step" t0="5" v0="0" v1="1"/>
+  <signal to="distributor.lowered" kind="constant" value="true"/>
+  <signal to="drill.lowered" kind="constant" value="true"/>
 
   <run start="0" stop="60" step="0.001" algorithm="jacobi">
-    <record interval="0.01" variables="*.x *.y *.z *.yaw *.speed *.wheel[*].omega *.wheel[*].deflection
-        tractor.drive_force distributor.product_mass drill.seed_demand drill.draft drawbar.* trailing_arm.*"/>
+    <record interval="0.01" variables="tractor.steer *.x *.y *.yaw *.speed tractor.drive_force
+        tractor.wheel[*].Fx tractor.wheel[*].Fz distributor.draft drill.draft drawbar.* rear_joint.*"/>
   </run>
 </layout>

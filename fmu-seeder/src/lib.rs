@@ -37,26 +37,11 @@
 //! N/row, recalled, check D497.4); B = 0 as in D497; C = 8 N s^2/m^2 per row is
 //! an estimate giving the drill a mild speed dependence (+17 % at 2.5 m/s).
 //!
-//! Seed 001's grain drill (Bulgakov et al. 2017, tractor + fertiliser
-//! distributor + drill, plane-parallel model) as a parameter set. The paper
-//! gives no masses or drill size (it ties them to a traction class 1.4
-//! tractor); a4 and l4 it varies like a2 (1.15-3.15 m) and l2 (2.15-4.15 m):
-//!
-//! | variable | value | meaning in seed 001 |
-//! |---|---|---|
-//! | `D_hf.px` | 2.15 | a4, hitch point to centre of mass [S range] |
-//! | `opener.x` | -1.0 | a4 - l4 with l4 = 3.15 m: the arm of the soil's lateral reaction about the hitch, M_O4 = F_delta4 l4 [S range] |
-//! | `opener.y` | 0.0 | plane-parallel model |
-//! | `ground.f` | 0.10 ... 0.16 | rolling resistance f of the running gear [S] |
-//! | `mass` | 1500 | m4, a 3.6 m drill for a class 1.4 tractor [E] |
-//! | `Jxx`, `Jyy`, `Jzz`, `Jxz` | 1700, 1200, 2600, 0 | [E] |
-//! | `rows`, `working_width` | 24, 3.6 | 0.15 m spacing [E] |
-//! | `draft.A`, `draft.B`, `draft.C`, `draft.F` | 400, 0, 0, 1 | D497, grain drill with press wheels 2.4-3.7 m: R4 [E, recalled] |
-//! | `axle_f.x`, `axle_r.x`, `axle_f.track`, `axle_r.track` | 0.3, -0.6, 3.0, 3.0 | [E] |
-//! | `tire_f.radius`, `tire_r.radius` | 0.38, 0.30 | [E] |
-//! | `tire_f.stiffness`, `tire_r.stiffness` | 150e3, 150e3 | [E] |
-//! | `h_cg` | 0.7 | [E] |
-//! | `D_hf.pz`, `D_hr.px` | -0.2, -1.5 | [E] |
+//! Seed 001's grain drill and its fertiliser distributor (whose coulters are
+//! openers with a draft) are parameter sets of this FMU in
+//! studies/seed001/*.xml and layouts/seed001-distributor-drill.xml: the
+//! machines of seed 001's own model (fmu-seed001's defaults), listed with
+//! their sources in docs/seed001.md; a test checks that they agree.
 
 use element::{AxleDefaults, Defaults, Element, Param, Physics, declare_outputs, declare_params};
 use fmi2::{Log, ModelInfo, Values, Variable, VariableTable, Vr};

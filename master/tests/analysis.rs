@@ -1,8 +1,9 @@
 //! The analyses (master::analysis): the harmonic fit against synthetic
 //! signals, the frequency response of the real tractor FMU against an
 //! independent linear single-track model (PHYSICS.md section 3), the phase
-//! behaviour, seed 001's unit, and the sweep machinery (table shape, checks
-//! of the overrides, parallel = serial).
+//! behaviour, and the sweep machinery on seed 001's unit (table shape,
+//! checks of the overrides, parallel = serial). Seed 001's study itself:
+//! tests/seed001.rs.
 //!
 //! The FMU tests need the packaged FMUs (target/fmu/*.fmu, built by
 //! `cargo xtask package`); they fail, naming the command, when missing.
@@ -318,45 +319,6 @@ fn seed001_layout() -> Layout {
     fmus::load_layout("studies/seed001/distributor-drill.xml")
 }
 
-#[test]
-fn seed001_unit_afr_crosses_one_near_0_9_rad_s_and_falls_with_f() {
-    // the key numbers of docs/seed001.md (w0 = 0.907 rad/s at f = 0.10,
-    // 0.889 at f = 0.16 with 0.01 rad/s steps): the crossing sits near the
-    // kinematic v/L = 2.8/3.05 = 0.92 rad/s, lowered by understeer and the
-    // towed machines, and falls as f (the drawbar pull) rises
-    let layout = seed001_layout();
-    let mut opts = FreqOptions::new(
-        var("tractor.steer"),
-        var("tractor.yaw"),
-        vec![0.8, 0.9, 1.0],
-        0.01,
-    );
-    opts.axes = vec![SetAxis::parse("*.ground.f=0.10,0.16").unwrap()];
-    opts.plot = None;
-    let mut fmus = FmuSet::default();
-    let r = frequency_response(&layout, &opts, &mut fmus).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(r.curves.len(), 2);
-    let w0: Vec<f64> = r
-        .curves
-        .iter()
-        .map(|c| {
-            c.omega_unity
-                .expect("AFR crosses 1 between 0.8 and 1.0 rad/s")
-        })
-        .collect();
-    eprintln!(
-        "w0(f = 0.10) = {:.4}, w0(f = 0.16) = {:.4} rad/s",
-        w0[0], w0[1]
-    );
-    assert!(w0[0] > 0.85 && w0[0] < 0.95, "{w0:?}");
-    assert!(w0[1] < w0[0], "{w0:?}");
-    for c in &r.curves {
-        for p in &c.points {
-            assert!(p.pfr_deg < -85.0 && p.pfr_deg > -100.0, "{p:?}");
-        }
-    }
-}
-
 // ------------------------------------------------------------------ sweep
 
 fn sweep_opts(out: Option<PathBuf>, jobs: Option<usize>) -> SweepOptions {
@@ -408,7 +370,7 @@ fn sweep_writes_one_row_per_combination_and_parallel_equals_serial() {
     assert_eq!(par.rows[0].sets, ["0.10", "2.15", "4"]);
     assert_eq!(par.rows[1].sets, ["0.10", "2.15", "5"]);
     assert_eq!(par.rows[11].sets, ["0.16", "3.15", "6"]);
-    assert_eq!(par.hinge_names, ["drawbar", "trailing_arm"]);
+    assert_eq!(par.hinge_names, ["drawbar", "rear_joint"]);
     // final x of 3 elements + their ports' x (D_hf.x, D_hr.x), y likewise,
     // and the tractor's yaw
     assert!(par.final_names.contains(&"tractor.yaw".to_string()));

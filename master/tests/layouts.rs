@@ -27,6 +27,17 @@ fn load(name: &str, stop: f64) -> (Resolved, Vec<Box<dyn Slave>>) {
     fmus::instantiate(&layout).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The speed the layout asks of its tractor at time `t`.
+fn speed_ref(name: &str, t: f64) -> f64 {
+    let layout = fmus::load_layout(&format!("layouts/{name}.xml"));
+    let s = layout
+        .signals
+        .iter()
+        .find(|s| s.to.variable == "speed_ref")
+        .unwrap_or_else(|| panic!("{name}: no speed_ref signal"));
+    s.shape.at(t)
+}
+
 #[test]
 fn every_shipped_layout_checks_and_runs_with_closed_hinges() {
     for name in LAYOUTS {
@@ -54,9 +65,13 @@ fn every_shipped_layout_checks_and_runs_with_closed_hinges() {
                 h.max_gap_time
             );
         }
-        // the governor brought the unit to 2.8 m/s
+        // the governor brought the unit to its speed (2.8 m/s, seed 001's 2.5)
         let v = last.get(&tractor_speed);
-        assert!((v - 2.8).abs() < 0.05, "{name}: tractor at {v} m/s");
+        let target = speed_ref(name, 30.0);
+        assert!(
+            (v - target).abs() < 0.05,
+            "{name}: tractor at {v} m/s, asked {target}"
+        );
     }
 }
 

@@ -1,6 +1,13 @@
 """Child process of test_abi_abuse.py: abuses an FMU's shared library via ctypes.
 
-    python abi_child.py <library.so> <json: {"guid": ..., "vr": {name: vr}}> <case>
+    python abi_child.py <library.so> <json: {"guid": ..., "vr": {name: vr}, "roles": {role: name}}> <case>
+
+The roles name the variables a case abuses, so one set of cases serves every
+FMU: "output" (a Real output), "input" (a Real input bounded to +-0.7: the
+steering angle), "input2" (another Real input), "force" (a force input),
+"param" (a fixed parameter with minimum 1), "init_param" (a parameter with
+minimum 0, set in initialization mode), "trace" (outputs compared bit for
+bit), "diverge" (an input that makes the state diverge, or null).
 
 Runs one case, prints one JSON object (the outcome) on the last stdout line,
 and exits normally. If the library crashed the process, the parent sees a
@@ -237,12 +244,12 @@ def case_out_of_order(lib, guid, vr):
         "enter_twice": lambda f: [L.fmi2EnterInitializationMode(f.c), L.fmi2EnterInitializationMode(f.c)],
         "setup_after_init": lambda f: f.init() + [f.setup()],
         "step_in_init_mode": lambda f: [L.fmi2EnterInitializationMode(f.c), f.step(0.0, 0.01)],
-        "get_before_init": lambda f: [f.get([vr["speed"]])[0]],
+        "get_before_init": lambda f: [f.get([vr["output"]])[0]],
         "step_after_terminate": lambda f: f.init() + [f.step(0.0, 0.01), L.fmi2Terminate(f.c), f.step(0.01, 0.01)],
         "terminate_twice": lambda f: f.init() + [L.fmi2Terminate(f.c), L.fmi2Terminate(f.c)],
         "cancel_step": lambda f: f.init() + [L.fmi2CancelStep(f.c)],
-        "fixed_param_after_init": lambda f: f.init() + [f.set([vr["mass"]], [17000.0])],
-        "set_output": lambda f: f.init() + [f.set([vr["speed"]], [3.0])],
+        "fixed_param_after_init": lambda f: f.init() + [f.set([vr["param"]], [17000.0])],
+        "set_output": lambda f: f.init() + [f.set([vr["output"]], [3.0])],
         "reset_then_again": lambda f: f.init()
         + [f.step(0.0, 0.01), L.fmi2Reset(f.c)]
         + f.init()
@@ -273,25 +280,26 @@ def case_bad_values(lib, guid, vr):
     run("step_nan", lambda f: f.init() + [f.step(0.0, nan)])
     run("comm_point_mismatch", lambda f: f.init() + [f.step(0.0, 0.01), f.step(0.5, 0.01)])
     run("past_stop_time", lambda f: f.init(stop=0.02) + [f.step(0.0, 0.01), f.step(0.01, 0.01), f.step(0.02, 0.01)])
-    run("nan_steer", lambda f: f.init() + [f.set([vr["steer"]], [nan])])
-    run("inf_speed_ref", lambda f: f.init() + [f.set([vr["speed_ref"]], [inf])])
-    run("nan_hinge_force", lambda f: f.init() + [f.set([vr["D_hr.Fx"]], [nan])])
-    run("steer_out_of_range", lambda f: f.init() + [f.set([vr["steer"]], [3.0])])
-    run("negative_mass", lambda f: [f.set([vr["mass"]], [-16000.0])])
-    run("negative_stiffness_in_init", lambda f: [f.setup(), lib.fmi2EnterInitializationMode(f.c), f.set([vr["tire_f.stiffness"]], [-1.0])])
-    run("unknown_vr", lambda f: f.init() + [f.get([vr["speed"], 123456])[0]])
-    run("boolean_of_a_real", lambda f: f.init() + [lib.fmi2GetBoolean(f.c, uints([vr["speed"]]), 1, (C.c_int * 1)())])
-    run("integer_of_a_real", lambda f: f.init() + [lib.fmi2GetInteger(f.c, uints([vr["speed"]]), 1, (C.c_int * 1)())])
+    run("nan_steer", lambda f: f.init() + [f.set([vr["input"]], [nan])])
+    run("inf_speed_ref", lambda f: f.init() + [f.set([vr["input2"]], [inf])])
+    run("nan_hinge_force", lambda f: f.init() + [f.set([vr["force"]], [nan])])
+    run("steer_out_of_range", lambda f: f.init() + [f.set([vr["input"]], [3.0])])
+    run("negative_mass", lambda f: [f.set([vr["param"]], [-16000.0])])
+    run("negative_stiffness_in_init", lambda f: [f.setup(), lib.fmi2EnterInitializationMode(f.c), f.set([vr["init_param"]], [-1.0])])
+    run("unknown_vr", lambda f: f.init() + [f.get([vr["output"], 123456])[0]])
+    run("boolean_of_a_real", lambda f: f.init() + [lib.fmi2GetBoolean(f.c, uints([vr["output"]]), 1, (C.c_int * 1)())])
+    run("integer_of_a_real", lambda f: f.init() + [lib.fmi2GetInteger(f.c, uints([vr["output"]]), 1, (C.c_int * 1)())])
     run("null_vr_array", lambda f: f.init() + [lib.fmi2GetReal(f.c, None, 3, (C.c_double * 3)())])
-    run("null_value_array", lambda f: f.init() + [lib.fmi2SetReal(f.c, uints([vr["steer"]]), 1, None)])
+    run("null_value_array", lambda f: f.init() + [lib.fmi2SetReal(f.c, uints([vr["input"]]), 1, None)])
     run("zero_length_null_arrays", lambda f: f.init() + [lib.fmi2GetReal(f.c, None, 0, None), lib.fmi2SetReal(f.c, None, 0, None)])
     run("unknown_log_category", lambda f: [lib.fmi2SetDebugLogging(f.c, 1, 1, (C.c_char_p * 1)(b"logNope"))])
     run("known_log_categories", lambda f: [lib.fmi2SetDebugLogging(f.c, 1, 2, (C.c_char_p * 2)(b"logEvents", b"logStatusWarning"))])
     run("stop_before_start", lambda f: [f.setup(start=1.0, stop=0.5)])
-    run(
-        "diverging_hinge_force",
-        lambda f: f.init() + [f.set([vr["D_hr.Fx"]], [1e300]), f.step(0.0, 0.01), f.get([vr["speed"]])[0]],
-    )
+    if "diverge" in vr:
+        run(
+            "diverging_hinge_force",
+            lambda f: f.init() + [f.set([vr["diverge"]], [1e300]), f.step(0.0, 0.01), f.get([vr["output"]])[0]],
+        )
     return out
 
 
@@ -304,13 +312,13 @@ def case_error_state(lib, guid, vr):
     into = f.step(1.0, 0.01)  # mismatch: error state
     refused = {
         "doStep": f.step(0.01, 0.01),
-        "setReal": f.set([vr["steer"]], [0.0]),
+        "setReal": f.set([vr["input"]], [0.0]),
         "enterInit": lib.fmi2EnterInitializationMode(f.c),
         "terminate": lib.fmi2Terminate(f.c),
     }
     failed = P()
     allowed = {
-        "getReal": f.get([vr["speed"]])[0],
+        "getReal": f.get([vr["output"]])[0],
         "getFMUstate": lib.fmi2GetFMUstate(f.c, C.byref(failed)),
         "freeFMUstate_of_failed": lib.fmi2FreeFMUstate(f.c, C.byref(failed)),
         "setFMUstate": lib.fmi2SetFMUstate(f.c, st),
@@ -326,7 +334,7 @@ def case_error_state(lib, guid, vr):
 
 
 def simulate(f, vr, steps, t0=0.0, h=0.01):
-    outs = [vr["speed"], vr["x"], vr["yaw_rate"], vr["wheel[1].omega"], vr["wheel[3].Fz"]]
+    outs = vr.many("trace")
     trace = []
     for k in range(steps):
         s = f.step(t0 + k * h, h)
@@ -339,7 +347,7 @@ def simulate(f, vr, steps, t0=0.0, h=0.01):
 def case_fmu_state(lib, guid, vr):
     f = Fmu(lib, guid, "state")
     f.init()
-    f.set([vr["speed_ref"], vr["steer"]], [2.8, 0.05])
+    f.set([vr["input2"], vr["input"]], [2.8, 0.05])
     simulate(f, vr, 100)
     st = P()
     got = lib.fmi2GetFMUstate(f.c, C.byref(st))
@@ -390,7 +398,7 @@ def case_threads(lib, guid, vr):
     def run(i, speed, steer):
         f = Fmu(lib, guid, f"t{i}")
         f.init()
-        f.set([vr["speed_ref"], vr["steer"]], [speed, steer])
+        f.set([vr["input2"], vr["input"]], [speed, steer])
         trace = simulate(f, vr, 300)
         f.free()
         return trace
@@ -417,10 +425,23 @@ def case_info(lib, guid, vr):
     return {"version": lib.fmi2GetVersion().decode(), "platform": lib.fmi2GetTypesPlatform().decode()}
 
 
+class Roles(dict):
+    """vr[role]: the value reference of the variable playing `role`;
+    vr.many(role): those of a list of variables."""
+
+    def __init__(self, vr, roles):
+        super().__init__({role: vr[name] for role, name in roles.items() if isinstance(name, str)})
+        self.lists = {role: [vr[n] for n in names] for role, names in roles.items() if isinstance(names, list)}
+
+    def many(self, role):
+        return self.lists[role]
+
+
 def main():
     path, meta, case = sys.argv[1], json.loads(sys.argv[2]), sys.argv[3]
     lib = load(path)
-    outcome = globals()[f"case_{case}"](lib, meta["guid"], meta["vr"])
+    vr = Roles(meta["vr"], meta["roles"])
+    outcome = globals()[f"case_{case}"](lib, meta["guid"], vr)
     outcome["_log"] = MESSAGES[-200:]
     sys.stdout.flush()
     print(json.dumps(outcome))

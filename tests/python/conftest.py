@@ -65,13 +65,13 @@ def tractor_start(tractor_fmu) -> dict:
     return start_values(tractor_fmu)
 
 
-@pytest.fixture(scope="session")
-def tractor_binary(tractor_fmu, tmp_path_factory) -> pathlib.Path:
-    """tractor.fmu's shared library, extracted to a temporary directory."""
-    md = read_model_description(str(tractor_fmu))
-    identifier = md.coSimulation.modelIdentifier
-    member = f"binaries/linux64/{identifier}.so"
-    out = tmp_path_factory.mktemp("tractor_unzipped")
-    with zipfile.ZipFile(tractor_fmu) as z:
+def fmu_binary(name: str, tmp_path_factory) -> pathlib.Path:
+    """The shared library of target/fmu/<name>.fmu, extracted to a temporary directory."""
+    path = fmu_file(name)
+    md = read_model_description(str(path))
+    member = f"binaries/linux64/{md.coSimulation.modelIdentifier}.so"
+    out = tmp_path_factory.mktemp(f"{name}_unzipped")
+    with zipfile.ZipFile(path) as z:
         z.extract(member, out)
     return out / member
+

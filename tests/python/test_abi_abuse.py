@@ -1,4 +1,6 @@
-"""ABI abuse of tractor.fmu's shared library, from C-level ctypes calls.
+"""ABI abuse of the FMUs' shared libraries (tractor.fmu and seed001.fmu, the
+paper model: an element and a model that shares only the export layer with
+it), from C-level ctypes calls.
 
 Each case runs in a SUBPROCESS (abi_child.py), so a crash of the library (a
 segfault, an abort from a panic crossing the ABI) shows up as a failed test
@@ -18,21 +20,60 @@ import sys
 import pytest
 from fmpy import read_model_description
 
+from conftest import fmu_binary, fmu_file
+
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 CHILD = pathlib.Path(__file__).with_name("abi_child.py")
 
 
-@pytest.fixture(scope="module")
-def meta(tractor_fmu):
-    md = read_model_description(str(tractor_fmu))
-    return {"guid": md.guid, "vr": {v.name: v.valueReference for v in md.modelVariables}}
+# The variables each FMU offers for the roles the cases abuse (abi_child.py).
+ROLES = {
+    "tractor": {
+        "output": "speed",
+        "input": "steer",
+        "input2": "speed_ref",
+        "force": "D_hr.Fx",
+        "param": "mass",
+        "init_param": "tire_f.stiffness",
+        "trace": ["speed", "x", "yaw_rate", "wheel[1].omega", "wheel[3].Fz"],
+        "diverge": "D_hr.Fx",
+    },
+    "seed001": {
+        "output": "yaw",
+        "input": "steer",
+        "input2": "F_delta1f",
+        "force": "F_delta1",
+        "param": "m1",
+        "init_param": "J1",
+        "trace": ["yaw", "y1", "yaw_rate", "beta2", "beta4"],
+    },
+}
+
+
+@pytest.fixture(scope="module", params=sorted(ROLES))
+def fmu(request):
+    return request.param
 
 
 @pytest.fixture(scope="module")
-def run_case(tractor_binary, meta):
+def roles(fmu):
+    return ROLES[fmu]
+
+
+@pytest.fixture(scope="module")
+def run_case(fmu, tmp_path_factory):
+    path = fmu_file(fmu)
+    md = read_model_description(str(path))
+    meta = {
+        "guid": md.guid,
+        "vr": {v.name: v.valueReference for v in md.modelVariables},
+        "roles": ROLES[fmu],
+    }
+    binary = fmu_binary(fmu, tmp_path_factory)
+
     def run(case):
         proc = subprocess.run(
-            [sys.executable, str(CHILD), str(tractor_binary), json.dumps(meta), case],
+            [sys.executable, str(CHILD), str(binary), json.dumps(meta), case],
             capture_output=True,
             text=True,
             timeout=300,
@@ -46,6 +87,7 @@ def run_case(tractor_binary, meta):
         assert lines, f"no output from case {case!r}; stderr:\n{proc.stderr}"
         return json.loads(lines[-1])
 
+    run.fmu = fmu
     return run
 
 
@@ -102,18 +144,18 @@ def test_instantiate_refuses_bad_arguments(run_case):
         ("step_after_terminate", [OK, OK, OK, OK, OK, ERROR], "Terminated"),
         ("terminate_twice", [OK, OK, OK, OK, ERROR], "fmi2Terminate is not allowed"),
         ("cancel_step", [OK, OK, OK, ERROR], "nothing to cancel"),
-        ("fixed_param_after_init", [OK, OK, OK, ERROR], "mass"),
-        ("set_output", [OK, OK, OK, ERROR], "speed (output"),
+        ("fixed_param_after_init", [OK, OK, OK, ERROR], "{param}"),
+        ("set_output", [OK, OK, OK, ERROR], "{output} (output"),
         ("reset_then_again", [OK, OK, OK, OK, OK, OK, OK, OK, OK], None),
     ],
 )
-def test_calls_out_of_order(run_case, sequence, expected, needle, request):
+def test_calls_out_of_order(run_case, roles, sequence, expected, needle):
     """Calls in an order the FMI 2.0 state machine forbids return fmi2Error
     with a message naming the call (or the variable); fmi2Reset recovers."""
-    out = _cached(run_case, "out_of_order", request)[sequence]
+    out = _cached(run_case, "out_of_order")[sequence]
     assert out["statuses"] == expected, out
     if needle:
-        assert needle in messages_of(out), out
+        assert needle.format(**roles) in messages_of(out), out
     else:
         assert out["messages"] == [], out
 
@@ -127,13 +169,13 @@ def test_calls_out_of_order(run_case, sequence, expected, needle, request):
         ("comm_point_mismatch", [OK, OK, OK, OK, ERROR], "does not match the FMU's time"),
         ("past_stop_time", [OK, OK, OK, OK, OK, ERROR], "past stopTime"),
         ("nan_steer", [OK, OK, OK, ERROR], "steer = NaN"),
-        ("inf_speed_ref", [OK, OK, OK, ERROR], "speed_ref = inf"),
-        ("nan_hinge_force", [OK, OK, OK, ERROR], "D_hr.Fx = NaN"),
+        ("inf_speed_ref", [OK, OK, OK, ERROR], "{input2} = inf"),
+        ("nan_hinge_force", [OK, OK, OK, ERROR], "{force} = NaN"),
         ("steer_out_of_range", [OK, OK, OK, ERROR], "steer = 3 is above its maximum 0.7"),
-        ("negative_mass", [ERROR], "mass = -16000 is below its minimum 1"),
-        ("negative_stiffness_in_init", [OK, OK, ERROR], "tire_f.stiffness"),
+        ("negative_mass", [ERROR], "{param} = -16000 is below its minimum 1"),
+        ("negative_stiffness_in_init", [OK, OK, ERROR], "{init_param}"),
         ("unknown_vr", [OK, OK, OK, ERROR], "unknown value reference 123456"),
-        ("boolean_of_a_real", [OK, OK, OK, ERROR], "speed (value reference"),
+        ("boolean_of_a_real", [OK, OK, OK, ERROR], "{output} (value reference"),
         ("integer_of_a_real", [OK, OK, OK, ERROR], "is Real, not Integer"),
         ("null_vr_array", [OK, OK, OK, ERROR], "null pointer"),
         ("null_value_array", [OK, OK, OK, ERROR], "null pointer"),
@@ -144,16 +186,21 @@ def test_calls_out_of_order(run_case, sequence, expected, needle, request):
         ("diverging_hinge_force", [OK, OK, OK, OK, ERROR, OK], "diverged"),
     ],
 )
-def test_bad_values(run_case, case, expected, needle, request):
+def test_bad_values(run_case, roles, case, expected, needle):
     """Bad values (non-positive or NaN step, mismatching communication point,
     a step past stopTime, NaN/inf inputs, out-of-range parameters, unknown
     value references, wrong types, null arrays, a hinge force that makes the
     body diverge) return fmi2Error and a message naming the variable or the
-    argument; the getters still answer afterwards."""
-    out = _cached(run_case, "bad_values", request)[case]
+    argument; the getters still answer afterwards. (A linear model cannot
+    diverge in one step: that case is the tractor's only.)"""
+    outcomes = _cached(run_case, "bad_values")
+    if case == "diverging_hinge_force" and "diverge" not in roles:
+        assert case not in outcomes
+        return
+    out = outcomes[case]
     assert out["statuses"] == expected, out
     if needle:
-        assert needle in messages_of(out), out
+        assert needle.format(**roles) in messages_of(out), out
     else:
         assert out["messages"] == [], out
 
@@ -189,7 +236,7 @@ def test_fmu_state_round_trip(run_case):
 
 
 def test_parallel_instances_match_serial(run_case):
-    """Four tractor instances stepped on parallel threads give bit-identical
+    """Four instances stepped on parallel threads give bit-identical
     outputs to the same four run one after the other: no shared mutable
     state in the library."""
     out = run_case("threads")
@@ -201,8 +248,9 @@ def test_parallel_instances_match_serial(run_case):
 _results = {}
 
 
-def _cached(run_case, case, request):
-    """Run a multi-sequence case once per session and share its outcome."""
-    if case not in _results:
-        _results[case] = run_case(case)
-    return _results[case]
+def _cached(run_case, case):
+    """Run a multi-sequence case once per FMU and share its outcome."""
+    key = (run_case.fmu, case)
+    if key not in _results:
+        _results[key] = run_case(case)
+    return _results[key]

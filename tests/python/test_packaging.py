@@ -8,7 +8,7 @@ import pytest
 
 from conftest import fmu_file
 
-FMUS = ["tractor", "hopper", "seeder"]
+FMUS = ["tractor", "hopper", "seeder", "seed001"]
 
 # Every function of the FMI 2.0 common and co-simulation interfaces (fmi2Functions.h).
 FMI2_CS_FUNCTIONS = {

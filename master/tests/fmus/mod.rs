@@ -24,7 +24,7 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// The packaged FMU `name` (tractor, hopper, seeder).
+/// The packaged FMU `name` (tractor, hopper, seeder, seed001).
 pub fn fmu_path(name: &str) -> PathBuf {
     root().join("target/fmu").join(format!("{name}.fmu"))
 }
@@ -32,7 +32,7 @@ pub fn fmu_path(name: &str) -> PathBuf {
 /// Panics, naming the command that builds them, when a packaged FMU is
 /// missing.
 pub fn require_fmus() {
-    let missing: Vec<String> = ["tractor", "hopper", "seeder"]
+    let missing: Vec<String> = ["tractor", "hopper", "seeder", "seed001"]
         .iter()
         .map(|n| fmu_path(n))
         .filter(|p| !p.exists())
