@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Seeder (John Deere 1895 air drill, 43 ft)" guid="{115bf78d-9dd8-5cda-855c-6a5e2c4d4cf8}" description="Seeder (drill) of a combined sowing unit: 6-DOF body on four lumped gauge/press wheels, ASAE D497 opener draft and lateral soil resistance while lowered, seed_demand, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Seeder (John Deere 1895 air drill, 43 ft)" guid="{a770203c-4d4c-59b8-9fdd-d5e10756df68}" description="Seeder (drill) of a combined sowing unit: 6-DOF body on four lumped gauge/press wheels, ASAE D497 opener draft and lateral soil resistance while lowered, seed_demand, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="seeder" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -101,395 +101,465 @@
     <ScalarVariable name="axle_r.track" valueReference="13" description="track width" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="6" min="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.radius" valueReference="14" description="front tires: free radius R0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="axle_f.present" valueReference="14" description="the machine has its front axle (false: a single-axle machine whose hitch carries the other end; that axle's wheels report zeros)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="axle_r.present" valueReference="15" description="the machine has its rear axle (false: a single-axle machine whose hitch carries the other end; that axle's wheels report zeros)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="tire_f.radius" valueReference="16" description="front tires: free radius R0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.45" min="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.width" valueReference="15" description="front tires: section width b" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.width" valueReference="17" description="front tires: section width b" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.4" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.section_height" valueReference="16" description="front tires: section height h" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.section_height" valueReference="18" description="front tires: section height h" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.22" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.stiffness" valueReference="17" description="front tires: radial stiffness k (rolling)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.stiffness" valueReference="19" description="front tires: radial stiffness k (rolling)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" start="900000" min="1"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.damping" valueReference="18" description="front tires: radial damping c" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.damping" valueReference="20" description="front tires: radial damping c" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" start="3000" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.spin_inertia" valueReference="19" description="front tires: spin inertia of wheel and tire" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.spin_inertia" valueReference="21" description="front tires: spin inertia of wheel and tire" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" start="8" min="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.cornering" valueReference="20" description="front tires: cornering stiffness per unit load C_alpha/Fz (0 = caster)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.cornering" valueReference="22" description="front tires: cornering stiffness per unit load C_alpha/Fz (0 = caster)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/rad" start="5" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.lateral_friction" valueReference="21" description="front tires: peak lateral friction coefficient" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.lateral_friction" valueReference="23" description="front tires: peak lateral friction coefficient" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.8" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.relaxation_long" valueReference="22" description="front tires: longitudinal relaxation length" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.relaxation_long" valueReference="24" description="front tires: longitudinal relaxation length" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.5" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.relaxation_lat" valueReference="23" description="front tires: lateral relaxation length" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.relaxation_lat" valueReference="25" description="front tires: lateral relaxation length" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.6" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_f.transient_damping" valueReference="24" description="front tires: damping ratio of the tread transients" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_f.transient_damping" valueReference="26" description="front tires: damping ratio of the tread transients" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.3" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.radius" valueReference="25" description="rear tires: free radius R0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.radius" valueReference="27" description="rear tires: free radius R0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.45" min="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.width" valueReference="26" description="rear tires: section width b" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.width" valueReference="28" description="rear tires: section width b" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.4" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.section_height" valueReference="27" description="rear tires: section height h" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.section_height" valueReference="29" description="rear tires: section height h" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.22" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.stiffness" valueReference="28" description="rear tires: radial stiffness k (rolling)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.stiffness" valueReference="30" description="rear tires: radial stiffness k (rolling)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" start="900000" min="1"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.damping" valueReference="29" description="rear tires: radial damping c" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.damping" valueReference="31" description="rear tires: radial damping c" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" start="3000" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.spin_inertia" valueReference="30" description="rear tires: spin inertia of wheel and tire" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.spin_inertia" valueReference="32" description="rear tires: spin inertia of wheel and tire" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" start="8" min="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.cornering" valueReference="31" description="rear tires: cornering stiffness per unit load C_alpha/Fz (0 = caster)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.cornering" valueReference="33" description="rear tires: cornering stiffness per unit load C_alpha/Fz (0 = caster)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/rad" start="5" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.lateral_friction" valueReference="32" description="rear tires: peak lateral friction coefficient" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.lateral_friction" valueReference="34" description="rear tires: peak lateral friction coefficient" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.8" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.relaxation_long" valueReference="33" description="rear tires: longitudinal relaxation length" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.relaxation_long" valueReference="35" description="rear tires: longitudinal relaxation length" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.5" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.relaxation_lat" valueReference="34" description="rear tires: lateral relaxation length" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.relaxation_lat" valueReference="36" description="rear tires: lateral relaxation length" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.6" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="tire_r.transient_damping" valueReference="35" description="rear tires: damping ratio of the tread transients" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tire_r.transient_damping" valueReference="37" description="rear tires: damping ratio of the tread transients" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.3" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.px" valueReference="36" description="hitch length: the front hinge at the end of the hitch frame, ahead of the centre of mass (seed 001's a4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="D_hf.px" valueReference="38" description="hitch length: the front hinge at the end of the hitch frame, ahead of the centre of mass (seed 001's a4)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.py" valueReference="37" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="D_hf.py" valueReference="39" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.pz" valueReference="38" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="D_hf.pz" valueReference="40" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="-0.405"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.px" valueReference="39" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="D_hr.px" valueReference="41" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="-3"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.py" valueReference="40" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="D_hr.py" valueReference="42" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.pz" valueReference="41" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="D_hr.pz" valueReference="43" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="-0.45"/>
     </ScalarVariable>
-    <ScalarVariable name="ground.f" valueReference="42" description="rolling resistance coefficient f (0.10 firm ... 0.16 loose soil)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="body.length" valueReference="44" description="body length (body x): a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="2.5" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.width" valueReference="45" description="body width (body y): a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="12.2" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.height" valueReference="46" description="body height (body z): a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.6" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ground.f" valueReference="47" description="rolling resistance coefficient f (0.10 firm ... 0.16 loose soil)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0" max="1"/>
     </ScalarVariable>
-    <ScalarVariable name="ground.cone_index" valueReference="43" description="soil cone index CI (Brixius mobility number)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="ground.cone_index" valueReference="48" description="soil cone index CI (Brixius mobility number)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" start="1000000" min="1000"/>
     </ScalarVariable>
-    <ScalarVariable name="ground.amplitude" valueReference="44" description="amplitude of the field micro-profile (0 = flat)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="ground.amplitude" valueReference="49" description="amplitude of the field micro-profile (0 = flat)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0" min="0" max="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="ground.wavelength" valueReference="45" description="wavelength of the field micro-profile" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="ground.wavelength" valueReference="50" description="wavelength of the field micro-profile" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="5" min="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="max_step" valueReference="46" description="largest internal RK4 step" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="max_step" valueReference="51" description="largest internal RK4 step" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.001" min="0.000001" max="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.Fx" valueReference="47" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hf.Fx" valueReference="52" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.Fy" valueReference="48" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hf.Fy" valueReference="53" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.Fz" valueReference="49" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hf.Fz" valueReference="54" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.Mx" valueReference="50" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hf.Mx" valueReference="55" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.My" valueReference="51" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hf.My" valueReference="56" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.Mz" valueReference="52" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hf.Mz" valueReference="57" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.Fx" valueReference="53" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hr.Fx" valueReference="58" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.Fy" valueReference="54" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hr.Fy" valueReference="59" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.Fz" valueReference="55" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hr.Fz" valueReference="60" description="force applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.Mx" valueReference="56" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hr.Mx" valueReference="61" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.My" valueReference="57" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hr.My" valueReference="62" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.Mz" valueReference="58" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
+    <ScalarVariable name="D_hr.Mz" valueReference="63" description="moment applied to this body at the hinge (world)" causality="input" variability="continuous">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="x" valueReference="59" description="centre of mass X (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x" valueReference="64" description="centre of mass X (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="y" valueReference="60" description="centre of mass Y (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="y" valueReference="65" description="centre of mass Y (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="z" valueReference="61" description="centre of mass Z (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="z" valueReference="66" description="centre of mass Z (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="vx" valueReference="62" description="velocity of the centre of mass X (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="vx" valueReference="67" description="velocity of the centre of mass X (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="vy" valueReference="63" description="velocity of the centre of mass Y (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="vy" valueReference="68" description="velocity of the centre of mass Y (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="vz" valueReference="64" description="velocity of the centre of mass Z (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="vz" valueReference="69" description="velocity of the centre of mass Z (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="roll" valueReference="65" description="roll angle alpha (Z-Y-X)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="roll" valueReference="70" description="roll angle alpha (Z-Y-X)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="pitch" valueReference="66" description="pitch angle beta (Z-Y-X)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="pitch" valueReference="71" description="pitch angle beta (Z-Y-X)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="yaw" valueReference="67" description="yaw angle gamma (Z-Y-X), continuous across +-pi" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="yaw" valueReference="72" description="yaw angle gamma (Z-Y-X), continuous across +-pi" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="yaw_rate" valueReference="68" description="angular velocity about world Z" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="yaw_rate" valueReference="73" description="angular velocity about world Z" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="speed" valueReference="69" description="forward speed along the heading" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="speed" valueReference="74" description="forward speed along the heading" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="lateral_speed" valueReference="70" description="speed across the heading (positive to the left)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="lateral_speed" valueReference="75" description="speed across the heading (positive to the left)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.x" valueReference="71" description="hinge point position X (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.x" valueReference="76" description="hinge point position X (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.y" valueReference="72" description="hinge point position Y (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.y" valueReference="77" description="hinge point position Y (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.z" valueReference="73" description="hinge point position Z (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.z" valueReference="78" description="hinge point position Z (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.vx" valueReference="74" description="hinge point velocity X (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.vx" valueReference="79" description="hinge point velocity X (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.vy" valueReference="75" description="hinge point velocity Y (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.vy" valueReference="80" description="hinge point velocity Y (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.vz" valueReference="76" description="hinge point velocity Z (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.vz" valueReference="81" description="hinge point velocity Z (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.qw" valueReference="77" description="hinge point body orientation quaternion, scalar part" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.qw" valueReference="82" description="hinge point body orientation quaternion, scalar part" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.qx" valueReference="78" description="hinge point body orientation quaternion, x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.qx" valueReference="83" description="hinge point body orientation quaternion, x" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.qy" valueReference="79" description="hinge point body orientation quaternion, y" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.qy" valueReference="84" description="hinge point body orientation quaternion, y" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.qz" valueReference="80" description="hinge point body orientation quaternion, z" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.qz" valueReference="85" description="hinge point body orientation quaternion, z" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.wx" valueReference="81" description="hinge point body angular velocity X (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.wx" valueReference="86" description="hinge point body angular velocity X (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.wy" valueReference="82" description="hinge point body angular velocity Y (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.wy" valueReference="87" description="hinge point body angular velocity Y (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hf.wz" valueReference="83" description="hinge point body angular velocity Z (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hf.wz" valueReference="88" description="hinge point body angular velocity Z (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.x" valueReference="84" description="hinge point position X (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.x" valueReference="89" description="hinge point position X (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.y" valueReference="85" description="hinge point position Y (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.y" valueReference="90" description="hinge point position Y (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.z" valueReference="86" description="hinge point position Z (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.z" valueReference="91" description="hinge point position Z (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.vx" valueReference="87" description="hinge point velocity X (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.vx" valueReference="92" description="hinge point velocity X (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.vy" valueReference="88" description="hinge point velocity Y (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.vy" valueReference="93" description="hinge point velocity Y (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.vz" valueReference="89" description="hinge point velocity Z (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.vz" valueReference="94" description="hinge point velocity Z (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.qw" valueReference="90" description="hinge point body orientation quaternion, scalar part" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.qw" valueReference="95" description="hinge point body orientation quaternion, scalar part" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.qx" valueReference="91" description="hinge point body orientation quaternion, x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.qx" valueReference="96" description="hinge point body orientation quaternion, x" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.qy" valueReference="92" description="hinge point body orientation quaternion, y" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.qy" valueReference="97" description="hinge point body orientation quaternion, y" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.qz" valueReference="93" description="hinge point body orientation quaternion, z" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.qz" valueReference="98" description="hinge point body orientation quaternion, z" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.wx" valueReference="94" description="hinge point body angular velocity X (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.wx" valueReference="99" description="hinge point body angular velocity X (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.wy" valueReference="95" description="hinge point body angular velocity Y (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.wy" valueReference="100" description="hinge point body angular velocity Y (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="D_hr.wz" valueReference="96" description="hinge point body angular velocity Z (world)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="D_hr.wz" valueReference="101" description="hinge point body angular velocity Z (world)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].omega" valueReference="97" description="front left wheel: spin rate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].omega" valueReference="102" description="front left wheel: spin rate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].deflection" valueReference="98" description="front left wheel: radial tire deflection" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].deflection" valueReference="103" description="front left wheel: radial tire deflection delta" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].r_dyn" valueReference="99" description="front left wheel: dynamic rolling radius" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].r_dyn" valueReference="104" description="front left wheel: rolling radius R0 - delta/3: ground speed over spin rate at zero slip; also the lever of the traction about the axle" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].Fx" valueReference="100" description="front left wheel: longitudinal ground force (traction + rolling resistance)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].hub_height" valueReference="105" description="front left wheel: hub centre above the ground, R0 - delta while in contact (seed 000's dynamic radius); the side and normal forces act there" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].Fx" valueReference="106" description="front left wheel: longitudinal ground force (traction + rolling resistance)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].Fy" valueReference="101" description="front left wheel: lateral ground force" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].Fy" valueReference="107" description="front left wheel: lateral ground force" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].Fz" valueReference="102" description="front left wheel: normal ground force" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].Fz" valueReference="108" description="front left wheel: normal ground force" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[1].slip" valueReference="103" description="front left wheel: traction slip 1 - v/(omega r_dyn)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].slip" valueReference="109" description="front left wheel: traction slip 1 - v/(omega r_dyn)" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].omega" valueReference="104" description="front right wheel: spin rate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[1].steer" valueReference="110" description="front left wheel: steer angle about the body z axis" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].x" valueReference="111" description="front left wheel: hub centre X (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].y" valueReference="112" description="front left wheel: hub centre Y (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[1].z" valueReference="113" description="front left wheel: hub centre Z (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].omega" valueReference="114" description="front right wheel: spin rate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].deflection" valueReference="105" description="front right wheel: radial tire deflection" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[2].deflection" valueReference="115" description="front right wheel: radial tire deflection delta" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].r_dyn" valueReference="106" description="front right wheel: dynamic rolling radius" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[2].r_dyn" valueReference="116" description="front right wheel: rolling radius R0 - delta/3: ground speed over spin rate at zero slip; also the lever of the traction about the axle" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].Fx" valueReference="107" description="front right wheel: longitudinal ground force (traction + rolling resistance)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[2].hub_height" valueReference="117" description="front right wheel: hub centre above the ground, R0 - delta while in contact (seed 000's dynamic radius); the side and normal forces act there" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].Fx" valueReference="118" description="front right wheel: longitudinal ground force (traction + rolling resistance)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].Fy" valueReference="108" description="front right wheel: lateral ground force" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[2].Fy" valueReference="119" description="front right wheel: lateral ground force" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].Fz" valueReference="109" description="front right wheel: normal ground force" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[2].Fz" valueReference="120" description="front right wheel: normal ground force" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[2].slip" valueReference="110" description="front right wheel: traction slip 1 - v/(omega r_dyn)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[2].slip" valueReference="121" description="front right wheel: traction slip 1 - v/(omega r_dyn)" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].omega" valueReference="111" description="rear left wheel: spin rate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[2].steer" valueReference="122" description="front right wheel: steer angle about the body z axis" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].x" valueReference="123" description="front right wheel: hub centre X (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].y" valueReference="124" description="front right wheel: hub centre Y (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[2].z" valueReference="125" description="front right wheel: hub centre Z (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].omega" valueReference="126" description="rear left wheel: spin rate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].deflection" valueReference="112" description="rear left wheel: radial tire deflection" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[3].deflection" valueReference="127" description="rear left wheel: radial tire deflection delta" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].r_dyn" valueReference="113" description="rear left wheel: dynamic rolling radius" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[3].r_dyn" valueReference="128" description="rear left wheel: rolling radius R0 - delta/3: ground speed over spin rate at zero slip; also the lever of the traction about the axle" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].Fx" valueReference="114" description="rear left wheel: longitudinal ground force (traction + rolling resistance)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[3].hub_height" valueReference="129" description="rear left wheel: hub centre above the ground, R0 - delta while in contact (seed 000's dynamic radius); the side and normal forces act there" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].Fx" valueReference="130" description="rear left wheel: longitudinal ground force (traction + rolling resistance)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].Fy" valueReference="115" description="rear left wheel: lateral ground force" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[3].Fy" valueReference="131" description="rear left wheel: lateral ground force" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].Fz" valueReference="116" description="rear left wheel: normal ground force" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[3].Fz" valueReference="132" description="rear left wheel: normal ground force" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[3].slip" valueReference="117" description="rear left wheel: traction slip 1 - v/(omega r_dyn)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[3].slip" valueReference="133" description="rear left wheel: traction slip 1 - v/(omega r_dyn)" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].omega" valueReference="118" description="rear right wheel: spin rate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[3].steer" valueReference="134" description="rear left wheel: steer angle about the body z axis" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].x" valueReference="135" description="rear left wheel: hub centre X (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].y" valueReference="136" description="rear left wheel: hub centre Y (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[3].z" valueReference="137" description="rear left wheel: hub centre Z (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].omega" valueReference="138" description="rear right wheel: spin rate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].deflection" valueReference="119" description="rear right wheel: radial tire deflection" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[4].deflection" valueReference="139" description="rear right wheel: radial tire deflection delta" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].r_dyn" valueReference="120" description="rear right wheel: dynamic rolling radius" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[4].r_dyn" valueReference="140" description="rear right wheel: rolling radius R0 - delta/3: ground speed over spin rate at zero slip; also the lever of the traction about the axle" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].Fx" valueReference="121" description="rear right wheel: longitudinal ground force (traction + rolling resistance)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[4].hub_height" valueReference="141" description="rear right wheel: hub centre above the ground, R0 - delta while in contact (seed 000's dynamic radius); the side and normal forces act there" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].Fx" valueReference="142" description="rear right wheel: longitudinal ground force (traction + rolling resistance)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].Fy" valueReference="122" description="rear right wheel: lateral ground force" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[4].Fy" valueReference="143" description="rear right wheel: lateral ground force" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].Fz" valueReference="123" description="rear right wheel: normal ground force" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[4].Fz" valueReference="144" description="rear right wheel: normal ground force" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="wheel[4].slip" valueReference="124" description="rear right wheel: traction slip 1 - v/(omega r_dyn)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wheel[4].slip" valueReference="145" description="rear right wheel: traction slip 1 - v/(omega r_dyn)" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="lowered" valueReference="125" description="openers in the soil: draft, lateral soil resistance and seed_demand (false: lifted, it only rolls)" causality="input" variability="discrete">
+    <ScalarVariable name="wheel[4].steer" valueReference="146" description="rear right wheel: steer angle about the body z axis" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].x" valueReference="147" description="rear right wheel: hub centre X (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].y" valueReference="148" description="rear right wheel: hub centre Y (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel[4].z" valueReference="149" description="rear right wheel: hub centre Z (world)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="lowered" valueReference="150" description="openers in the soil: draft, lateral soil resistance and seed_demand (false: lifted, it only rolls)" causality="input" variability="discrete">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="rows" valueReference="126" description="number of opener rows" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rows" valueReference="151" description="number of opener rows" causality="parameter" variability="fixed" initial="exact">
       <Real start="52" min="1"/>
     </ScalarVariable>
-    <ScalarVariable name="draft.A" valueReference="127" description="ASAE D497 draft per row, constant term A" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="draft.A" valueReference="152" description="ASAE D497 draft per row, constant term A" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" start="300" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="draft.B" valueReference="128" description="ASAE D497 draft per row, speed term B (SI: 3.6 x D497's per km/h)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="draft.B" valueReference="153" description="ASAE D497 draft per row, speed term B (SI: 3.6 x D497's per km/h)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="draft.C" valueReference="129" description="ASAE D497 draft per row, speed-squared term C (SI: 12.96 x D497's per (km/h)^2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="draft.C" valueReference="154" description="ASAE D497 draft per row, speed-squared term C (SI: 12.96 x D497's per (km/h)^2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s2/m2" start="8"/>
     </ScalarVariable>
-    <ScalarVariable name="draft.F" valueReference="130" description="ASAE D497 soil texture factor F_i (1 fine ... coarser soils lower)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="draft.F" valueReference="155" description="ASAE D497 soil texture factor F_i (1 fine ... coarser soils lower)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="soil.lateral_coefficient" valueReference="131" description="lateral soil resistance of the opener line per unit draft per rad of slip angle" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="soil.lateral_coefficient" valueReference="156" description="lateral soil resistance of the opener line per unit draft per rad of slip angle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/rad" start="10" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="soil.lateral_ratio" valueReference="132" description="largest lateral soil resistance per unit draft" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="soil.lateral_ratio" valueReference="157" description="largest lateral soil resistance per unit draft" causality="parameter" variability="fixed" initial="exact">
       <Real start="1" min="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="opener.x" valueReference="133" description="opener point (where the soil forces act) along body x from the centre of mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="opener.x" valueReference="158" description="opener point (where the soil forces act) along body x from the centre of mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="-0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="opener.y" valueReference="134" description="opener point along body y from the centre of mass" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="opener.y" valueReference="159" description="opener point along body y from the centre of mass" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="opener.depth" valueReference="135" description="working depth of the openers below the ground under the unloaded tires" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="opener.depth" valueReference="160" description="working depth of the openers below the ground under the unloaded tires" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.05" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="seeding_rate" valueReference="136" description="seed per area sown" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="seeding_rate" valueReference="161" description="seed per area sown" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/ha" start="100" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="working_width" valueReference="137" description="working width of the openers" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="working_width" valueReference="162" description="working width of the openers" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="13.2" min="0.01"/>
     </ScalarVariable>
-    <ScalarVariable name="seed_demand" valueReference="138" description="seed the openers place: seeding_rate x working_width x forward speed (0 while lifted)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="seed_demand" valueReference="163" description="seed the openers place: seeding_rate x working_width x forward speed (0 while lifted)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg/s"/>
     </ScalarVariable>
-    <ScalarVariable name="draft" valueReference="139" description="soil draft of the openers (against the opener point's velocity)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="draft" valueReference="164" description="soil draft of the openers (against the opener point's velocity)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="soil_lateral" valueReference="140" description="lateral soil resistance across the opener line (positive to the left)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="soil_lateral" valueReference="165" description="lateral soil resistance across the opener line (positive to the left)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
       <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
@@ -551,16 +621,36 @@
       <Unknown index="123"/>
       <Unknown index="124"/>
       <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
       <Unknown index="139"/>
       <Unknown index="140"/>
       <Unknown index="141"/>
+      <Unknown index="142"/>
+      <Unknown index="143"/>
+      <Unknown index="144"/>
+      <Unknown index="145"/>
+      <Unknown index="146"/>
+      <Unknown index="147"/>
+      <Unknown index="148"/>
+      <Unknown index="149"/>
+      <Unknown index="150"/>
+      <Unknown index="164"/>
+      <Unknown index="165"/>
+      <Unknown index="166"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
       <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
@@ -622,9 +712,34 @@
       <Unknown index="123"/>
       <Unknown index="124"/>
       <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
       <Unknown index="139"/>
       <Unknown index="140"/>
       <Unknown index="141"/>
+      <Unknown index="142"/>
+      <Unknown index="143"/>
+      <Unknown index="144"/>
+      <Unknown index="145"/>
+      <Unknown index="146"/>
+      <Unknown index="147"/>
+      <Unknown index="148"/>
+      <Unknown index="149"/>
+      <Unknown index="150"/>
+      <Unknown index="164"/>
+      <Unknown index="165"/>
+      <Unknown index="166"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -28,7 +28,17 @@ pub struct Defaults {
     /// D_hf and D_hr in the body frame, m.
     pub ports: [Vec3; 2],
     pub ground: Ground,
+    /// Length, width and height of the body drawn as a box centred at the
+    /// centre of mass (3D playback; the dynamics do not use them), m.
+    pub size: [f64; 3],
 }
+
+/// Body size parameters: name, description.
+const BODY_SIZE: [(&str, &str); 3] = [
+    ("body.length", "length (body x)"),
+    ("body.width", "width (body y)"),
+    ("body.height", "height (body z)"),
+];
 
 const PORTS: [&str; 2] = ["D_hf", "D_hr"];
 const AXLES: [(&str, &str); 2] = [("axle_f", "tire_f"), ("axle_r", "tire_r")];
@@ -183,10 +193,19 @@ const BODY_OUTPUTS: [(&str, &str, &str); 12] = [
 ];
 
 /// Wheel outputs: suffix, unit, description.
-const WHEEL_OUTPUTS: [(&str, &str, &str); 7] = [
+const WHEEL_OUTPUTS: [(&str, &str, &str); 12] = [
     ("omega", "rad/s", "spin rate"),
-    ("deflection", "m", "radial tire deflection"),
-    ("r_dyn", "m", "dynamic rolling radius"),
+    ("deflection", "m", "radial tire deflection delta"),
+    (
+        "r_dyn",
+        "m",
+        "rolling radius R0 - delta/3: ground speed over spin rate at zero slip; also the lever of the traction about the axle",
+    ),
+    (
+        "hub_height",
+        "m",
+        "hub centre above the ground, R0 - delta while in contact (seed 000's dynamic radius); the side and normal forces act there",
+    ),
     (
         "Fx",
         "N",
@@ -195,6 +214,10 @@ const WHEEL_OUTPUTS: [(&str, &str, &str); 7] = [
     ("Fy", "N", "lateral ground force"),
     ("Fz", "N", "normal ground force"),
     ("slip", "", "traction slip 1 - v/(omega r_dyn)"),
+    ("steer", "rad", "steer angle about the body z axis"),
+    ("x", "m", "hub centre X (world)"),
+    ("y", "m", "hub centre Y (world)"),
+    ("z", "m", "hub centre Z (world)"),
 ];
 
 const WHEEL_NAMES: [&str; WHEELS] = ["front left", "front right", "rear left", "rear right"];
@@ -210,6 +233,7 @@ pub struct ChassisVars {
     h_cg: Vr,
     axle_x: [Vr; 2],
     track: [Vr; 2],
+    axle_present: [Vr; 2],
     tires: [[Vr; TIRE_FIELDS.len()]; 2],
     port_position: [[Vr; 3]; 2],
     ground: [Vr; 4],
@@ -302,6 +326,14 @@ impl ChassisVars {
                 .min(0.1),
             )
         });
+        let axle_present = vrs(|a| {
+            let which = ["front", "rear"][a];
+            t.add(Variable::bool_param(
+                &format!("{}.present", AXLES[a].0),
+                true,
+                &format!("the machine has its {which} axle (false: a single-axle machine whose hitch carries the other end; that axle's wheels report zeros)"),
+            ))
+        });
         let tires = std::array::from_fn(|a| {
             vrs(|f| {
                 let (suffix, unit, desc, read, _, min) = TIRE_FIELDS[f];
@@ -328,6 +360,18 @@ impl ChassisVars {
                 ))
             })
         });
+        // read by tools that draw the element (the master's 3D playback)
+        for ((name, what), size) in BODY_SIZE.into_iter().zip(d.size) {
+            t.add(
+                Variable::param(
+                    name,
+                    size,
+                    "m",
+                    &format!("body {what}: a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)"),
+                )
+                .min(0.0),
+            );
+        }
         let ground = [
             t.add(
                 Variable::param(
@@ -419,6 +463,7 @@ impl ChassisVars {
             h_cg,
             axle_x,
             track,
+            axle_present,
             tires,
             port_position,
             ground,
@@ -459,8 +504,14 @@ impl ChassisVars {
                     tire.radius - h_cg,
                 ),
                 tire,
+                present: v.bool(self.axle_present[axle]),
             }
         });
+        if !v.bool(self.axle_present[0]) && !v.bool(self.axle_present[1]) {
+            return Err(
+                "axle_f.present and axle_r.present are both false: the body needs an axle".into(),
+            );
+        }
         Ok(ChassisParams {
             mass: v[self.mass],
             inertia,
@@ -499,7 +550,13 @@ impl ChassisVars {
         })
     }
 
-    pub fn write_outputs(&self, chassis: &Chassis, v: &mut Values) {
+    /// Whether the element has its front (0) or rear (1) axle.
+    pub fn axle_present(&self, v: &Values, axle: usize) -> bool {
+        v.bool(self.axle_present[axle])
+    }
+
+    /// Write the common outputs; `steer` is each wheel's steer angle.
+    pub fn write_outputs(&self, chassis: &Chassis, steer: &[f64; WHEELS], v: &mut Values) {
         let kin = chassis.kinematics();
         let (roll, pitch, yaw) = chassis.euler();
         let heading = Vec3::new(yaw.cos(), yaw.sin(), 0.0);
@@ -533,15 +590,20 @@ impl ChassisVars {
                 v[*vr] = value;
             }
         }
-        for (wheel, vrs) in chassis.wheels().iter().zip(&self.wheel_outputs) {
+        for ((wheel, vrs), steer) in chassis.wheels().iter().zip(&self.wheel_outputs).zip(steer) {
             let values = [
                 wheel.omega,
                 wheel.deflection,
                 wheel.r_dyn,
+                wheel.hub_height,
                 wheel.fx,
                 wheel.fy,
                 wheel.fz,
                 wheel.slip,
+                *steer,
+                wheel.hub.x,
+                wheel.hub.y,
+                wheel.hub.z,
             ];
             for (vr, value) in vrs.iter().zip(values) {
                 v[*vr] = value;

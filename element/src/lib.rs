@@ -157,7 +157,8 @@ impl<P: Physics> CoSimModel for Element<P> {
     }
 
     fn outputs(&self, vars: &Self::Vars, values: &mut Values) {
-        vars.0.write_outputs(&self.chassis, values);
+        vars.0
+            .write_outputs(&self.chassis, &self.inputs.steer, values);
         self.physics.outputs(&vars.1, &self.chassis, values);
     }
 

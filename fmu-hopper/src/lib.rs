@@ -216,6 +216,8 @@ impl Physics for Hopper {
             // tractor's drawbar
             ports: [Vec3::new(4.6, 0.0, -0.835), Vec3::new(-3.0, 0.0, -0.79)],
             ground: Ground::default(),
+            // frame and tanks, narrowed to sit between the wheels [E]
+            size: [6.0, 2.2, 2.5],
         }
     }
 

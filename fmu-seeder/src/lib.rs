@@ -269,6 +269,8 @@ impl Physics for Seeder {
             // as the tractor's drawbar
             ports: [Vec3::new(6.0, 0.0, -0.405), Vec3::new(-3.0, 0.0, -0.45)],
             ground: Ground::default(),
+            // 40 ft (12.2 m) frame over the gauge and press wheels [E]
+            size: [2.5, 12.2, 0.6],
         }
     }
 

@@ -418,7 +418,9 @@ fn driven_tires_deflect_near_the_papers_band_and_r_dyn_is_r0_minus_a_third() {
     );
     assert!((fz / (m * g - hitch) - 1.0).abs() < 5e-3);
 
-    // r_dyn = R0 - delta / 3 on every recorded row of every wheel
+    // r_dyn = R0 - delta / 3 (rolling radius) and hub_height = R0 - delta
+    // (seed 000's dynamic radius: flat ground, the tire always in contact)
+    // on every recorded row of every wheel; 1e-9 m is rounding
     for i in 1..=4 {
         let r0 = param(&format!(
             "tractor.{}.radius",
@@ -426,23 +428,38 @@ fn driven_tires_deflect_near_the_papers_band_and_r_dyn_is_r0_minus_a_third() {
         ));
         let (_, dl) = rec.window(&format!("tractor.wheel[{i}].deflection"), 0.0, 60.0);
         let (_, r) = rec.window(&format!("tractor.wheel[{i}].r_dyn"), 0.0, 60.0);
-        for (d, r) in dl.iter().zip(&r) {
+        let (_, h) = rec.window(&format!("tractor.wheel[{i}].hub_height"), 0.0, 60.0);
+        for ((d, r), h) in dl.iter().zip(&r).zip(&h) {
             assert!(
                 (r - (r0 - d.max(0.0) / 3.0)).abs() < 1e-9,
                 "wheel {i}: r_dyn {r} vs {}",
                 r0 - d / 3.0
             );
+            assert!(
+                (h - (r0 - d)).abs() < 1e-9,
+                "wheel {i}: hub_height {h} vs {}",
+                r0 - d
+            );
         }
     }
+    let hh: Vec<f64> = (1..=4)
+        .map(|i| rec.mean(&format!("tractor.wheel[{i}].hub_height"), t0, t1))
+        .collect();
+    println!(
+        "under traction: hub_height (seed 000's dynamic radius) front {:.4} m, rear {:.4} m",
+        hh[0], hh[2]
+    );
 }
 
-/// The tractor's pitch balance at steady traction: traction acts at the
-/// contact patches (z = 0), rolling resistance f Fz at the hubs (it is the
+/// The tractor's pitch balance at steady traction: traction acts on the line
+/// r_dyn below the hubs (its lever on the wheels, 2 delta / 3 under the
+/// contact patches: the forward shift of the normal force a driven tire
+/// carries), rolling resistance f Fz at the hubs (it is the
 /// normal force's offset inside the tire, which puts the ground force of a
 /// freely rolling wheel through its hub), the drawbar at the hitch, so the
 /// axle loads follow from statics alone (the drivetrain torque is internal to
-/// tractor + wheels). Measured: front axle 61.1 kN (statics 61.0 kN; 70.5 kN
-/// at rest), front tires 0.061 m, rear 0.073 m. The 2 % tolerance covers the
+/// tractor + wheels). Measured: front axle 60.3 kN (statics 60.3 kN; 70.5 kN
+/// at rest), front tires 0.060 m, rear 0.074 m. The 2 % tolerance covers the
 /// small pitch of the body (lever arms taken level).
 ///
 /// This test found the chassis counting the traction's pitching moment twice
@@ -461,19 +478,17 @@ fn tractor_axle_loads_under_traction_follow_from_statics() {
         rec.mean("drawbar.Fz", t0, t1),
     );
     let f = param("tractor.ground.f");
-    // moments about the centre of mass (y, r x F): traction at z = -z_cg,
-    // rolling resistance at hub height, hitch at (hx, hz); the axle loads
-    // Nf + Nr = m g - Fz_h close the sum
+    // moments about the centre of mass (y, r x F): traction on the line
+    // r_dyn below the hub (z = hub_height - r_dyn), rolling resistance at
+    // the hub, hitch at (hx, hz); the axle loads Nf + Nr = m g - Fz_h at
+    // the contacts close the sum
     let ground_moment: f64 = (1..=4)
         .map(|i| {
-            let fx = rec.mean(&format!("tractor.wheel[{i}].Fx"), t0, t1);
-            let fz = rec.mean(&format!("tractor.wheel[{i}].Fz"), t0, t1);
-            let hub = param(&format!(
-                "tractor.{}.radius",
-                if i <= 2 { "tire_f" } else { "tire_r" }
-            )) - rec.mean(&format!("tractor.wheel[{i}].deflection"), t0, t1);
+            let mean = |v: &str| rec.mean(&format!("tractor.wheel[{i}].{v}"), t0, t1);
+            let (fx, fz) = (mean("Fx"), mean("Fz"));
+            let (hub, r_dyn) = (mean("hub_height"), mean("r_dyn"));
             let rolling = -f * fz;
-            -z_cg * (fx - rolling) + (hub - z_cg) * rolling
+            (hub - r_dyn - z_cg) * (fx - rolling) + (hub - z_cg) * rolling
         })
         .sum();
     let m_other = ground_moment + hz * fx_h - hx * fz_h;

@@ -42,6 +42,21 @@ pub struct WheelSpec {
     /// Hub position in the body frame, relative to the reference point, m.
     pub position: Vec3,
     pub tire: Tire,
+    /// False for a wheel the machine does not have (the front pair of a
+    /// single-axle cart): it never touches the ground, takes no torque and
+    /// reports zeros.
+    pub present: bool,
+}
+
+impl WheelSpec {
+    /// A wheel the machine has.
+    pub fn new(position: Vec3, tire: Tire) -> Self {
+        WheelSpec {
+            position,
+            tire,
+            present: true,
+        }
+    }
 }
 
 /// How the spin coordinates drive the wheels: `omega_wheels = g * q`, with
@@ -148,7 +163,14 @@ impl Kinematics {
 pub struct WheelOutput {
     pub omega: f64,
     pub deflection: f64,
+    /// Rolling radius R0 - delta/3: ground speed over spin at zero slip,
+    /// and the lever of the traction about the axle, m.
     pub r_dyn: f64,
+    /// Height of the hub over the ground below it (R0 - delta in contact:
+    /// seed 000's "dynamic radius"), m.
+    pub hub_height: f64,
+    /// Hub centre, world, m.
+    pub hub: Vec3,
     /// Longitudinal ground force (traction + rolling resistance), N.
     pub fx: f64,
     pub fy: f64,
@@ -269,7 +291,11 @@ impl Chassis {
             let omega = Vector4::from_fn(|i, _| {
                 let w = &self.params.wheels[i];
                 let delta = self.static_deflection(i, height, pitch, roll);
-                speed / (w.tire.radius - delta / 3.0)
+                if w.present {
+                    speed / (w.tire.radius - delta / 3.0)
+                } else {
+                    0.0
+                }
             });
             let g = self.params.spin.g;
             let q = (g.transpose() * g)
@@ -291,35 +317,55 @@ impl Chassis {
         // Loads F_i = k_i delta_i must carry m g with no pitch or roll moment.
         // With small angles, delta_i = c_i - z + pitch x_i - roll y_i is linear
         // in (z, pitch, roll): that system's matrix is the Jacobian for a few
-        // Newton steps on the exact geometry.
+        // Newton steps on the exact geometry. Wheels on one axle only (a
+        // single-axle cart) cannot hold the pitch: it stays 0 and the hitch
+        // takes the rest once the run starts.
         let com = self.params.com;
-        let mut jac = Mat3::zeros();
-        for w in &self.params.wheels {
-            let r = w.position - com;
-            let row = Vec3::new(-1.0, r.x, -r.y) * w.tire.stiffness;
-            for (eq, weight) in [(0, 1.0), (1, r.x), (2, r.y)] {
-                for j in 0..3 {
-                    jac[(eq, j)] += weight * row[j];
-                }
+        let wheels: Vec<&WheelSpec> = self.params.wheels.iter().filter(|w| w.present).collect();
+        let Some(first) = wheels.first() else {
+            return (self.params.wheels[0].tire.radius, 0.0, 0.0);
+        };
+        let one_axle = wheels
+            .iter()
+            .all(|w| (w.position.x - first.position.x).abs() < 1e-9);
+        let unknowns: &[usize] = if one_axle { &[0, 2] } else { &[0, 1, 2] };
+        let mut jac = Mat3::identity();
+        for (a, &eq) in unknowns.iter().enumerate() {
+            for (b, &j) in unknowns.iter().enumerate() {
+                jac[(a, b)] = wheels
+                    .iter()
+                    .map(|w| {
+                        let r = w.position - com;
+                        let row = Vec3::new(-1.0, r.x, -r.y) * w.tire.stiffness;
+                        [1.0, r.x, r.y][eq] * row[j]
+                    })
+                    .sum();
             }
         }
         let Some(jac_inv) = jac.try_inverse() else {
-            return (self.params.wheels[0].tire.radius, 0.0, 0.0);
+            return (first.tire.radius, 0.0, 0.0);
         };
         let residual = |sol: &Vec3| {
             let rot = Quat::from_euler_angles(sol[2], sol[1], 0.0);
             let mut res = Vec3::new(-self.params.mass * GRAVITY, 0.0, 0.0);
-            for w in &self.params.wheels {
+            for w in &wheels {
                 let r = rot * (w.position - com);
                 let load = w.tire.stiffness * (w.tire.radius - sol[0] - r.z).max(0.0);
                 res += Vec3::new(load, load * r.x, load * r.y);
             }
-            res
+            // in the unknowns' order, zeros after
+            let mut out = Vec3::zeros();
+            for (a, &eq) in unknowns.iter().enumerate() {
+                out[a] = res[eq];
+            }
+            out
         };
-        let mut sol = Vec3::new(self.params.wheels[0].tire.radius, 0.0, 0.0);
+        let mut sol = Vec3::new(first.tire.radius, 0.0, 0.0);
         for _ in 0..20 {
             let step = jac_inv * residual(&sol);
-            sol -= step;
+            for (a, &j) in unknowns.iter().enumerate() {
+                sol[j] -= step[a];
+            }
             if step.norm() < 1e-13 {
                 break;
             }
@@ -452,22 +498,31 @@ impl Chassis {
             wheels: [WheelOutput::default(); WHEELS],
         };
         for i in 0..WHEELS {
+            let wheel = &p.wheels[i];
+            if !wheel.present {
+                // no wheel: its states stay at rest (nothing drives them)
+                c.slip_rate[i] = -y[SLIP + i] / 0.1;
+                c.lateral_rate[i] = -y[LAT + i] / 0.1;
+                continue;
+            }
+            let r = rot * (wheel.position - p.com);
+            let hub = kin.position + r;
+            let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
+            let hub_height = hub.z - ground_z;
             if !p.ground_contact {
                 c.slip_rate[i] = -y[SLIP + i] / 0.1;
                 c.lateral_rate[i] = -y[LAT + i] / 0.1;
                 c.wheels[i] = WheelOutput {
                     omega: omega_wheels[i],
-                    r_dyn: p.wheels[i].tire.radius,
+                    r_dyn: wheel.tire.radius,
+                    hub_height,
+                    hub,
                     ..WheelOutput::default()
                 };
                 continue;
             }
-            let wheel = &p.wheels[i];
-            let r = rot * (wheel.position - p.com);
-            let hub = kin.position + r;
             let hub_vel = kin.velocity + kin.angular_velocity.cross(&r);
-            let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
-            let deflection = wheel.tire.radius - (hub.z - ground_z);
+            let deflection = wheel.tire.radius - hub_height;
             let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
             let (sin_s, cos_s) = steer[i];
             let heading = rot * Vec3::new(cos_s, sin_s, 0.0);
@@ -486,15 +541,27 @@ impl Chassis {
                 lateral_state: y[LAT + i],
             };
             let tf: TireForces = self.tires[i].forces(&ck);
-            let f = ex * (tf.traction + tf.rolling) + ey * tf.lateral + Vec3::z() * tf.normal;
-            c.force += f;
-            // Traction, side and normal forces act on the body at the contact
-            // (the bearing carries their moments, except the one about the
-            // axle, which spins the wheel: see `assemble`). Rolling resistance
-            // is the normal force's offset inside the tire: it reaches the
-            // body as a force at the hub.
+            let traction = ex * tf.traction;
             let rolling = ex * tf.rolling;
-            c.moment += arm.cross(&(f - rolling)) + r.cross(&rolling);
+            let rest = ey * tf.lateral + Vec3::z() * tf.normal;
+            c.force += traction + rolling + rest;
+            // Where each ground force reaches the body (the bearing carries
+            // the moments, except the one about the axle, which spins the
+            // wheel: see `assemble`):
+            // - side and normal forces at the contact, hub_height below the hub;
+            // - traction on the line r_dyn below the hub, the lever it has on
+            //   the wheel (rim_torque): the slip is measured against r_dyn, so
+            //   with this lever the drive power omega tau splits exactly into
+            //   traction power Fx v and the slip loss Fx (omega r_dyn - v) >= 0.
+            //   Physically it is the force at the contact plus the forward
+            //   shift of the normal force a driven tire carries,
+            //   Fx (r_dyn - hub_height) / Fz (the same moment);
+            // - rolling resistance, the normal force's offset inside the tire
+            //   of a free-rolling wheel, as a force at the hub.
+            let traction_arm = arm
+                + (hub - Vec3::new(hub.x, hub.y, ground_z))
+                    * (1.0 - tf.r_dyn / hub_height.max(1e-6));
+            c.moment += arm.cross(&rest) + traction_arm.cross(&traction) + r.cross(&rolling);
             c.rim_torque[i] = -tf.traction * tf.r_dyn;
             c.axle[i] = rot * Vec3::new(-sin_s, cos_s, 0.0);
             c.slip_rate[i] = tf.slip_state_rate;
@@ -503,6 +570,8 @@ impl Chassis {
                 omega: omega_wheels[i],
                 deflection: deflection.max(0.0),
                 r_dyn: tf.r_dyn,
+                hub_height,
+                hub,
                 fx: tf.traction + tf.rolling,
                 fy: tf.lateral,
                 fz: tf.normal,

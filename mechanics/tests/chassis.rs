@@ -11,10 +11,7 @@ fn box_body(ground_contact: bool, damping: f64) -> ChassisParams {
         damping,
         ..Tire::default()
     };
-    let wheel = |x: f64, y: f64| WheelSpec {
-        position: Vec3::new(x, y, -0.4),
-        tire: tire.clone(),
-    };
+    let wheel = |x: f64, y: f64| WheelSpec::new(Vec3::new(x, y, -0.4), tire.clone());
     ChassisParams {
         mass: 12_000.0,
         inertia: Mat3::from_diagonal(&Vec3::new(9_000.0, 30_000.0, 34_000.0)),

@@ -37,7 +37,7 @@
     <record interval="0.01" variables="
         tractor.x hopper.x seeder.x tractor.y hopper.y seeder.y tractor.z hopper.z seeder.z
         tractor.vx hopper.vx seeder.vx *.speed *.yaw *.pitch
-        tractor.wheel[*].omega tractor.wheel[*].deflection tractor.wheel[*].r_dyn
+        tractor.wheel[*].omega tractor.wheel[*].deflection tractor.wheel[*].r_dyn tractor.wheel[*].hub_height
         tractor.wheel[*].Fx tractor.wheel[*].Fz tractor.wheel[*].slip
         hopper.wheel[*].omega seeder.wheel[*].omega
         tractor.drive_force tractor.drive_power seeder.draft hopper.product_mass
