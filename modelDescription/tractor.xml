@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{00980398-a891-5307-af5d-40a8c8ecc8d7}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{e0cc28af-d6b0-58a3-a0b5-fb3101491511}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tractor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -195,13 +195,13 @@
       <Real unit="m" start="-0.75"/>
     </ScalarVariable>
     <ScalarVariable name="body.length" valueReference="44" description="body length (body x): a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="5.4" min="0"/>
+      <Real unit="m" start="4.8" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="body.width" valueReference="45" description="body width (body y): a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="1.4" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="body.height" valueReference="46" description="body height (body z): a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.8" min="0"/>
+      <Real unit="m" start="1.6" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="ground.f" valueReference="47" description="rolling resistance coefficient f (0.10 firm ... 0.16 loose soil)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0" max="1"/>

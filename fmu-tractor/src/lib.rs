@@ -120,8 +120,9 @@ impl Physics for Tractor {
             // front hitch ahead of the front axle; drawbar 1.2 m behind the rear axle, 0.5 m high
             ports: [Vec3::new(3.2, 0.0, -0.6), Vec3::new(-2.57, 0.0, -0.75)],
             ground: Ground::default(),
-            // hood and cab between the wheels, as one box [E]
-            size: [5.4, 1.4, 1.8],
+            // hood and cab between the wheels, as one box; the drawbar sticks
+            // out behind it [E]
+            size: [4.8, 1.4, 1.6],
         }
     }
 

@@ -6,9 +6,11 @@
 //! - [`coupling`]: hinges, placement, and the Jacobi / Gauss-Seidel algorithms;
 //! - [`observe`]: results (CSV, summary, plots);
 //! - [`analysis`]: many runs of a layout: parameter sweeps, frequency
-//!   response.
+//!   response;
+//! - [`animate`]: the 3D playback page of a run.
 
 pub mod analysis;
+pub mod animate;
 pub mod coupling;
 pub mod execution;
 pub mod fmu;

@@ -11,9 +11,11 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use master::analysis::sweep::AnalysisError;
 use master::analysis::{self, Combine, FmuSet, FreqOptions, SetAxis, SweepOptions};
+use master::animate::{self, AnimateError, AnimateObserver, PageStats, RecordPlan, Scene};
 use master::execution::{Execution, RunOptions};
 use master::fmu::{self, Fmu};
 use master::layout::{self, Algorithm, Layout, LayoutError, Resolved, VarRef};
+use master::observe::decimate::Decimate;
 use master::observe::plot::{PlotFormat, PlotObserver, plot_columns};
 use master::observe::{CsvObserver, Observer};
 use master::slave::Slave;
@@ -121,6 +123,29 @@ enum Command {
     /// (w, f, AFR, PFR, fit details), DIR/afr_unity.csv (the frequency where
     /// AFR = 1, per curve) and DIR/bode.svg (AFR and PFR against w).
     Freqresp(FreqArgs),
+    /// Make the 3D playback page of a run from its CSV and its layout.
+    ///
+    /// One self-contained HTML file (three.js inlined, no network): each
+    /// element a box of its body.length/.width/.height at its centre of
+    /// mass, its wheels as tires at the hubs (spinning, deflected,
+    /// steered), the hitches as links, the hinge forces as arrows; play,
+    /// time slider, playback speed, orbit/zoom and follow camera. The CSV
+    /// must hold the pose columns the page needs (a run with --animate
+    /// records them); a missing one is an error naming it. Frames are the
+    /// CSV's rows at 25 per simulated second (all of them when it has
+    /// fewer).
+    Animate(AnimateArgs),
+}
+
+#[derive(Args)]
+struct AnimateArgs {
+    /// The run's results CSV.
+    csv: PathBuf,
+    /// The layout the run was made from.
+    layout: PathBuf,
+    /// The page [default: the CSV's path with .html].
+    #[arg(long, short)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -168,6 +193,7 @@ fn main() -> ExitCode {
         }
         Command::Sweep(a) => cmd_sweep(a),
         Command::Freqresp(a) => cmd_freqresp(a),
+        Command::Animate(a) => cmd_animate(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -259,6 +285,12 @@ struct RunArgs {
     /// Image format of the plots.
     #[arg(long, value_enum, default_value = "svg")]
     plot_format: Format,
+    /// Also write the run's 3D playback page, one self-contained HTML file
+    /// (poses at 25 frames per simulated second, whatever the CSV's
+    /// interval). The CSV also records the page's columns, so `master
+    /// animate` can make the page again from it.
+    #[arg(long, value_name = "PAGE.html")]
+    animate: Option<PathBuf>,
     /// Stop time, s (overrides the layout's).
     #[arg(long)]
     stop: Option<f64>,
@@ -281,7 +313,7 @@ struct RunArgs {
 }
 
 fn cmd_run(a: RunArgs) -> Result<(), Failure> {
-    let (resolved, fmus) = load(&a.layout, |l| {
+    let (mut resolved, fmus) = load(&a.layout, |l| {
         if let Some(s) = a.stop {
             l.run.stop = s;
         }
@@ -323,16 +355,34 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     } else {
         Vec::new()
     };
+    // the page samples poses at its frame rate; CSV and plots keep theirs
+    let mut csv_keep = 1;
+    let mut page = match &a.animate {
+        Some(path) => {
+            let scene = Scene::new(&resolved).map_err(Failure::from)?;
+            for w in &scene.warnings {
+                eprintln!("warning: {w}");
+            }
+            scene.record_in(&mut resolved);
+            let plan = RecordPlan::apply(&mut resolved);
+            csv_keep = plan.csv_keep;
+            let interval = plan.frame_steps as f64 * resolved.layout.run.step;
+            Some(AnimateObserver::new(scene, path, interval))
+        }
+        None => None,
+    };
     let n_recorded = resolved.columns.len();
     let mut plotter = a.plot.as_ref().map(|dir| {
         let format = match a.plot_format {
             Format::Svg => PlotFormat::Svg,
             Format::Png => PlotFormat::Png,
         };
-        PlotObserver::new(dir, format, &resolved)
+        Decimate::new(PlotObserver::new(dir, format, &resolved), csv_keep)
     });
-    let mut csv =
-        CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?;
+    let mut csv = Decimate::new(
+        CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?,
+        csv_keep,
+    );
     let mut exec = Execution::new(resolved, slaves, &extra);
 
     let interrupt = Arc::new(AtomicBool::new(false));
@@ -353,6 +403,9 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     if let Some(p) = plotter.as_mut() {
         observers.push(p);
     }
+    if let Some(p) = page.as_mut() {
+        observers.push(p);
+    }
     let result = exec.run(&mut observers, &options);
     drop(observers);
     let (summary, failure) = match result {
@@ -361,11 +414,18 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     };
     if !a.quiet {
         eprint!("{summary}");
-        eprintln!("results     {} ({} rows)", out.display(), csv.rows());
+        eprintln!(
+            "results     {} ({} rows)",
+            out.display(),
+            csv.inner().rows()
+        );
         if let Some(p) = &plotter {
-            for f in &p.written {
+            for f in &p.inner().written {
                 eprintln!("plot        {}", f.display());
             }
+        }
+        if let Some(stats) = page.as_ref().and_then(|p| p.written.as_ref()) {
+            print_page(stats);
         }
     }
     match failure {
@@ -764,5 +824,37 @@ fn cmd_freqresp(a: FreqArgs) -> Result<(), Failure> {
     if failed > 0 {
         return Err(Failure::new(format!("{failed} frequency runs failed")));
     }
+    Ok(())
+}
+
+impl From<AnimateError> for Failure {
+    fn from(e: AnimateError) -> Self {
+        let code = match e {
+            AnimateError::Io(_) => 1,
+            _ => 2,
+        };
+        Failure {
+            message: e.to_string(),
+            code,
+        }
+    }
+}
+
+fn print_page(stats: &PageStats) {
+    eprintln!(
+        "page        {} ({} frames over {} s = {:.1} per simulated second, {:.0} kB)",
+        stats.path.display(),
+        stats.frames,
+        master::execution::tidy_time(stats.duration),
+        stats.frame_rate(),
+        stats.bytes as f64 / 1e3
+    );
+}
+
+fn cmd_animate(a: AnimateArgs) -> Result<(), Failure> {
+    let (resolved, _fmus) = load(&a.layout, |_| {})?;
+    let out = a.out.unwrap_or_else(|| a.csv.with_extension("html"));
+    let stats = animate::page_from_csv(&a.csv, &resolved, &out)?;
+    print_page(&stats);
     Ok(())
 }

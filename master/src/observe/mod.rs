@@ -1,8 +1,9 @@
 //! Observing a run: results as CSV written as the run goes ([`csv`]), the
 //! end-of-run summary ([`summary`]), plots ([`plot`]) and a progress bar
-//! ([`progress`]).
+//! ([`progress`]); [`decimate`] passes an observer every n-th row.
 
 pub mod csv;
+pub mod decimate;
 pub mod plot;
 pub mod progress;
 pub mod summary;
