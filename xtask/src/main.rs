@@ -4,8 +4,9 @@
 //!   generated `modelDescription/<id>.xml`, committed, checked by a test);
 //! - `demo`: package, then run the default layout (seed 000's unit) with the
 //!   master, writing `results/`;
-//! - `test`: every test: packaging, cargo tests, and the fmpy tests in a
-//!   local Python venv (`.venv`);
+//! - `test`: every test: packaging, cargo tests, the fmpy tests in a
+//!   local Python venv (`.venv`), and the 3D playback page in headless
+//!   Chromium (tests/browser: Debian's chromium, playwright-core from npm);
 //! - `bench`: `master bench` on the default layout, then the master against
 //!   fmpy on the same FMU (`bench/fmpy_compare.py`).
 
@@ -132,7 +133,27 @@ fn test() -> Result {
     package()?;
     run(cargo().args(["test", "--workspace"]))?;
     let python = venv_python()?;
-    run(Command::new(python).args(["-m", "pytest", "tests/python", "-q"]))
+    run(Command::new(python).args(["-m", "pytest", "tests/python", "-q"]))?;
+    browser_test()
+}
+
+/// The playback page in headless Chromium: the release master writes the
+/// pages, Debian's chromium (installed when missing) shows them, and
+/// playwright-core (npm, pinned by tests/browser/package-lock.json)
+/// drives it.
+fn browser_test() -> Result {
+    run(cargo().args(["build", "--release", "-q", "-p", "master"]))?;
+    if !Path::new("/usr/bin/chromium").exists() {
+        let apt = |args: &[&str]| {
+            let mut c = Command::new("apt-get");
+            c.args(args).env("DEBIAN_FRONTEND", "noninteractive");
+            run(&mut c)
+        };
+        apt(&["update", "-q"])?;
+        apt(&["install", "-y", "-q", "chromium"])?;
+    }
+    run(Command::new("npm").args(["ci", "--prefix", "tests/browser", "--no-audit", "--no-fund"]))?;
+    run(Command::new("node").args(["--test", "tests/browser/playback.test.mjs"]))
 }
 
 fn bench() -> Result {

@@ -54,19 +54,17 @@
   sun.position.set(-30, 40, 60);
   scene.add(sun);
 
-  // ground: a field plane and a 2 m grid that follow the camera target in
-  // whole cells, so the lines stay put in the world
-  const CELL = 2;
+  // ground: a field with a 2 m grid (10 m lines bolder) painted on as a
+  // texture (long grid lines crossing the near plane get lost in some
+  // software renderers); it follows the camera target in whole 10 m
+  // cells, so the lines stay put in the world
+  const CELL = 10;
   const ground = new THREE.Group();
   const field = new THREE.Mesh(
-    new THREE.PlaneGeometry(600, 600),
-    // pushed back in depth so the grid lines on it always show
-    new THREE.MeshStandardMaterial({ color: 0x9c8a63, roughness: 1, polygonOffset: true, polygonOffsetFactor: 2, polygonOffsetUnits: 2 })
+    new THREE.PlaneGeometry(800, 800),
+    new THREE.MeshStandardMaterial({ map: gridTexture(800 / CELL, renderer), roughness: 1 })
   );
   ground.add(field);
-  const grid = new THREE.GridHelper(400, 400 / CELL, 0x5d4f33, 0x7d6d4b);
-  grid.rotation.x = Math.PI / 2; // GridHelper lies in XZ; ours is the XY plane
-  ground.add(grid);
   ground.userData.kind = 'ground';
   scene.add(ground);
 
@@ -281,7 +279,7 @@
     centre.divideScalar(elements.length);
     const yaw = lerp(root.yaw, current.i, current.f);
     const span = Math.max(12, ...elements.map((e) => e.body.position.distanceTo(centre) * 2 + e.spec.size[1]));
-    const back = new THREE.Vector3(-0.9, 0.75, 0.55).multiplyScalar(span * 1.25);
+    const back = new THREE.Vector3(-0.9, 0.75, 0.55).multiplyScalar(span * 0.9);
     back.applyAxisAngle(new THREE.Vector3(0, 0, 1), yaw);
     controls.target.copy(centre);
     camera.position.copy(centre).add(back);
@@ -315,8 +313,13 @@
   ui.slider.max = String(n - 1);
   let playing = false;
   let lastWall = null;
+  // draw when something changed: while playing, after a camera move, a
+  // slider move or a resize (an idle page costs nothing)
+  let drawn = 0;
+  let dirty = true;
 
   function setTime(t) {
+    dirty = true;
     current = locate(t);
     pose(current);
     track();
@@ -369,14 +372,18 @@
     renderer.setSize(w, h, false);
     camera.aspect = w / Math.max(1, h);
     camera.updateProjectionMatrix();
+    dirty = true;
   }
   window.addEventListener('resize', resize);
   resize();
 
-  let drawn = 0;
+  controls.addEventListener('change', () => {
+    dirty = true;
+  });
   function render() {
     renderer.render(scene, camera);
     drawn++;
+    dirty = false;
   }
 
   function tick(wall) {
@@ -387,8 +394,9 @@
         if (t >= time[n - 1]) setPlaying(false);
       }
       lastWall = wall;
+      dirty = true;
     }
-    render();
+    if (dirty) render();
     requestAnimationFrame(tick);
   }
 
@@ -440,13 +448,47 @@
       track();
       render();
     },
+    camera: () => camera.position.toArray(),
+    target: () => controls.target.toArray(),
     play: () => setPlaying(true),
     pause: () => setPlaying(false),
     drawn: () => drawn,
+    // wait until the GPU (or the software renderer) has drawn everything
+    finish: () => renderer.getContext().finish(),
     time: () => current.t,
   };
   document.body.dataset.ready = 'true';
 })();
+
+// one 10 m cell of the field: soil colour, a line every 2 m, a bolder one at 10 m
+function gridTexture(repeat, renderer) {
+  const px = 512;
+  const c = document.createElement('canvas');
+  c.width = c.height = px;
+  const g = c.getContext('2d');
+  g.fillStyle = '#a8946a';
+  g.fillRect(0, 0, px, px);
+  g.strokeStyle = '#6e5e40';
+  g.lineWidth = 2;
+  for (let k = 1; k < 5; k++) {
+    const at = (k * px) / 5;
+    g.beginPath();
+    g.moveTo(at, 0);
+    g.lineTo(at, px);
+    g.moveTo(0, at);
+    g.lineTo(px, at);
+    g.stroke();
+  }
+  g.strokeStyle = '#4a3e28';
+  g.lineWidth = 6;
+  g.strokeRect(0, 0, px, px);
+  const texture = new THREE.CanvasTexture(c);
+  texture.wrapS = texture.wrapT = THREE.RepeatWrapping;
+  texture.repeat.set(repeat, repeat);
+  texture.anisotropy = Math.min(4, renderer.capabilities.getMaxAnisotropy());
+  texture.colorSpace = THREE.SRGBColorSpace;
+  return texture;
+}
 
 // base64 -> zlib inflate -> int32 deltas -> values, one Float64Array per channel
 async function decodeFrames(text, meta) {
