@@ -19,6 +19,12 @@
 //!   wheels hang free and only a hinge (a rigid mount at D_hf or D_hr) holds
 //!   it; the centre of mass of cart + product then starts at height `h_cg`.
 //! - Front wheels are casters (cornering coefficient 0), rear wheels fixed.
+//! - Single-axle (the paper's two-wheel cart): `axle_f.present = false`
+//!   leaves only the rear axle, at `axle_r.x`; the tongue (D_hf) then
+//!   carries the front, so the axle must sit behind the centre of mass of
+//!   cart + product (layouts/tractor-hopper-seeder-single-axle.xml puts it
+//!   at -0.9 m). The default stands on both axles: the tow-behind 430 bu
+//!   cart whose masses are sourced.
 //!
 //! Default figures: empty and full mass of the 430 bu tow-behind cart are
 //! sourced (PHYSICS.md section 1: 4876 kg empty, 18738 kg full with grain +
@@ -32,7 +38,7 @@ use mechanics::{Chassis, ChassisParams, Ground, Inputs, Tire};
 use serde::{Deserialize, Serialize};
 
 const NAME: &str = "Hopper (John Deere 1910 air cart, 430 bu)";
-const DESCRIPTION: &str = "Seed and fertiliser hopper (air cart) of a combined sowing unit: 6-DOF body on four tires (front casters), product mass that leaves as seed_outflow, hinge ports D_hf / D_hr, carried option";
+const DESCRIPTION: &str = "Seed and fertiliser hopper (air cart) of a combined sowing unit: 6-DOF body on four tires (front casters; axle_f.present=false for a single-axle cart), product mass that leaves as seed_outflow, hinge ports D_hf / D_hr, carried option";
 
 /// Empty mass of the 1910 430 bu tow-behind cart, kg [S].
 pub const EMPTY_MASS: f64 = 4876.0;

@@ -2,7 +2,12 @@
 //!
 //! - Vertical: linear radial spring and damper in parallel (Taylor, Bashford &
 //!   Schrock 2000), no tension: Fz = max(0, k*delta + c*delta_dot).
-//! - Rolling radius: r_dyn = R0 - delta/3 (PHYSICS.md section 2).
+//! - Rolling radius: r_dyn = R0 - delta/3, ground speed over spin rate at
+//!   zero slip; the slip is measured against it, and it is the traction's
+//!   lever about the axle (the chassis applies the traction to the body on
+//!   the line r_dyn below the hub, so drive power = traction power + slip
+//!   loss). The hub sits R0 - delta over the ground (`hub_height`, seed
+//!   000's "dynamic radius"), where the side and normal forces act.
 //! - Longitudinal: the Brixius (ASAE D497) gross-traction curve
 //!   mu(s) = 0.88 (1 - exp(-0.1 Bn)) (1 - exp(-7.5 s)), odd in s, driven by a
 //!   slip state with relaxation length sigma_x (Pacejka, *Tire and Vehicle
@@ -11,9 +16,10 @@
 //!   at standstill it is a spring, so a wheel can start from rest and the wheel
 //!   spin mode stays slow enough for an explicit step of 1 ms.
 //!   A carcass damper d_x acts on the same transient (zero in steady state).
-//! - Rolling resistance: f * Fz, as a force at the contact opposing motion
-//!   (seed 001's coefficient f replaces Brixius' motion-resistance ratio, so
-//!   the soil is one number the user chooses).
+//! - Rolling resistance: f * Fz opposing motion (seed 001's coefficient f
+//!   replaces Brixius' motion-resistance ratio, so the soil is one number the
+//!   user chooses); the chassis applies it to the body at the hub (the
+//!   normal force's offset inside a free-rolling tire).
 //! - Lateral: mu_y * Fz * tanh(C * alpha / mu_y) with alpha from a lateral
 //!   relaxation state, saturating at mu_y * Fz; the sum of both horizontal
 //!   forces is capped by the friction ellipse.
@@ -128,15 +134,16 @@ pub struct ContactKinematics {
 /// Forces of the ground on the tire, and the rates of the slip states.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct TireForces {
-    /// Traction along the heading from the slip curve (acts on the wheel rim), N.
+    /// Traction along the heading from the slip curve (its moment r_dyn x
+    /// traction acts on the wheel), N.
     pub traction: f64,
-    /// Rolling resistance along the heading (acts on the body at the contact), N.
+    /// Rolling resistance along the heading (acts on the body at the hub), N.
     pub rolling: f64,
     /// Lateral force, N.
     pub lateral: f64,
     /// Normal force, N.
     pub normal: f64,
-    /// Dynamic rolling radius, m.
+    /// Rolling radius R0 - delta/3, m.
     pub r_dyn: f64,
     /// Kinematic traction slip 1 - v / (omega r_dyn), bounded to [-1, 1].
     pub slip: f64,

@@ -1,11 +1,13 @@
 //! Observing a run: results as CSV written as the run goes ([`csv`]), the
 //! end-of-run summary ([`summary`]), plots ([`plot`]) and a progress bar
-//! ([`progress`]); [`decimate`] passes an observer every n-th row.
+//! ([`progress`]); [`decimate`] passes an observer every n-th row;
+//! [`reference`] draws charts with reference values marked.
 
 pub mod csv;
 pub mod decimate;
 pub mod plot;
 pub mod progress;
+pub mod reference;
 pub mod summary;
 
 pub use self::csv::CsvObserver;

@@ -1,6 +1,6 @@
 //! Plots of a run (`master run --plot DIR`): trajectories (x-y) of all
 //! elements, their centres' world coordinates X, Y, Z against time, speeds,
-//! wheel speeds, tyre deflections, dynamic wheel radii and hinge forces, as
+//! wheel speeds, tyre deflections, wheel radii (rolling radius and hub height) and hinge forces, as
 //! SVG (or PNG) files in DIR.
 //!
 //! Labels need a TrueType font: the first of `$MASTER_PLOT_FONT` and a few
@@ -39,7 +39,7 @@ pub struct PlotObserver {
 }
 
 /// The columns the plots need: `x`, `y`, `z`, `speed`, `wheel[i].omega`,
-/// `wheel[i].deflection`, `wheel[i].r_dyn` outputs of every element, and
+/// `wheel[i].deflection`, `wheel[i].r_dyn`, `wheel[i].hub_height` outputs of every element, and
 /// every hinge's force.
 pub fn plot_columns(resolved: &Resolved) -> Vec<Column> {
     use crate::layout::check::{VarId, VarType};
@@ -55,7 +55,8 @@ pub fn plot_columns(resolved: &Resolved) -> Vec<Column> {
                 || (n.starts_with("wheel[")
                     && (n.ends_with("].omega")
                         || n.ends_with("].deflection")
-                        || n.ends_with("].r_dyn")));
+                        || n.ends_with("].r_dyn")
+                        || n.ends_with("].hub_height")));
             if wanted {
                 out.push(Column::Var {
                     id: VarId {
@@ -229,12 +230,14 @@ impl PlotObserver {
             defl,
             false,
         ));
+        let mut radii = self.wheel_columns("].r_dyn");
+        radii.extend(self.wheel_columns("].hub_height"));
         charts.push(Chart::new(
             "wheel_radii",
-            "Dynamic wheel radii",
+            "Wheel radii: rolling radius r_dyn, hub height (seed 000's dynamic radius)",
             "t [s]",
-            "r_dyn [m]",
-            time_series(self.wheel_columns("].r_dyn")),
+            "radius [m]",
+            time_series(radii),
             false,
         ));
         let mut forces = Vec::new();
