@@ -10,7 +10,8 @@
 //! - wheel speeds: front and rear of the tractor differ, left and right
 //!   agree on a straight run (Fig. 8);
 //! - tire deflection of the driven wheels under traction near the paper's
-//!   0.06-0.09 m, and r_dyn = R0 - deflection/3 (Fig. 9).
+//!   0.06-0.09 m, r_dyn = R0 - deflection/3 (rolling radius) and hub_height
+//!   = R0 - deflection (the paper's dynamic radius) (Fig. 9).
 //!
 //! Run with `--nocapture` to see the measured numbers (docs/seed000.md
 //! quotes them). These tests need the packaged FMUs (`cargo xtask package`);
