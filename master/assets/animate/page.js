@@ -176,10 +176,10 @@
 
   // ---- poses at a time --------------------------------------------------
   const lerp = (a, i, f) => (f > 0 ? a[i] + (a[i + 1] - a[i]) * f : a[i]);
-  const tmpV = new THREE.Vector3();
   const tmpQ = new THREE.Quaternion();
   const euler = new THREE.Euler(0, 0, 0, 'ZYX');
   const steerQ = new THREE.Quaternion();
+  const Z = new THREE.Vector3(0, 0, 1);
   const inverse = new THREE.Quaternion();
 
   let current = { i: 0, f: 0, t: time[0] };
@@ -203,16 +203,16 @@
       e.body.quaternion.setFromEuler(euler);
       for (const w of e.wheels) {
         w.group.position.set(lerp(w.x, i, f), lerp(w.y, i, f), lerp(w.z, i, f));
-        steerQ.setFromAxisAngle(new THREE.Vector3(0, 0, 1), lerp(w.steer, i, f));
+        steerQ.setFromAxisAngle(Z, lerp(w.steer, i, f));
         w.group.quaternion.copy(e.body.quaternion).multiply(steerQ);
         w.spinner.rotation.y = lerp(w.angle, i, f);
         flatten(w, lerp(w.hub, i, f));
       }
     }
+    const at = (p) => new THREE.Vector3(lerp(p.x, i, f), lerp(p.y, i, f), lerp(p.z, i, f));
     for (const h of hinges) {
-      const [a, b] = h.ends;
-      const at = (p) => tmpV.set(lerp(p.x, i, f), lerp(p.y, i, f), lerp(p.z, i, f)).clone();
-      const pa = at(a.port);
+      // the ball at the `from` port
+      const pa = at(h.ends[0].port);
       h.ball.position.copy(pa);
       for (const end of h.ends) link(end, at(end.port));
       // the force on the follower (the `to` port): minus the recorded one
@@ -224,7 +224,6 @@
         h.arrow.setLength(Math.max(0.4, size / FORCE_PER_METRE), 0.35, 0.2);
       }
       h.arrow.visible = showForces && size > 1;
-      void b;
     }
   }
 
