@@ -232,7 +232,7 @@ fn with_full_tires_the_unit_steers_kinematically() {
     // v / (L w), PFR = -90 deg (docs/seed001.md). v = 2.5 m/s, L = 2.45 m.
     // Tolerance 5 % and 2 deg: understeer (the drawbar pull unloads the
     // front axle), the towed machines' side forces and the tire relaxation
-    // (measured: -1.7 %, -0.45 deg at 0.2 rad/s; -1.4 %, -0.9 deg at 0.4).
+    // (measured: -1.8 %, -0.46 deg at 0.2 rad/s; -1.5 %, -0.95 deg at 0.4).
     let r = freqresp(
         "studies/seed001/distributor-drill.xml",
         "tractor.steer",
