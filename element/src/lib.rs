@@ -65,6 +65,8 @@ pub enum ElementError {
         "Jxz = {jxz} is too large for Jxx = {jxx}, Jzz = {jzz} (inertia must be positive definite)"
     )]
     Inertia { jxx: f64, jzz: f64, jxz: f64 },
+    #[error("axle_f.present and axle_r.present are both false: the body needs an axle")]
+    NoAxle,
 }
 
 /// What makes an element itself.
@@ -172,7 +174,8 @@ impl<P: Physics> CoSimModel for Element<P> {
     }
 
     fn outputs(&self, vars: &Self::Vars, values: &mut Values) {
-        vars.0.write_outputs(&self.chassis, values);
+        vars.0
+            .write_outputs(&self.chassis, &self.inputs.steer, values);
         self.physics.outputs(&vars.1, &self.chassis, values);
     }
 

@@ -17,6 +17,9 @@
 //!   `opener.depth` below the ground under the unloaded tires, i.e. at body z =
 //!   -h_cg - depth), opposite that point's horizontal velocity, and fades as
 //!   tanh(v / 0.1 m/s) so it is continuous through standstill.
+//!   With `draft.along_axis` it acts along the opener line instead (the
+//!   body's heading on the ground), as seed 001's model has its working
+//!   resistances.
 //! - Lateral soil resistance of the opener line: with beta = atan2(v_y, |v_x|)
 //!   the slip angle of the opener point's velocity against the opener line
 //!   (body x on the ground), F_y = -r D tanh(c beta / r) across the line: linear
@@ -34,26 +37,11 @@
 //! N/row, recalled, check D497.4); B = 0 as in D497; C = 8 N s^2/m^2 per row is
 //! an estimate giving the drill a mild speed dependence (+17 % at 2.5 m/s).
 //!
-//! Seed 001's grain drill (Bulgakov et al. 2017, tractor + fertiliser
-//! distributor + drill, plane-parallel model) as a parameter set. The paper
-//! gives no masses or drill size (it ties them to a traction class 1.4
-//! tractor); a4 and l4 it varies like a2 (1.15-3.15 m) and l2 (2.15-4.15 m):
-//!
-//! | variable | value | meaning in seed 001 |
-//! |---|---|---|
-//! | `D_hf.px` | 2.15 | a4, hitch point to centre of mass [S range] |
-//! | `opener.x` | -1.0 | a4 - l4 with l4 = 3.15 m: the arm of the soil's lateral reaction about the hitch, M_O4 = F_delta4 l4 [S range] |
-//! | `opener.y` | 0.0 | plane-parallel model |
-//! | `ground.f` | 0.10 ... 0.16 | rolling resistance f of the running gear [S] |
-//! | `mass` | 1500 | m4, a 3.6 m drill for a class 1.4 tractor [E] |
-//! | `Jxx`, `Jyy`, `Jzz`, `Jxz` | 1700, 1200, 2600, 0 | [E] |
-//! | `rows`, `working_width` | 24, 3.6 | 0.15 m spacing [E] |
-//! | `draft.A`, `draft.B`, `draft.C`, `draft.F` | 400, 0, 0, 1 | D497, grain drill with press wheels 2.4-3.7 m: R4 [E, recalled] |
-//! | `axle_f.x`, `axle_r.x`, `axle_f.track`, `axle_r.track` | 0.3, -0.6, 3.0, 3.0 | [E] |
-//! | `tire_f.radius`, `tire_r.radius` | 0.38, 0.30 | [E] |
-//! | `tire_f.stiffness`, `tire_r.stiffness` | 150e3, 150e3 | [E] |
-//! | `h_cg` | 0.7 | [E] |
-//! | `D_hf.pz`, `D_hr.px` | -0.2, -1.5 | [E] |
+//! Seed 001's grain drill and its fertiliser distributor (whose coulters are
+//! openers with a draft) are parameter sets of this FMU in
+//! studies/seed001/*.xml and layouts/seed001-distributor-drill.xml: the
+//! machines of seed 001's own model (fmu-seed001's defaults), listed with
+//! their sources in docs/seed001.md; a test checks that they agree.
 
 #![forbid(unsafe_code)]
 
@@ -73,6 +61,7 @@ pub const SOIL_FADE_SPEED: f64 = 0.1;
 pub struct SeederVars {
     lowered: Vr,
     rows: Vr,
+    along_axis: Vr,
     draft: [Vr; 4],
     lateral: [Vr; 2],
     opener: [Vr; 3],
@@ -168,6 +157,9 @@ pub struct Openers {
     pub lateral_ratio: f64,
     /// Opener point in the body frame, from the centre of mass, m.
     pub point: Vec3,
+    /// Draft along the opener line (the body's heading on the ground)
+    /// instead of against the opener point's velocity.
+    pub along_axis: bool,
 }
 
 /// Soil forces at one instant.
@@ -201,7 +193,14 @@ impl Openers {
         let beta = horizontal.dot(&ey).atan2(horizontal.dot(&ex).abs());
         let r = self.lateral_ratio;
         let lateral = -r * draft * (self.lateral_coefficient * beta / r).tanh();
-        let force = -horizontal * (draft / speed) + ey * lateral;
+        // the draft opposes the opener's motion, or (as seed 001's model has
+        // its working resistances) the opener line's forward direction
+        let against = if self.along_axis {
+            ex * horizontal.dot(&ex).signum()
+        } else {
+            horizontal / speed
+        };
+        let force = -against * draft + ey * lateral;
         let arm = kin.point(&self.point) - kin.position;
         SoilForces {
             draft,
@@ -271,6 +270,8 @@ impl Physics for Seeder {
             // as the tractor's drawbar
             ports: [Vec3::new(6.0, 0.0, -0.405), Vec3::new(-3.0, 0.0, -0.45)],
             ground: Ground::default(),
+            // 40 ft (12.2 m) frame over the gauge and press wheels [E]
+            size: [2.5, 12.2, 0.6],
         }
     }
 
@@ -291,6 +292,11 @@ impl Physics for Seeder {
                 "openers in the soil: draft, lateral soil resistance and seed_demand (false: lifted, it only rolls)",
             )),
             rows: t.add(Variable::param("rows", 52.0, "", "number of opener rows").min(1.0)),
+            along_axis: t.add(Variable::bool_param(
+                "draft.along_axis",
+                false,
+                "draft along the opener line (the body's heading), as seed 001's working resistances; false: against the opener point's velocity",
+            )),
             draft: declare_params(t, DRAFT),
             lateral: declare_params(t, LATERAL),
             opener: declare_params(t, OPENER),
@@ -345,6 +351,7 @@ impl Physics for Seeder {
                 lateral_coefficient,
                 lateral_ratio,
                 point: Vec3::new(x, y, ground_z - depth),
+                along_axis: values.bool(v.along_axis),
             },
             // kg/ha -> kg/m^2
             seed_per_area: values[v.seeding_rate] * 1e-4,

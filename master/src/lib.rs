@@ -13,11 +13,13 @@
 //! - [`coupling`]: hinges, placement, and the Jacobi / Gauss-Seidel algorithms;
 //! - [`observe`]: results (CSV, summary, plots);
 //! - [`analysis`]: many runs of a layout: parameter sweeps, frequency
-//!   response.
+//!   response;
+//! - [`animate`]: the 3D playback page of a run.
 
 #![deny(unsafe_code)]
 
 pub mod analysis;
+pub mod animate;
 pub mod check;
 pub mod coupling;
 pub mod execution;

@@ -12,12 +12,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use cli::analysis::{FreqArgs, SweepArgs, cmd_freqresp, cmd_sweep};
+use cli::animate::{AnimateArgs, cmd_animate, print_page};
 use cli::bench::{BenchArgs, cmd_bench};
 use master::analysis::AnalysisError;
+use master::animate::{AnimateObserver, RecordPlan, Scene};
 use master::execution::{Execution, RunOptions};
 use master::fmu;
 use master::import::FmuSet;
 use master::layout::{Algorithm, Layout, LayoutError};
+use master::observe::decimate::Decimate;
 use master::observe::plot::{PlotObserver, plot_columns};
 use master::observe::{CsvObserver, Observer, PlotFormat};
 use master::resolved::Resolved;
@@ -105,6 +108,18 @@ enum Command {
     /// (w, f, AFR, PFR, fit details), DIR/afr_unity.csv (the frequency where
     /// AFR = 1, per curve) and DIR/bode.svg (AFR and PFR against w).
     Freqresp(FreqArgs),
+    /// Make the 3D playback page of a run from its CSV and its layout.
+    ///
+    /// One self-contained HTML file (three.js inlined, no network): each
+    /// element a box of its body.length/.width/.height at its centre of
+    /// mass, its wheels as tires at the hubs (spinning, deflected,
+    /// steered), the hitches as links, the hinge forces as arrows; play,
+    /// time slider, playback speed, orbit/zoom and follow camera. The CSV
+    /// must hold the pose columns the page needs (a run with --animate
+    /// records them); a missing one is an error naming it. Frames are the
+    /// CSV's rows at 25 per simulated second (all of them when it has
+    /// fewer).
+    Animate(AnimateArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -143,6 +158,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd_bench(a),
         Command::Sweep(a) => cmd_sweep(a),
         Command::Freqresp(a) => cmd_freqresp(a),
+        Command::Animate(a) => cmd_animate(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -233,10 +249,16 @@ struct RunArgs {
     /// Pass logging on to the FMUs (their log goes to stderr).
     #[arg(long)]
     log: bool,
+    /// Also write the run's 3D playback page, one self-contained HTML file
+    /// (poses at 25 frames per simulated second, whatever the CSV's
+    /// interval). The CSV also records the page's columns, so `master
+    /// animate` can make the page again from it.
+    #[arg(long, value_name = "PAGE.html")]
+    animate: Option<PathBuf>,
 }
 
 fn cmd_run(a: RunArgs) -> Result<(), Failure> {
-    let (resolved, fmus) = load(&a.layout, |l| {
+    let (mut resolved, fmus) = load(&a.layout, |l| {
         if let Some(s) = a.stop {
             l.run.stop = s;
         }
@@ -278,13 +300,30 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     } else {
         Vec::new()
     };
+    // the page samples poses at its frame rate; CSV and plots keep theirs
+    let mut csv_keep = 1;
+    let mut page = match &a.animate {
+        Some(path) => {
+            let scene = Scene::new(&resolved).map_err(Failure::from)?;
+            for w in &scene.warnings {
+                eprintln!("warning: {w}");
+            }
+            scene.record_in(&mut resolved);
+            let plan = RecordPlan::apply(&mut resolved);
+            csv_keep = plan.csv_keep;
+            let interval = plan.frame_steps as f64 * resolved.layout.run.step;
+            Some(AnimateObserver::new(scene, path, interval))
+        }
+        None => None,
+    };
     let n_recorded = resolved.columns.len();
-    let mut plotter = a
-        .plot
-        .as_ref()
-        .map(|dir| PlotObserver::new(dir, a.plot_format.into(), &resolved));
-    let mut csv =
+    let mut plotter = a.plot.as_ref().map(|dir| {
+        let plots = PlotObserver::new(dir, a.plot_format.into(), &resolved);
+        Decimate::new(plots, csv_keep)
+    });
+    let csv =
         CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?;
+    let mut csv = Decimate::new(csv, csv_keep);
     let mut exec = Execution::new(resolved, slaves, &extra);
 
     let interrupt = Arc::new(AtomicBool::new(false));
@@ -305,6 +344,9 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     if let Some(p) = plotter.as_mut() {
         observers.push(p);
     }
+    if let Some(p) = page.as_mut() {
+        observers.push(p);
+    }
     let result = exec.run(&mut observers, &options);
     drop(observers);
     let (summary, failure) = match result {
@@ -313,11 +355,15 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     };
     if !a.quiet {
         eprint!("{summary}");
-        eprintln!("results     {} ({} rows)", out.display(), csv.rows());
+        let rows = csv.inner().rows();
+        eprintln!("results     {} ({rows} rows)", out.display());
         if let Some(p) = &plotter {
-            for f in &p.written {
+            for f in &p.inner().written {
                 eprintln!("plot        {}", f.display());
             }
+        }
+        if let Some(stats) = page.as_ref().and_then(|p| p.written.as_ref()) {
+            print_page(stats);
         }
     }
     match failure {

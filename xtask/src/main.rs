@@ -8,10 +8,13 @@
 //! - `demo`: package, then run the default layout (seed 000's unit) with the
 //!   master, writing `results/`;
 //! - `test`: every test: `package --check`, the cargo tests (against the
-//!   FMUs just packaged) and the fmpy tests in a local Python venv
-//!   (`.venv`);
+//!   FMUs just packaged), the fmpy tests in a local Python venv (`.venv`),
+//!   and the 3D playback page in headless Chromium (tests/browser: Debian's
+//!   chromium, playwright-core from npm);
 //! - `bench`: `master bench` on the default layout, then the master against
-//!   fmpy on the same FMU (`bench/fmpy_compare.py`).
+//!   fmpy on the same FMU (`bench/fmpy_compare.py`);
+//! - `seed001`: run seed 001's studies and regenerate its figures and
+//!   tables (docs/seed001/, docs/seed001.md).
 //!
 //! Next to each `<id>.fmu` packaging writes `<id>.inputs`: the workspace
 //! files the binary was built from (cargo's dep-info of the library, the
@@ -31,6 +34,7 @@ const FMUS: &[(&str, &str)] = &[
     ("fmu-tractor", "tractor"),
     ("fmu-hopper", "hopper"),
     ("fmu-seeder", "seeder"),
+    ("fmu-seed001", "seed001"),
 ];
 
 const DEFAULT_LAYOUT: &str = "layouts/tractor-hopper-seeder.xml";
@@ -76,7 +80,10 @@ impl fmt::Display for Error {
                     names.join(", ")
                 )
             }
-            Error::Usage => write!(f, "usage: cargo xtask <package [--check]|demo|test|bench>"),
+            Error::Usage => write!(
+                f,
+                "usage: cargo xtask <package [--check]|demo|test|bench|seed001>"
+            ),
         }
     }
 }
@@ -297,7 +304,27 @@ fn test() -> Result {
     package(Committed::Check)?;
     run(cargo().args(["test", "--workspace"]))?;
     let python = venv_python()?;
-    run(Command::new(python).args(["-m", "pytest", "tests/python", "-q"]))
+    run(Command::new(python).args(["-m", "pytest", "tests/python", "-q"]))?;
+    browser_test()
+}
+
+/// The playback page in headless Chromium: the release master writes the
+/// pages, Debian's chromium (installed when missing) shows them, and
+/// playwright-core (npm, pinned by tests/browser/package-lock.json)
+/// drives it.
+fn browser_test() -> Result {
+    run(cargo().args(["build", "--release", "-q", "-p", "master"]))?;
+    if !Path::new("/usr/bin/chromium").exists() {
+        let apt = |args: &[&str]| {
+            let mut c = Command::new("apt-get");
+            c.args(args).env("DEBIAN_FRONTEND", "noninteractive");
+            run(&mut c)
+        };
+        apt(&["update", "-q"])?;
+        apt(&["install", "-y", "-q", "chromium"])?;
+    }
+    run(Command::new("npm").args(["ci", "--prefix", "tests/browser", "--no-audit", "--no-fund"]))?;
+    run(Command::new("node").args(["--test", "tests/browser/playback.test.mjs"]))
 }
 
 fn bench() -> Result {
@@ -306,6 +333,24 @@ fn bench() -> Result {
     run(Command::new(root().join("target/release/master")).arg("bench"))?;
     let python = venv_python()?;
     run(Command::new(python).arg("bench/fmpy_compare.py"))
+}
+
+/// Seed 001's studies and figures: the paper model, its FMU and the
+/// co-simulated unit through `master freqresp`, drawn beside the paper's
+/// values into docs/seed001/ and the tables of docs/seed001.md.
+fn seed001() -> Result {
+    package(Committed::Regenerate)?;
+    run(cargo().args([
+        "build",
+        "--release",
+        "-q",
+        "-p",
+        "master",
+        "-p",
+        "seed001-figures",
+    ]))?;
+    run(Command::new(root().join("target/release/seed001-figures"))
+        .args(["--master", "target/release/master"]))
 }
 
 fn demo() -> Result {
@@ -337,6 +382,7 @@ fn main() -> ExitCode {
         ["demo"] => demo(),
         ["test"] => test(),
         ["bench"] => bench(),
+        ["seed001"] => seed001(),
         _ => Err(Error::Usage),
     };
     match result {

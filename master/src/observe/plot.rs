@@ -1,6 +1,6 @@
 //! Plots of a run (`master run --plot DIR`): trajectories (x-y) of all
 //! elements, their centres' world coordinates X, Y, Z against time, speeds,
-//! wheel speeds, tyre deflections, dynamic wheel radii and hinge forces, as
+//! wheel speeds, tyre deflections, wheel radii (rolling radius and hub height) and hinge forces, as
 //! SVG (or PNG) files in DIR.
 //!
 //! Labels need a TrueType font: the first of `$MASTER_PLOT_FONT` and a few
@@ -32,7 +32,7 @@ pub struct PlotObserver {
 }
 
 /// The columns the plots need: `x`, `y`, `z`, `speed`, `wheel[i].omega`,
-/// `wheel[i].deflection`, `wheel[i].r_dyn` outputs of every element, and
+/// `wheel[i].deflection`, `wheel[i].r_dyn`, `wheel[i].hub_height` outputs of every element, and
 /// every hinge's force.
 pub fn plot_columns(resolved: &Resolved) -> Vec<Column> {
     use fmi2_schema::{Causality, VarType};
@@ -47,7 +47,8 @@ pub fn plot_columns(resolved: &Resolved) -> Vec<Column> {
                 || (n.starts_with("wheel[")
                     && (n.ends_with("].omega")
                         || n.ends_with("].deflection")
-                        || n.ends_with("].r_dyn")));
+                        || n.ends_with("].r_dyn")
+                        || n.ends_with("].hub_height")));
             if wanted {
                 out.extend(Column::of_variable(i, &e.name, v));
             }
@@ -189,34 +190,34 @@ impl PlotObserver {
             "speed [m/s]",
             time_series(speeds),
         ));
-        // per wheel: (file, title, y label, column suffix, unit conversion)
         let same: fn(f64) -> f64 = |v| v;
-        for (file, title, y_label, suffix, unit) in [
+        let charts_per_wheel: [WheelChart; 3] = [
             (
                 "wheel_speeds",
                 "Wheel speeds",
                 "omega [rad/s]",
-                "].omega",
+                &["].omega"],
                 same,
             ),
             (
                 "tire_deflections",
                 "Tyre deflections",
                 "deflection [mm]",
-                "].deflection",
+                &["].deflection"],
                 |v| v * 1e3,
             ),
             (
                 "wheel_radii",
-                "Dynamic wheel radii",
-                "r_dyn [m]",
-                "].r_dyn",
+                "Wheel radii: rolling radius r_dyn, hub height (seed 000's dynamic radius)",
+                "radius [m]",
+                &["].r_dyn", "].hub_height"],
                 same,
             ),
-        ] {
-            let series = self
-                .wheel_columns(suffix)
-                .into_iter()
+        ];
+        for (file, title, y_label, suffixes, unit) in charts_per_wheel {
+            let series = suffixes
+                .iter()
+                .flat_map(|suffix| self.wheel_columns(suffix))
                 .map(|(n, c)| (n, self.scaled(c, unit)))
                 .collect();
             charts.push(Chart::time(file, title, y_label, series));
@@ -248,6 +249,16 @@ impl PlotObserver {
         Ok(())
     }
 }
+
+/// A chart of every wheel: file, title, y label, the column suffixes it
+/// draws, the unit conversion of their values.
+type WheelChart = (
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static [&'static str],
+    fn(f64) -> f64,
+);
 
 struct Chart {
     file: &'static str,

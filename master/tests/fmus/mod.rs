@@ -25,8 +25,8 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// The packaged FMU `name` (tractor, hopper, seeder), checked to be built
-/// from the current sources.
+/// The packaged FMU `name` (tractor, hopper, seeder, seed001), checked to
+/// be built from the current sources.
 pub fn fmu_path(name: &str) -> PathBuf {
     let path = root().join("target/fmu").join(format!("{name}.fmu"));
     assert_packaged(&path);
@@ -36,7 +36,7 @@ pub fn fmu_path(name: &str) -> PathBuf {
 /// Panics, naming the command that builds them, when a packaged FMU is
 /// missing or older than its sources.
 pub fn require_fmus() {
-    for name in ["tractor", "hopper", "seeder"] {
+    for name in ["tractor", "hopper", "seeder", "seed001"] {
         fmu_path(name);
     }
 }
