@@ -315,11 +315,6 @@ impl Execution {
             summary: Box::new(this.summary(t0 + n as f64 * h, n, wall, phase, rows)),
             error,
         };
-        if !self.initialized
-            && let Err(error) = self.initialize()
-        {
-            return Err(fail(self, error, 0, Duration::ZERO, Duration::ZERO, 0));
-        }
         let n_steps = ((run.stop - run.start) / h).round().max(1.0) as u64;
         let decimation = run.record.every.decimation(h);
         let parallel = run.parallel && run.algorithm == Algorithm::Jacobi;
@@ -333,6 +328,14 @@ impl Execution {
                 error.get_or_insert(RunError::results(t0, e));
             }
             o.expect_rows(n_steps / decimation + 2);
+        }
+        // observers start first: a run that fails to initialize leaves
+        // their headers
+        if error.is_none()
+            && !self.initialized
+            && let Err(e) = self.initialize()
+        {
+            error = Some(e);
         }
         let mut record = |this: &mut Self,
                           t: f64,

@@ -6,9 +6,10 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use std::time::Duration;
 
 use crate::check;
-use crate::fmu::{Fmu, FmuError};
+use crate::fmu::{DEFAULT_CALL_LIMIT, Fmu, FmuError};
 use crate::layout::{Layout, LayoutError};
 use crate::resolved::Resolved;
 use crate::slave::Slave;
@@ -30,9 +31,21 @@ pub enum ImportError {
 
 /// The FMUs opened so far, by path: each is unpacked and loaded once and
 /// shared by all runs (every run makes its own instances).
-#[derive(Default)]
 pub struct FmuSet {
     fmus: HashMap<PathBuf, Arc<Fmu>>,
+    /// The longest one FMU call may take (the watchdog's limit, when it
+    /// runs: `fmu::guard::install`); `None`: no limit. An element's own
+    /// `call_timeout` in the layout wins.
+    pub call_limit: Option<Duration>,
+}
+
+impl Default for FmuSet {
+    fn default() -> Self {
+        FmuSet {
+            fmus: HashMap::new(),
+            call_limit: Some(DEFAULT_CALL_LIMIT),
+        }
+    }
 }
 
 impl FmuSet {
@@ -94,12 +107,13 @@ impl FmuSet {
                     .fmus
                     .get(&e.fmu)
                     .ok_or_else(|| ImportError::NotOpened(e.fmu.clone()))?;
-                let slave = fmu.instantiate(&e.name, logging).map_err(|source| {
+                let mut slave = fmu.instantiate(&e.name, logging).map_err(|source| {
                     ImportError::Instantiate {
                         element: e.name.clone(),
                         source,
                     }
                 })?;
+                slave.set_call_limit(self.call_limit);
                 Ok(Box::new(slave) as Box<dyn Slave>)
             })
             .collect()

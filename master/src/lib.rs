@@ -29,3 +29,4 @@ pub mod layout;
 pub mod observe;
 pub mod resolved;
 pub mod slave;
+pub mod supervise;

@@ -2,12 +2,11 @@
 
 #![forbid(unsafe_code)]
 
+#[macro_use]
 mod cli;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -25,6 +24,7 @@ use master::observe::plot::{PlotObserver, plot_columns};
 use master::observe::{CsvObserver, Observer, PlotFormat};
 use master::resolved::Resolved;
 use master::slave::Slave;
+use master::supervise::{Stop, output};
 
 /// Generic FMI 2.0 co-simulation master for combined sowing units.
 ///
@@ -149,10 +149,7 @@ fn main() -> ExitCode {
         Command::Run(a) => cmd_run(a),
         Command::Check { layout } => cmd_check(&layout),
         Command::Info { fmu } => match fmu::info_text(&fmu) {
-            Ok(text) => {
-                print!("{text}");
-                Ok(())
-            }
+            Ok(text) => outln!("{}", text.trim_end_matches('\n')),
             Err(e) => Err(Failure::new(e.to_string())),
         },
         Command::Bench(a) => cmd_bench(a),
@@ -163,13 +160,15 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            if !f.message.is_empty() {
+                eprintln!("error: {}", f.message);
+            }
             ExitCode::from(f.code)
         }
     }
 }
 
-struct Failure {
+pub(crate) struct Failure {
     message: String,
     code: u8,
 }
@@ -177,6 +176,15 @@ struct Failure {
 impl Failure {
     fn new(message: String) -> Self {
         Failure { message, code: 1 }
+    }
+
+    /// Standard output is a closed pipe: stop without a message, with the
+    /// status a process ended by SIGPIPE has (128 + 13).
+    fn broken_pipe() -> Self {
+        Failure {
+            message: String::new(),
+            code: 141,
+        }
     }
 }
 
@@ -196,8 +204,16 @@ impl From<LayoutError> for Failure {
 /// The layout, checked (after `adjust`), and the FMUs it opened.
 fn load(path: &Path, adjust: impl FnOnce(&mut Layout)) -> Result<(Resolved, FmuSet), Failure> {
     let mut fmus = FmuSet::default();
-    let resolved = fmus.load(path, adjust)?;
-    Ok((resolved, fmus))
+    load_with(&mut fmus, path, adjust).map(|r| (r, fmus))
+}
+
+/// [`load`] into a given set.
+fn load_with(
+    fmus: &mut FmuSet,
+    path: &Path,
+    adjust: impl FnOnce(&mut Layout),
+) -> Result<Resolved, Failure> {
+    Ok(fmus.load(path, adjust)?)
 }
 
 /// One fresh slave per element.
@@ -255,10 +271,30 @@ struct RunArgs {
     /// animate` can make the page again from it.
     #[arg(long, value_name = "PAGE.html")]
     animate: Option<PathBuf>,
+    /// The longest one FMU call may take, s: a call still running then is
+    /// reported as hung (element, call, simulated time) and the run ends
+    /// with its results kept. 0: no limit.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    call_timeout: f64,
+}
+
+/// `--call-timeout` as a limit (`None` for 0).
+fn call_limit(seconds: f64) -> Result<Option<std::time::Duration>, Failure> {
+    if seconds == 0.0 {
+        return Ok(None);
+    }
+    std::time::Duration::try_from_secs_f64(seconds)
+        .map(Some)
+        .map_err(|_| Failure {
+            message: format!("--call-timeout {seconds}: expected a number of seconds >= 0"),
+            code: 2,
+        })
 }
 
 fn cmd_run(a: RunArgs) -> Result<(), Failure> {
-    let (mut resolved, fmus) = load(&a.layout, |l| {
+    let mut fmus = FmuSet::default();
+    fmus.call_limit = call_limit(a.call_timeout)?;
+    let mut resolved = load_with(&mut fmus, &a.layout, |l| {
         if let Some(s) = a.stop {
             l.run.stop = s;
         }
@@ -274,11 +310,6 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
             l.run.parallel = true;
         }
     })?;
-    if resolved.layout.run.stop <= resolved.layout.run.start || resolved.layout.run.step <= 0.0 {
-        return Err(Failure::new(
-            "--stop must be after the start time and --step positive".into(),
-        ));
-    }
     print_warnings(&resolved);
     let out = a.out.unwrap_or_else(|| {
         let stem = a
@@ -288,12 +319,22 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
             .unwrap_or_else(|| "results".into());
         PathBuf::from("results").join(format!("{stem}.csv"))
     });
-    if let Some(dir) = out.parent()
-        && !dir.as_os_str().is_empty()
-    {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Failure::new(format!("{}: {e}", dir.display())))?;
+    // results never go onto an input, and every folder is usable before
+    // anything runs
+    let mut outputs = vec![("--out", out.as_path())];
+    if let Some(page) = &a.animate {
+        outputs.push(("--animate", page.as_path()));
     }
+    output::check_outputs(&outputs, &output::inputs(&resolved))?;
+    output::prepare_parent(&out)?;
+    if let Some(dir) = &a.plot {
+        output::prepare_dir(dir)?;
+    }
+    if let Some(page) = &a.animate {
+        output::prepare_parent(page)?;
+    }
+    fmu::guard::install();
+    let stop = Stop::install().map_err(|e| Failure::new(format!("signal handlers: {e}")))?;
     let slaves = instantiate(&resolved, &fmus, a.log)?;
     let extra = if a.plot.is_some() {
         plot_columns(&resolved)
@@ -321,23 +362,14 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         let plots = PlotObserver::new(dir, a.plot_format.into(), &resolved);
         Decimate::new(plots, csv_keep)
     });
-    let csv =
+    let mut csv =
         CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?;
+    csv.note_in_fault_reports();
     let mut csv = Decimate::new(csv, csv_keep);
     let mut exec = Execution::new(resolved, slaves, &extra);
 
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = Arc::clone(&interrupt);
-        // a second Ctrl-C while stopping kills as usual
-        let _ = ctrlc::set_handler(move || {
-            if flag.swap(true, Ordering::Relaxed) {
-                std::process::exit(130);
-            }
-        });
-    }
     let options = RunOptions {
-        interrupt: Some(interrupt),
+        interrupt: Some(stop.flag()),
         progress: !a.quiet,
     };
     let mut observers: Vec<&mut dyn Observer> = vec![&mut csv];
@@ -368,14 +400,23 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     }
     match failure {
         None => Ok(()),
-        Some(e) => Err(Failure {
-            message: format!(
-                "{e}\nthe results up to t = {} s are in {}",
-                summary.end,
-                out.display()
-            ),
-            code: if e.interrupted() { 130 } else { 1 },
-        }),
+        Some(e) => {
+            let place = match csv.inner().written_until() {
+                Some(t) => format!("the results up to t = {t} s are in {}", out.display()),
+                None => format!(
+                    "{} holds the header only (no row was computed)",
+                    out.display()
+                ),
+            };
+            Err(if e.interrupted() {
+                Failure {
+                    message: format!("{e} by {}\n{place}", stop.signal_name()),
+                    code: stop.exit_code(),
+                }
+            } else {
+                Failure::new(format!("{e}\n{place}"))
+            })
+        }
     }
 }
 
@@ -383,7 +424,7 @@ fn cmd_check(path: &Path) -> Result<(), Failure> {
     let (resolved, _fmus) = load(path, |_| {})?;
     print_warnings(&resolved);
     let l = &resolved.layout;
-    println!(
+    outln!(
         "{}: ok: {} elements, {} hinges, {} connections, {} signals, {} recorded columns",
         path.display(),
         l.elements.len(),
@@ -391,15 +432,15 @@ fn cmd_check(path: &Path) -> Result<(), Failure> {
         l.connections.len(),
         l.signals.len(),
         resolved.columns.len()
-    );
-    println!(
+    )?;
+    outln!(
         "run: t = {} .. {} s, macro step {} s, {}{}",
         l.run.start,
         l.run.stop,
         l.run.step,
         l.run.algorithm.as_str(),
         if l.run.parallel { " (parallel)" } else { "" }
-    );
+    )?;
     for a in &resolved.stability {
         let mu = a
             .reduced_mass
@@ -409,14 +450,23 @@ fn cmd_check(path: &Path) -> Result<(), Failure> {
             .h_max_rot
             .map(|r| format!(", rotational limit {r:.3e} s"))
             .unwrap_or_default();
-        println!(
+        outln!(
             "hinge {}: stability limit of the explicit coupling h < {:.3e} s ({mu}){rot}; margin {:.1}x",
             a.hinge,
             a.h_max,
             a.h_max.min(a.h_max_rot.unwrap_or(f64::INFINITY)) / a.step
-        );
+        )?;
     }
     Ok(())
+}
+
+impl From<output::OutputError> for Failure {
+    fn from(e: output::OutputError) -> Self {
+        Failure {
+            message: e.to_string(),
+            code: 2,
+        }
+    }
 }
 
 impl From<AnalysisError> for Failure {

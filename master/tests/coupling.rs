@@ -386,8 +386,6 @@ fn csv_stays_valid_when_a_slave_fails() {
     let slaves = common::slaves(&resolved);
     let mut exec = Execution::new(resolved, slaves, &[]);
     let mut csv = CsvObserver::create(&out, Some(n_rec)).unwrap();
-    // small flush interval: the file is also written during the run
-    csv.flush_interval = std::time::Duration::ZERO;
     let err = {
         let mut observers: Vec<&mut dyn Observer> = vec![&mut csv];
         exec.run(&mut observers, &RunOptions::default())

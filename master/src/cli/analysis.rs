@@ -106,10 +106,10 @@ pub fn cmd_sweep(a: SweepArgs) -> Result<(), Failure> {
     if !a.quiet {
         let header = table.header();
         let shown = header.len().min(3 + table.set_names.len() + 4);
-        println!("{}", header[..shown].join("  "));
+        outln!("{}", header[..shown].join("  "))?;
         for r in &table.rows {
             let f = table.fields(r);
-            println!("{}", f[..shown].join("  "));
+            outln!("{}", f[..shown].join("  "))?;
         }
         if let Some(p) = &table.path {
             eprintln!(
@@ -205,17 +205,17 @@ pub fn cmd_freqresp(a: FreqArgs) -> Result<(), Failure> {
         if a.quiet {
             continue;
         }
-        println!("# {}", c.label());
-        println!("omega_rad_s  AFR  PFR_deg");
+        outln!("# {}", c.label())?;
+        outln!("omega_rad_s  AFR  PFR_deg")?;
         for p in &c.points {
             match &p.error {
-                None => println!("{:.4}  {:.4}  {:.2}", p.omega, p.afr, p.pfr_deg),
-                Some(e) => println!("{:.4}  failed: {e}", p.omega),
+                None => outln!("{:.4}  {:.4}  {:.2}", p.omega, p.afr, p.pfr_deg)?,
+                Some(e) => outln!("{:.4}  failed: {e}", p.omega)?,
             }
         }
         match c.omega_unity {
-            Some(w) => println!("AFR = 1 at omega = {w:.4} rad/s"),
-            None => println!("AFR does not cross 1 in this range"),
+            Some(w) => outln!("AFR = 1 at omega = {w:.4} rad/s")?,
+            None => outln!("AFR does not cross 1 in this range")?,
         }
     }
     if !a.quiet {

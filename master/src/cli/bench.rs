@@ -93,7 +93,7 @@ fn bench(path: &Path, a: &BenchArgs, parallel: bool) -> Result<(), Failure> {
     }
     let Some(s) = best else { return Ok(()) };
     let us = |d: std::time::Duration| d.as_secs_f64() * 1e6 / s.steps.max(1) as f64;
-    println!(
+    outln!(
         "bench: {} ({}{}), {} s simulated at a {} s macro step = {} steps, best of {}",
         path.display(),
         s.algorithm,
@@ -106,9 +106,9 @@ fn bench(path: &Path, a: &BenchArgs, parallel: bool) -> Result<(), Failure> {
         s.step,
         s.steps,
         repeat.max(1)
-    );
-    println!("wall time         {:.4} s", s.wall.as_secs_f64());
-    println!(
+    )?;
+    outln!("wall time         {:.4} s", s.wall.as_secs_f64())?;
+    outln!(
         "real-time factor  {:.1}x (target >= 200x: {})",
         s.real_time_factor(),
         if s.real_time_factor() >= 200.0 {
@@ -116,8 +116,8 @@ fn bench(path: &Path, a: &BenchArgs, parallel: bool) -> Result<(), Failure> {
         } else {
             "NOT met"
         }
-    );
-    println!(
+    )?;
+    outln!(
         "{}{:.4} s = {:.3} us per step ({})",
         if parallel {
             "in the FMUs      "
@@ -131,8 +131,8 @@ fn bench(path: &Path, a: &BenchArgs, parallel: bool) -> Result<(), Failure> {
             .map(|(n, d)| format!("{n} {:.3} us", us(*d)))
             .collect::<Vec<_>>()
             .join(", ")
-    );
-    println!(
+    )?;
+    outln!(
         "master overhead   {:.4} s = {:.3} us per step = {:.1}% of total (target < 10%: {})",
         s.overhead().as_secs_f64(),
         us(s.overhead()),
@@ -142,16 +142,16 @@ fn bench(path: &Path, a: &BenchArgs, parallel: bool) -> Result<(), Failure> {
         } else {
             "NOT met"
         }
-    );
-    println!("recorded          {} rows", s.rows);
+    )?;
+    outln!("recorded          {} rows", s.rows)?;
     for h in &s.hinges {
-        println!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3);
+        outln!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3)?;
     }
     if parallel {
-        println!(
+        outln!(
             "(parallel: the FMU time is the wall time of set inputs + doStep + get outputs on both threads)"
-        );
+        )?;
     }
-    println!();
+    outln!()?;
     Ok(())
 }

@@ -408,6 +408,12 @@ impl System {
         for e in &mut self.elements {
             e.read_recorded()
                 .map_err(|error| StepError::slave(e, error))?;
+            if let Some(v) = e.non_finite_recorded() {
+                return Err(StepError::NonFinite {
+                    element: e.name.clone(),
+                    variable: v.to_string(),
+                });
+            }
         }
         for k in 0..self.hinges.len() {
             self.compute_hinge(k, t);

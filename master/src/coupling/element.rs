@@ -150,6 +150,8 @@ pub struct ElementRt {
     pub(super) recorded: Values,
     /// The names of the Real outputs, for divergence errors.
     pub(super) output_names: Vec<String>,
+    /// The names of the recorded Real variables, likewise.
+    pub(super) recorded_names: Vec<String>,
     /// Time spent inside this element's `do_step`.
     pub step_time: Duration,
 }
@@ -163,6 +165,7 @@ impl ElementRt {
             inputs: Values::default(),
             recorded: Values::default(),
             output_names: Vec::new(),
+            recorded_names: Vec::new(),
             step_time: Duration::ZERO,
         }
     }
@@ -171,20 +174,20 @@ impl ElementRt {
     /// out.
     pub(super) fn allocate(&mut self) {
         let md = self.slave.model_description();
-        self.output_names = self
-            .outputs
-            .real
-            .vrs
-            .iter()
-            .map(|&vr| {
-                md.model_variables
-                    .variables
-                    .iter()
-                    .find(|v| v.value_reference == vr && v.var_type() == Some(VarType::Real))
-                    .map(|v| v.name.clone())
-                    .unwrap_or_else(|| format!("#{vr}"))
-            })
-            .collect();
+        let names = |vrs: &[u32]| -> Vec<String> {
+            vrs.iter()
+                .map(|&vr| {
+                    md.model_variables
+                        .variables
+                        .iter()
+                        .find(|v| v.value_reference == vr && v.var_type() == Some(VarType::Real))
+                        .map(|v| v.name.clone())
+                        .unwrap_or_else(|| format!("#{vr}"))
+                })
+                .collect()
+        };
+        self.output_names = names(&self.outputs.real.vrs);
+        self.recorded_names = names(&self.recorded.real.vrs);
         self.outputs.allocate();
         self.inputs.allocate();
         self.recorded.allocate();
@@ -217,6 +220,17 @@ impl ElementRt {
         let r = self.slave.do_step(t, h);
         self.step_time += t0.elapsed();
         r
+    }
+
+    /// The first non-finite recorded Real value, by name (garbage from an
+    /// FMU is an error, not a row of the results).
+    pub(super) fn non_finite_recorded(&self) -> Option<&str> {
+        self.recorded
+            .real
+            .values
+            .iter()
+            .position(|v| !v.is_finite())
+            .map(|i| self.recorded_names[i].as_str())
     }
 
     /// The first non-finite Real output, by name.

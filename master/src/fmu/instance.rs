@@ -14,6 +14,7 @@ use fmi2_sys::{
 };
 
 use super::binding::{Binding, Functions, c_string};
+use super::guard::{self, Callee};
 use super::logging::{LogMessage, LogSink, fmu_master_logger, quote};
 use super::state::StateRegistry;
 use super::{Fmu, FmuError};
@@ -42,6 +43,9 @@ struct CallbacksPtr(NonNull<CallbackFunctions>);
 // targets a LogSink, which is Sync. Freed only in FmuSlave::drop.
 unsafe impl Send for CallbacksPtr {}
 
+/// The call time limit of a new instance (see [`FmuSlave::set_call_limit`]).
+pub const DEFAULT_CALL_LIMIT: std::time::Duration = std::time::Duration::from_secs(60);
+
 fn boolean(b: bool) -> Boolean {
     if b { TRUE } else { FALSE }
 }
@@ -58,6 +62,10 @@ pub struct FmuSlave {
     pub(super) states: Arc<StateRegistry>,
     bool_scratch: Vec<Boolean>,
     no_set_fmu_state_prior: bool,
+    /// Who this is in fault reports, and its call time limit.
+    callee: Callee,
+    /// The simulated time (the last communication point), for reports.
+    time: f64,
     // Fields drop in declaration order, after `Drop::drop` freed the
     // instance: the library handle before the last `Arc<Fmu>` (in `sink` and
     // `fmu`), whose drop deletes an unpacked archive's folder.
@@ -120,6 +128,12 @@ impl FmuSlave {
         });
         let callbacks = CallbacksPtr(NonNull::from(Box::leak(callbacks)));
 
+        let callee = Callee {
+            label: guard::label(instance_name),
+            limit: Some(DEFAULT_CALL_LIMIT),
+            child: 0,
+        };
+        let in_call = guard::enter(&callee, "fmi2Instantiate", 0.0);
         // SAFETY: all strings are NUL-terminated and live across the call;
         // the callbacks struct and the sink it points to stay alive until
         // after fmi2FreeInstance (FmuSlave::drop), as FMI 2.0 requires.
@@ -134,6 +148,7 @@ impl FmuSlave {
                 boolean(logging_on),
             )
         };
+        drop(in_call);
         let Some(component) = NonNull::new(component) else {
             binding.live_instances.fetch_sub(1, Ordering::AcqRel);
             // SAFETY: the FMU returned no instance, so nothing refers to the
@@ -153,6 +168,8 @@ impl FmuSlave {
             states: Arc::new(StateRegistry::default()),
             bool_scratch: Vec::new(),
             no_set_fmu_state_prior: false,
+            callee,
+            time: 0.0,
             binding,
             sink,
             fmu,
@@ -168,6 +185,12 @@ impl FmuSlave {
     /// most the last 10 000 are kept).
     pub fn take_log(&mut self) -> Vec<LogMessage> {
         self.sink.take()
+    }
+
+    /// The longest any one call may take before the watchdog (when
+    /// installed, [`guard::install`]) reports it hung; `None`: no limit.
+    pub fn set_call_limit(&mut self, limit: Option<std::time::Duration>) {
+        self.callee.limit = limit;
     }
 
     /// The `noSetFMUStatePriorToCurrentPoint` argument of fmi2DoStep; false
@@ -191,7 +214,7 @@ impl FmuSlave {
     /// contract; calls are serialised by `&mut self`.
     pub(super) fn call(
         &mut self,
-        call: &str,
+        call: &'static str,
         f: impl FnOnce(Component, &Functions) -> RawStatus,
     ) -> SlaveResult<Status> {
         if self.binding.fatal.load(Ordering::Acquire) {
@@ -201,7 +224,9 @@ impl FmuSlave {
             ));
         }
         let mark = self.sink.mark();
+        let in_call = guard::enter(&self.callee, call, self.time);
         let raw = f(self.component.0.as_ptr(), &self.binding.functions);
+        drop(in_call);
         let cause = match Status::from_raw(raw) {
             Some(s) if s.is_success() => return Ok(s),
             Some(status) => {
@@ -228,7 +253,7 @@ impl FmuSlave {
     /// A call that takes only the instance.
     fn call_plain(
         &mut self,
-        call: &str,
+        call: &'static str,
         f: impl FnOnce(&Functions) -> unsafe extern "C" fn(Component) -> RawStatus,
     ) -> SlaveResult<()> {
         // SAFETY: the function takes the live instance only.
@@ -303,10 +328,13 @@ impl FmuSlave {
         h: f64,
         no_set_fmu_state_prior: bool,
     ) -> SlaveResult<Status> {
+        self.time = t;
         // SAFETY: scalar arguments only.
-        self.call("fmi2DoStep", |c, f| unsafe {
+        let status = self.call("fmi2DoStep", |c, f| unsafe {
             (f.do_step)(c, t, h, boolean(no_set_fmu_state_prior))
-        })
+        })?;
+        self.time = t + h;
+        Ok(status)
     }
 
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime), e.g. after a discarded
@@ -464,7 +492,7 @@ impl FmuSlave {
     /// checked, nothing called for no variables.
     fn values_call<P>(
         &mut self,
-        call: &str,
+        call: &'static str,
         vrs: &[u32],
         (values, n_values): (P, usize),
         f: impl FnOnce(&Functions) -> ValuesFn<P>,
@@ -497,10 +525,12 @@ impl Drop for FmuSlave {
             std::mem::forget(Arc::clone(&self.sink));
             return;
         }
+        let in_call = guard::enter(&self.callee, "fmi2FreeInstance", self.time);
         // SAFETY: the instance is live and freed exactly once. This also
         // frees the FMU states still held by FmuState handles (the registry
         // is closed above, so they are not freed again).
         unsafe { (self.binding.functions.free_instance)(self.component.0.as_ptr()) };
+        drop(in_call);
         // SAFETY: the pointer came from Box::leak in FmuSlave::new, and the
         // instance that could use it is gone.
         drop(unsafe { Box::from_raw(self.callbacks.0.as_ptr()) });
@@ -522,6 +552,7 @@ impl Slave for FmuSlave {
         stop: Option<f64>,
         tolerance: Option<f64>,
     ) -> SlaveResult<()> {
+        self.time = start;
         // SAFETY: scalar arguments only.
         self.call("fmi2SetupExperiment", |c, f| unsafe {
             (f.setup_experiment)(

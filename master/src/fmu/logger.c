@@ -9,6 +9,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 typedef void *fmi2ComponentEnvironment;
 typedef const char *fmi2String;
@@ -16,6 +17,24 @@ typedef const char *fmi2String;
 /* Defined in Rust (master/src/fmu/logging.rs). */
 extern void fmu_master_log_message(fmi2ComponentEnvironment env, fmi2String instance,
                                    int status, fmi2String category, fmi2String message);
+
+/* Whether the format has a %n conversion (which writes through a pointer
+ * argument: with no or wrong arguments, a write to a random address). */
+static int has_percent_n(const char *f)
+{
+    while (*f) {
+        if (*f++ != '%') continue;
+        if (*f == '%') {
+            f++;
+            continue;
+        }
+        /* flags, width, precision, length modifiers */
+        while (*f && strchr("-+ #0123456789.*'hlLqjzt$", *f)) f++;
+        if (*f == 'n') return 1;
+        if (*f) f++;
+    }
+    return 0;
+}
 
 void fmu_master_logger(fmi2ComponentEnvironment env, fmi2String instance, int status,
                        fmi2String category, fmi2String format, ...)
@@ -26,6 +45,11 @@ void fmu_master_logger(fmi2ComponentEnvironment env, fmi2String instance, int st
 
     if (format == NULL) {
         fmu_master_log_message(env, instance, status, category, "");
+        return;
+    }
+    if (has_percent_n(format)) {
+        /* Never format it: pass the text as it is. */
+        fmu_master_log_message(env, instance, status, category, format);
         return;
     }
     va_start(args, format);

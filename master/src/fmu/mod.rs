@@ -19,6 +19,8 @@
 mod archive;
 #[allow(unsafe_code)]
 mod binding;
+#[allow(unsafe_code)]
+pub mod guard;
 mod info;
 #[allow(unsafe_code)]
 mod instance;
@@ -35,7 +37,7 @@ use fmi2_schema::ModelDescription;
 pub use archive::{ExtractLimits, extract_fmu};
 pub use fmi2_sys::Status;
 pub use info::info_text;
-pub use instance::FmuSlave;
+pub use instance::{DEFAULT_CALL_LIMIT, FmuSlave};
 pub use logging::LogMessage;
 pub use state::FmuState;
 

@@ -1,217 +1,254 @@
 //! Results as CSV: `time`, then `element.variable` columns, written as the
-//! run goes. Rows are whole records and the file is flushed every
-//! `flush_interval` of wall time and at the end, so a failed or interrupted
-//! run leaves a valid CSV of what was computed.
+//! run goes.
+//!
+//! The guarantee: **every recorded row is complete in the file before the
+//! next macro step's FMU calls**, and the file never ends in a partial
+//! row. One mechanism gives it: the rows recorded at a communication point
+//! are formatted into one block of text, and the block goes to the file
+//! with one `write` before [`Observer::sample`] returns; the file then
+//! holds it (the kernel does, whatever becomes of the process: a crash
+//! inside an FMU, a signal, a watchdog ending a hang). If the write fails
+//! (a full disk, a file size limit), the file is cut back to the last whole
+//! row and the error says which time that row has. The header is written
+//! when the file is created, before initialization, so a run that fails
+//! there leaves a CSV with its header.
+//!
+//! The file is locked (an exclusive `flock`) while it is written: a second
+//! run to the same file is refused at once instead of interleaving.
 
-use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::fs::{File, OpenOptions, TryLockError};
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
-use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
 
 use super::Observer;
 
-/// Rows per block handed to the writer thread.
-const BLOCK_ROWS: usize = 256;
+/// Where the text goes: a writer that can be cut back to a length.
+pub trait Sink: Write + Send {
+    /// Drop everything after the first `len` bytes.
+    fn cut(&mut self, len: u64) -> io::Result<()>;
+}
+
+impl Sink for File {
+    fn cut(&mut self, len: u64) -> io::Result<()> {
+        if self.metadata()?.is_file() {
+            self.set_len(len)?;
+        }
+        Ok(())
+    }
+}
+
+impl<S: Sink> Sink for &mut S {
+    fn cut(&mut self, len: u64) -> io::Result<()> {
+        (**self).cut(len)
+    }
+}
+
+impl Sink for Vec<u8> {
+    fn cut(&mut self, len: u64) -> io::Result<()> {
+        self.truncate(len as usize);
+        Ok(())
+    }
+}
 
 /// Writes the first `n_columns` columns of each row (the layout's recorded
 /// ones; later columns may be there for plots only).
-///
-/// The text is formatted and written on a thread of its own: the run only
-/// copies each row into a block, and hands full blocks (or, every
-/// `flush_interval`, partial ones) over; the writer flushes the file after
-/// each block that comes at least `flush_interval` after the last flush,
-/// and at the end.
-pub struct CsvObserver<W: Write + Send + 'static = BufWriter<File>> {
-    writer: Option<csv::Writer<W>>,
-    thread: Option<JoinHandle<io::Result<csv::Writer<W>>>>,
-    tx: Option<SyncSender<Vec<f64>>>,
-    recycled: Option<Receiver<Vec<f64>>>,
-    block: Vec<f64>,
-    block_rows: usize,
-    last_send: Instant,
+pub struct CsvObserver<W: Sink = File> {
+    out: Option<W>,
+    text: Vec<u8>,
     path: Option<PathBuf>,
     n_columns: Option<usize>,
-    pub flush_interval: Duration,
+    /// Bytes of whole rows (and the header) in the file.
+    committed: u64,
     rows: u64,
+    last_time: Option<f64>,
+    header_written: bool,
+    /// Tell the crash reports of this process where the rows are.
+    crash_notes: bool,
 }
 
-impl CsvObserver<BufWriter<File>> {
-    /// Create (truncate) `path`.
+/// Why the results file cannot be written.
+fn named(path: Option<&Path>, e: io::Error) -> io::Error {
+    match path {
+        Some(p) => io::Error::new(e.kind(), format!("{}: {e}", p.display())),
+        None => e,
+    }
+}
+
+impl CsvObserver<File> {
+    /// Create (or empty) `path` and take the lock on it. A file another
+    /// run is writing is refused.
     pub fn create(path: &Path, n_columns: Option<usize>) -> io::Result<Self> {
-        let file = File::create(path)
-            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
-        let mut obs = CsvObserver::new(BufWriter::with_capacity(1 << 16, file), n_columns);
+        let file = OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
+            .map_err(|e| named(Some(path), e))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => {
+                return Err(io::Error::new(
+                    io::ErrorKind::ResourceBusy,
+                    format!(
+                        "{}: another run is writing this file (it holds the lock); \
+                         choose another --out",
+                        path.display()
+                    ),
+                ));
+            }
+            Err(TryLockError::Error(e)) if e.kind() == io::ErrorKind::Unsupported => {}
+            Err(TryLockError::Error(e)) => return Err(named(Some(path), e)),
+        }
+        let mut obs = CsvObserver::new(file, n_columns);
         obs.path = Some(path.to_path_buf());
+        obs.out
+            .as_mut()
+            .map_or(Ok(()), |f| f.cut(0))
+            .map_err(|e| named(Some(path), e))?;
         Ok(obs)
     }
 }
 
-impl<W: Write + Send + 'static> CsvObserver<W> {
+impl<W: Sink> CsvObserver<W> {
     pub fn new(writer: W, n_columns: Option<usize>) -> Self {
         CsvObserver {
-            writer: Some(
-                csv::WriterBuilder::new()
-                    .buffer_capacity(1 << 16)
-                    .from_writer(writer),
-            ),
-            thread: None,
-            tx: None,
-            recycled: None,
-            block: Vec::new(),
-            block_rows: 0,
-            last_send: Instant::now(),
+            out: Some(writer),
+            text: Vec::with_capacity(1 << 12),
             path: None,
             n_columns,
-            flush_interval: Duration::from_millis(500),
+            committed: 0,
             rows: 0,
+            last_time: None,
+            header_written: false,
+            crash_notes: false,
         }
     }
 
+    /// Rows complete in the file.
     pub fn rows(&self) -> u64 {
         self.rows
+    }
+
+    /// The time of the last row complete in the file (`None`: the header
+    /// only).
+    pub fn written_until(&self) -> Option<f64> {
+        self.last_time
     }
 
     pub fn path(&self) -> Option<&Path> {
         self.path.as_deref()
     }
 
-    /// The inner writer, everything written and flushed.
+    /// Let the fault reports of this process (`fmu::guard`) say where the
+    /// rows are and up to which time they go.
+    pub fn note_in_fault_reports(&mut self) {
+        self.crash_notes = true;
+        if let Some(p) = &self.path {
+            crate::fmu::guard::note_results(p);
+        }
+    }
+
+    /// The inner writer, everything written.
     pub fn into_inner(mut self) -> io::Result<W> {
         self.finish()?;
-        let w = self
-            .writer
+        self.out
             .take()
-            .ok_or_else(|| io::Error::other("CSV writer lost"))?;
-        w.into_inner().map_err(|e| io::Error::other(e.to_string()))
+            .ok_or_else(|| io::Error::other("CSV writer lost"))
     }
 
-    fn send_block(&mut self) -> io::Result<()> {
-        if self.block_rows == 0 {
+    /// Write the header now (before the run initializes), so a failed
+    /// initialization still leaves it.
+    pub fn write_header(&mut self, names: &[String]) -> io::Result<()> {
+        if self.header_written {
             return Ok(());
         }
-        let next = self
-            .recycled
-            .as_ref()
-            .and_then(|r| r.try_recv().ok())
-            .unwrap_or_else(|| Vec::with_capacity(self.block.capacity()));
-        let full = std::mem::replace(&mut self.block, next);
-        self.block.clear();
-        self.block_rows = 0;
-        self.last_send = Instant::now();
-        let sent = self
-            .tx
-            .as_ref()
-            .map(|tx| tx.send(full).is_ok())
-            .unwrap_or(false);
-        if sent {
-            Ok(())
-        } else {
-            // the writer thread stopped: its error says why
-            self.join()
-                .and(Err(io::Error::other("the CSV writer stopped")))
-        }
-    }
-
-    fn join(&mut self) -> io::Result<()> {
-        self.tx = None;
-        if let Some(handle) = self.thread.take() {
-            let w = handle
-                .join()
-                .map_err(|_| io::Error::other("the CSV writer thread panicked"))??;
-            self.writer = Some(w);
-        }
-        Ok(())
-    }
-}
-
-fn to_io(e: csv::Error) -> io::Error {
-    io::Error::other(e.to_string())
-}
-
-/// The writer thread: format and write each block of rows (`width` values
-/// per row, time first), flush when due, hand the block back.
-fn write_blocks<W: Write>(
-    mut writer: csv::Writer<W>,
-    blocks: Receiver<Vec<f64>>,
-    back: SyncSender<Vec<f64>>,
-    width: usize,
-    flush_interval: Duration,
-) -> io::Result<csv::Writer<W>> {
-    let mut buf = ryu::Buffer::new();
-    let mut last_flush = Instant::now();
-    for block in blocks {
-        for row in block.chunks_exact(width) {
-            for &v in row {
-                writer.write_field(format_f64(&mut buf, v)).map_err(to_io)?;
-            }
-            writer.write_record(None::<&[u8]>).map_err(to_io)?;
-        }
-        if last_flush.elapsed() >= flush_interval {
-            writer.flush()?;
-            last_flush = Instant::now();
-        }
-        let _ = back.try_send(block);
-    }
-    writer.flush()?;
-    Ok(writer)
-}
-
-impl<W: Write + Send + 'static> Observer for CsvObserver<W> {
-    fn start(&mut self, names: &[String]) -> io::Result<()> {
         let n = self.n_columns.unwrap_or(names.len()).min(names.len());
         self.n_columns = Some(n);
-        let mut writer = self
-            .writer
-            .take()
-            .ok_or_else(|| io::Error::other("CSV observer started twice"))?;
-        writer.write_field("time").map_err(to_io)?;
+        self.text.clear();
+        self.text.extend_from_slice(b"time");
         for name in &names[..n] {
-            writer.write_field(name).map_err(to_io)?;
+            self.text.push(b',');
+            push_field(&mut self.text, name);
         }
-        writer.write_record(None::<&[u8]>).map_err(to_io)?;
-        writer.flush()?;
-        let (tx, rx) = sync_channel::<Vec<f64>>(4);
-        let (back_tx, back_rx) = sync_channel::<Vec<f64>>(4);
-        let interval = self.flush_interval;
-        let width = n + 1;
-        self.thread = Some(
-            std::thread::Builder::new()
-                .name("csv-writer".into())
-                .spawn(move || write_blocks(writer, rx, back_tx, width, interval))?,
-        );
-        self.tx = Some(tx);
-        self.recycled = Some(back_rx);
-        self.block = Vec::with_capacity(BLOCK_ROWS * width);
-        self.last_send = Instant::now();
+        self.text.push(b'\n');
+        self.commit()?;
+        self.header_written = true;
         Ok(())
+    }
+
+    /// Write the block in `text` with one write; on failure cut the file
+    /// back to the whole rows before it.
+    fn commit(&mut self) -> io::Result<()> {
+        let Some(out) = self.out.as_mut() else {
+            return Err(io::Error::other("the CSV file is closed"));
+        };
+        match out.write_all(&self.text) {
+            Ok(()) => {
+                self.committed += self.text.len() as u64;
+                Ok(())
+            }
+            Err(e) => {
+                let _ = out.cut(self.committed);
+                let ends = match self.last_time {
+                    Some(t) => format!("the file ends with the row at t = {t} s"),
+                    None => "the file holds the header only".into(),
+                };
+                let e = io::Error::new(e.kind(), format!("{e}; {ends}"));
+                // nothing more goes to a file that failed
+                self.out = None;
+                Err(named(self.path.as_deref(), e))
+            }
+        }
+    }
+}
+
+/// A header field, quoted when it needs to be (RFC 4180).
+fn push_field(text: &mut Vec<u8>, s: &str) {
+    if s.contains([',', '"', '\n', '\r']) {
+        text.push(b'"');
+        for b in s.bytes() {
+            if b == b'"' {
+                text.push(b'"');
+            }
+            text.push(b);
+        }
+        text.push(b'"');
+    } else {
+        text.extend_from_slice(s.as_bytes());
+    }
+}
+
+impl<W: Sink> Observer for CsvObserver<W> {
+    fn start(&mut self, names: &[String]) -> io::Result<()> {
+        self.write_header(names)
     }
 
     fn sample(&mut self, t: f64, row: &[f64]) -> io::Result<()> {
-        let n = self.n_columns.unwrap_or(row.len());
-        self.block.push(t);
-        self.block.extend_from_slice(&row[..n]);
-        self.block_rows += 1;
+        let n = self.n_columns.unwrap_or(row.len()).min(row.len());
+        let mut buf = ryu::Buffer::new();
+        self.text.clear();
+        self.text
+            .extend_from_slice(format_f64(&mut buf, t).as_bytes());
+        for &v in &row[..n] {
+            self.text.push(b',');
+            self.text
+                .extend_from_slice(format_f64(&mut buf, v).as_bytes());
+        }
+        self.text.push(b'\n');
+        self.commit()?;
         self.rows += 1;
-        if self.block_rows >= BLOCK_ROWS
-            || (self.block_rows.is_multiple_of(16)
-                && self.last_send.elapsed() >= self.flush_interval)
-        {
-            self.send_block()?;
+        self.last_time = Some(t);
+        if self.crash_notes {
+            crate::fmu::guard::note_row(t);
         }
         Ok(())
     }
 
     fn finish(&mut self) -> io::Result<()> {
-        if self.tx.is_some() {
-            self.send_block()?;
+        match self.out.as_mut() {
+            Some(out) => out.flush().map_err(|e| named(self.path.as_deref(), e)),
+            None => Ok(()),
         }
-        self.join()?;
-        if let Some(w) = self.writer.as_mut() {
-            w.flush()?;
-        }
-        Ok(())
     }
 }
 
@@ -243,5 +280,62 @@ mod tests {
         obs.sample(0.001, &[f64::NAN, -2.5e-7, 9.0]).unwrap();
         let text = String::from_utf8(obs.into_inner().unwrap()).unwrap();
         assert_eq!(text, "time,a.x,b.y\n0,1,0.5\n0.001,NaN,-2.5e-7\n");
+    }
+
+    /// A disk that fills up after `room` bytes: the write that does not fit
+    /// writes part of its block, then fails, as write(2) does.
+    struct FullDisk {
+        data: Vec<u8>,
+        room: usize,
+    }
+
+    impl Write for FullDisk {
+        fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+            let free = self.room - self.data.len();
+            if free == 0 {
+                return Err(io::Error::from_raw_os_error(28));
+            }
+            let n = buf.len().min(free);
+            self.data.extend_from_slice(&buf[..n]);
+            Ok(n)
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl Sink for FullDisk {
+        fn cut(&mut self, len: u64) -> io::Result<()> {
+            self.data.truncate(len as usize);
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_full_disk_leaves_whole_rows_and_says_which() {
+        // the header "time,a.x\n" is 9 bytes, each row "0.00N,1.5\n" 10:
+        // room for the header, two rows and half of the third
+        let mut disk = FullDisk {
+            data: Vec::new(),
+            room: 9 + 2 * 10 + 5,
+        };
+        {
+            let mut obs = CsvObserver::new(&mut disk, None);
+            obs.start(&["a.x".into()]).unwrap();
+            obs.sample(0.001, &[1.5]).unwrap();
+            obs.sample(0.002, &[1.5]).unwrap();
+            let err = obs.sample(0.003, &[1.5]).unwrap_err();
+            assert!(
+                err.to_string().contains("ends with the row at t = 0.002 s"),
+                "{err}"
+            );
+            assert_eq!(obs.written_until(), Some(0.002));
+            assert_eq!(obs.rows(), 2);
+            assert!(obs.sample(0.004, &[1.5]).is_err(), "closed after a failure");
+        }
+        assert_eq!(
+            String::from_utf8(disk.data).unwrap(),
+            "time,a.x\n0.001,1.5\n0.002,1.5\n"
+        );
     }
 }

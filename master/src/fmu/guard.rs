@@ -1,0 +1,462 @@
+//! Faults inside FMU calls: what the master says when an FMU crashes
+//! (SIGSEGV, SIGBUS, SIGFPE, SIGILL, abort), calls `exit()` or hangs in a
+//! call, instead of dying silently or waiting forever.
+//!
+//! Every call into an FMU ([`enter`], from `FmuSlave::call` and the
+//! isolated host's waits) records in its thread's [`Slot`] which element,
+//! which fmi2 call and which simulated time it is, with a handful of
+//! relaxed atomic stores (no clock reading, no lock):
+//!
+//! - the **crash handlers** ([`install`]) run on the faulting thread: inside
+//!   an in-process FMU call they write "element 'E': fmi2DoStep crashed at
+//!   t = T s: SIGSEGV (...)" and where the results are, then `_exit(1)`;
+//!   outside one (a fault of the master itself) they hand the signal on to
+//!   the previous handler (Rust's stack-overflow report, or the default);
+//! - an **`atexit` hook** does the same for an FMU that calls `exit()`
+//!   (`_exit()` and `quick_exit()` skip it: only isolation catches those);
+//! - the **watchdog** thread samples every slot every 50 ms: a call that
+//!   has not returned within its limit ends the process with "... did not
+//!   return within L s", or, for an FMU hosted in a child process, kills
+//!   the child (the isolated slave then reports the hang and the run goes
+//!   on to its end).
+//!
+//! The rows of the results CSV are on disk before each macro step's FMU
+//! calls (observe/csv.rs), so ending the process here loses nothing; the
+//! message says up to which time they go ([`note_results`],
+//! [`note_row`]). Everything a handler touches is preallocated: formatting
+//! goes into a stack buffer, text comes from leaked `'static` strings.
+
+use std::cell::Cell;
+use std::ffi::c_int;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicI32, AtomicPtr, AtomicU64, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+const SLOTS: usize = 256;
+const WATCH_PERIOD: Duration = Duration::from_millis(50);
+
+/// A `'static` text readable from a signal handler (pointer and length).
+struct Text {
+    ptr: AtomicPtr<u8>,
+    len: AtomicUsize,
+}
+
+impl Text {
+    const fn new() -> Text {
+        Text {
+            ptr: AtomicPtr::new(std::ptr::null_mut()),
+            len: AtomicUsize::new(0),
+        }
+    }
+
+    fn set(&self, s: &'static str) {
+        self.len.store(0, Ordering::Relaxed);
+        self.ptr.store(s.as_ptr() as *mut u8, Ordering::Relaxed);
+        self.len.store(s.len(), Ordering::Release);
+    }
+
+    fn get(&self) -> &'static [u8] {
+        let len = self.len.load(Ordering::Acquire);
+        let ptr = self.ptr.load(Ordering::Relaxed);
+        if ptr.is_null() || len == 0 {
+            return b"";
+        }
+        // SAFETY: ptr/len come from one `&'static str` (set() publishes the
+        // length last; a torn read gives a length of 0 or a prefix).
+        unsafe { std::slice::from_raw_parts(ptr, len) }
+    }
+}
+
+/// What one thread is calling.
+struct Slot {
+    claimed: AtomicBool,
+    active: AtomicBool,
+    element: Text,
+    call: Text,
+    time: AtomicU64,
+    seq: AtomicU64,
+    limit_ms: AtomicU64,
+    /// Process id of the child hosting the FMU (0: in this process).
+    child: AtomicI32,
+    timed_out: AtomicBool,
+}
+
+impl Slot {
+    const fn new() -> Slot {
+        Slot {
+            claimed: AtomicBool::new(false),
+            active: AtomicBool::new(false),
+            element: Text::new(),
+            call: Text::new(),
+            time: AtomicU64::new(0),
+            seq: AtomicU64::new(0),
+            limit_ms: AtomicU64::new(u64::MAX),
+            child: AtomicI32::new(0),
+            timed_out: AtomicBool::new(false),
+        }
+    }
+}
+
+static TABLE: [Slot; SLOTS] = [const { Slot::new() }; SLOTS];
+
+thread_local! {
+    /// This thread's slot (usize::MAX: none yet; no destructor, so a
+    /// signal handler may read it).
+    static MINE: Cell<usize> = const { Cell::new(usize::MAX) };
+    /// Frees the slot when the thread ends.
+    static RELEASE: SlotRelease = const { SlotRelease };
+}
+
+struct SlotRelease;
+
+impl Drop for SlotRelease {
+    fn drop(&mut self) {
+        // `active` stays as it is: exit() runs the thread-local destructors
+        // of the exiting thread before the atexit hook, which still has to
+        // see the call in progress.
+        let i = MINE.with(Cell::get);
+        if i < SLOTS {
+            TABLE[i].claimed.store(false, Ordering::Release);
+        }
+    }
+}
+
+fn my_slot() -> Option<&'static Slot> {
+    let i = MINE.with(Cell::get);
+    if i < SLOTS {
+        return Some(&TABLE[i]);
+    }
+    let i = (0..SLOTS).find(|&i| {
+        TABLE[i]
+            .claimed
+            .compare_exchange(false, true, Ordering::AcqRel, Ordering::Relaxed)
+            .is_ok()
+    })?;
+    MINE.with(|m| m.set(i));
+    RELEASE.with(|_| {});
+    Some(&TABLE[i])
+}
+
+/// The label of an element in crash reports, `element 'NAME'`; interned,
+/// so many runs of one layout leak each name once.
+pub fn label(element: &str) -> &'static str {
+    static LABELS: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
+    let text = format!("element '{element}'");
+    let mut labels = LABELS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(l) = labels.iter().find(|l| **l == text) {
+        return l;
+    }
+    let l: &'static str = Box::leak(text.into_boxed_str());
+    labels.push(l);
+    l
+}
+
+/// One call in progress (until dropped).
+pub struct InCall {
+    slot: Option<&'static Slot>,
+}
+
+/// Where a call goes: the element's label, the call's limit and, for a
+/// hosted FMU, the child's process id.
+#[derive(Debug, Clone, Copy)]
+pub struct Callee {
+    pub label: &'static str,
+    pub limit: Option<Duration>,
+    pub child: u32,
+}
+
+/// Record that this thread enters `call` of `callee` at simulated time
+/// `time`; the record ends when the returned value drops.
+#[inline]
+pub fn enter(callee: &Callee, call: &'static str, time: f64) -> InCall {
+    let slot = my_slot();
+    if let Some(s) = slot {
+        s.element.set(callee.label);
+        s.call.set(call);
+        s.time.store(time.to_bits(), Ordering::Relaxed);
+        let ms = callee
+            .limit
+            .map_or(u64::MAX, |d| d.as_millis().min(u64::MAX as u128) as u64);
+        s.limit_ms.store(ms, Ordering::Relaxed);
+        s.child.store(callee.child as i32, Ordering::Relaxed);
+        s.timed_out.store(false, Ordering::Relaxed);
+        s.seq.fetch_add(1, Ordering::Relaxed);
+        s.active.store(true, Ordering::Release);
+    }
+    InCall { slot }
+}
+
+impl InCall {
+    /// The watchdog killed the child this call waited for.
+    pub fn timed_out(&self) -> bool {
+        self.slot
+            .is_some_and(|s| s.timed_out.load(Ordering::Acquire))
+    }
+}
+
+impl Drop for InCall {
+    #[inline]
+    fn drop(&mut self) {
+        if let Some(s) = self.slot {
+            s.active.store(false, Ordering::Release);
+        }
+    }
+}
+
+// ---- where the results are, for the messages --------------------------
+
+static NOTE_PATH: Text = Text::new();
+static NOTE_ROWS: AtomicU64 = AtomicU64::new(0);
+static NOTE_TIME: AtomicU64 = AtomicU64::new(0);
+
+/// The results CSV of this process's run, for fault messages.
+pub fn note_results(path: &std::path::Path) {
+    let text: &'static str = Box::leak(path.display().to_string().into_boxed_str());
+    NOTE_PATH.set(text);
+}
+
+/// A row up to time `t` is complete on disk.
+#[inline]
+pub fn note_row(t: f64) {
+    NOTE_TIME.store(t.to_bits(), Ordering::Relaxed);
+    NOTE_ROWS.fetch_add(1, Ordering::Relaxed);
+}
+
+// ---- messages without allocation ---------------------------------------
+
+struct Msg {
+    buf: [u8; 2048],
+    len: usize,
+}
+
+impl Msg {
+    fn new() -> Msg {
+        Msg {
+            buf: [0; 2048],
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, s: &[u8]) -> &mut Self {
+        let n = s.len().min(self.buf.len() - self.len);
+        self.buf[self.len..self.len + n].copy_from_slice(&s[..n]);
+        self.len += n;
+        self
+    }
+
+    fn time(&mut self, t: f64) -> &mut Self {
+        // the communication time, rounded as execution::tidy_time does
+        let r = (t * 1e9).round() / 1e9;
+        let t = if (r - t).abs() <= 1e-12 * t.abs().max(1.0) {
+            r
+        } else {
+            t
+        };
+        let mut b = ryu::Buffer::new();
+        let s = b.format(t);
+        let s = s.strip_suffix(".0").unwrap_or(s);
+        self.push(s.as_bytes())
+    }
+
+    fn call_of(&mut self, s: &Slot) -> &mut Self {
+        self.push(b"error: ")
+            .push(s.element.get())
+            .push(b": ")
+            .push(s.call.get())
+    }
+
+    fn results(&mut self) -> &mut Self {
+        let path = NOTE_PATH.get();
+        if path.is_empty() {
+            return self;
+        }
+        if NOTE_ROWS.load(Ordering::Relaxed) == 0 {
+            self.push(b"\n")
+                .push(path)
+                .push(b" holds the header only (no row was computed)")
+        } else {
+            let t = f64::from_bits(NOTE_TIME.load(Ordering::Relaxed));
+            self.push(b"\nthe results up to t = ")
+                .time(t)
+                .push(b" s are in ")
+                .push(path)
+        }
+    }
+
+    /// Write to stderr and end the process with status 1.
+    fn die(&mut self) -> ! {
+        self.push(b"\n");
+        let mut off = 0;
+        while off < self.len {
+            // SAFETY: write(2) on fd 2 with a pointer/length inside buf.
+            let n = unsafe { libc::write(2, self.buf[off..].as_ptr().cast(), self.len - off) };
+            if n <= 0 {
+                break;
+            }
+            off += n as usize;
+        }
+        // SAFETY: _exit is async-signal-safe and ends the process at once
+        // (no atexit handlers, no destructors of a broken FMU).
+        unsafe { libc::_exit(1) }
+    }
+}
+
+fn signal_text(sig: c_int) -> &'static [u8] {
+    match sig {
+        libc::SIGSEGV => b"SIGSEGV (segmentation fault: an invalid memory access)",
+        libc::SIGBUS => b"SIGBUS (bus error: an invalid memory access)",
+        libc::SIGFPE => b"SIGFPE (arithmetic fault, e.g. an integer division by zero)",
+        libc::SIGILL => b"SIGILL (illegal instruction)",
+        libc::SIGABRT => b"SIGABRT (the FMU called abort(), e.g. a failed assertion)",
+        _ => b"a fatal signal",
+    }
+}
+
+/// The slot of this thread if it is inside an in-process FMU call.
+fn in_process_call() -> Option<&'static Slot> {
+    let i = MINE.with(Cell::get);
+    let s = TABLE.get(i)?;
+    (s.active.load(Ordering::Acquire) && s.child.load(Ordering::Relaxed) == 0).then_some(s)
+}
+
+// ---- the handlers -------------------------------------------------------
+
+const FAULTS: [c_int; 5] = [
+    libc::SIGSEGV,
+    libc::SIGBUS,
+    libc::SIGFPE,
+    libc::SIGILL,
+    libc::SIGABRT,
+];
+
+/// The handlers that were there before ours, per signal of [`FAULTS`].
+static PREVIOUS: [AtomicUsize; 5] = [const { AtomicUsize::new(0) }; 5];
+static PREVIOUS_FLAGS: [AtomicI32; 5] = [const { AtomicI32::new(0) }; 5];
+
+extern "C" fn on_fault(sig: c_int, info: *mut libc::siginfo_t, ctx: *mut libc::c_void) {
+    if let Some(s) = in_process_call() {
+        let mut m = Msg::new();
+        m.call_of(s)
+            .push(b" crashed at t = ")
+            .time(f64::from_bits(s.time.load(Ordering::Relaxed)))
+            .push(b" s: ")
+            .push(signal_text(sig))
+            .results()
+            .die();
+    }
+    // Not inside an FMU call: a fault of the master itself. Hand it to the
+    // handler that was there before (Rust's stack-overflow report), or
+    // restore the default action and let the fault happen again.
+    let Some(k) = FAULTS.iter().position(|&f| f == sig) else {
+        return;
+    };
+    let prev = PREVIOUS[k].load(Ordering::Relaxed);
+    let flags = PREVIOUS_FLAGS[k].load(Ordering::Relaxed);
+    if prev != libc::SIG_DFL && prev != libc::SIG_IGN {
+        if flags & libc::SA_SIGINFO != 0 {
+            // SAFETY: the previous handler was installed with SA_SIGINFO and
+            // takes these three arguments.
+            let f: extern "C" fn(c_int, *mut libc::siginfo_t, *mut libc::c_void) =
+                unsafe { std::mem::transmute(prev) };
+            f(sig, info, ctx);
+        } else {
+            // SAFETY: a plain handler takes the signal number.
+            let f: extern "C" fn(c_int) = unsafe { std::mem::transmute(prev) };
+            f(sig);
+        }
+        return;
+    }
+    // SAFETY: signal() and raise() are async-signal-safe.
+    unsafe {
+        libc::signal(sig, libc::SIG_DFL);
+        if sig == libc::SIGABRT {
+            libc::raise(sig);
+        }
+    }
+}
+
+extern "C" fn on_exit() {
+    if let Some(s) = in_process_call() {
+        let mut m = Msg::new();
+        m.call_of(s)
+            .push(b" ended the process (the FMU called exit()) at t = ")
+            .time(f64::from_bits(s.time.load(Ordering::Relaxed)))
+            .push(b" s")
+            .results()
+            .die();
+    }
+}
+
+/// Install the crash handlers, the `exit()` hook and the watchdog, once
+/// per process. The master binary calls it; a library user decides.
+pub fn install() {
+    static DONE: std::sync::Once = std::sync::Once::new();
+    DONE.call_once(|| {
+        for (k, &sig) in FAULTS.iter().enumerate() {
+            // SAFETY: a zeroed sigaction is a valid value to fill in; the
+            // handler only touches preallocated statics, async-signal-safe
+            // calls and stack memory; SA_ONSTACK lets it run on the
+            // alternate stack Rust sets up for each thread (a stack
+            // overflow inside an FMU is reported too).
+            unsafe {
+                let mut act: libc::sigaction = std::mem::zeroed();
+                act.sa_sigaction = on_fault as *const () as usize;
+                act.sa_flags = libc::SA_SIGINFO | libc::SA_ONSTACK;
+                libc::sigemptyset(&mut act.sa_mask);
+                let mut old: libc::sigaction = std::mem::zeroed();
+                if libc::sigaction(sig, &act, &mut old) == 0 {
+                    PREVIOUS[k].store(old.sa_sigaction, Ordering::Relaxed);
+                    PREVIOUS_FLAGS[k].store(old.sa_flags, Ordering::Relaxed);
+                }
+            }
+        }
+        // SAFETY: registers a plain extern "C" fn; runs at exit().
+        unsafe { libc::atexit(on_exit) };
+        let _ = std::thread::Builder::new()
+            .name("fmu-watchdog".into())
+            .spawn(watch);
+    });
+}
+
+/// The watchdog: a call whose sequence number has not moved for longer
+/// than its limit is hung.
+fn watch() {
+    let mut seen = vec![(0u64, Instant::now()); SLOTS];
+    loop {
+        std::thread::sleep(WATCH_PERIOD);
+        let now = Instant::now();
+        for (s, (seq, since)) in TABLE.iter().zip(seen.iter_mut()) {
+            if !s.claimed.load(Ordering::Relaxed) || !s.active.load(Ordering::Acquire) {
+                continue;
+            }
+            let q = s.seq.load(Ordering::Relaxed);
+            if q != *seq {
+                *seq = q;
+                *since = now;
+                continue;
+            }
+            let limit = s.limit_ms.load(Ordering::Relaxed);
+            if limit == u64::MAX || now.duration_since(*since) < Duration::from_millis(limit) {
+                continue;
+            }
+            let child = s.child.load(Ordering::Relaxed);
+            if child > 0 {
+                s.timed_out.store(true, Ordering::Release);
+                // SAFETY: kill(2) on the hosting child's pid; at worst the
+                // pid is gone and the call fails.
+                unsafe { libc::kill(child, libc::SIGKILL) };
+                *since = now + Duration::from_secs(3600);
+                continue;
+            }
+            let mut m = Msg::new();
+            m.call_of(s)
+                .push(b" did not return within ")
+                .time(limit as f64 / 1000.0)
+                .push(b" s (the call time limit, --call-timeout) at t = ")
+                .time(f64::from_bits(s.time.load(Ordering::Relaxed)))
+                .push(b" s")
+                .results()
+                .die();
+        }
+    }
+}
