@@ -92,7 +92,8 @@ fn layout_of(
 
 fn master() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_master"));
-    c.stdin(Stdio::null())
+    c.env("MASTER_FMU_CACHE", cfmu::scratch().join("fmu-cache"))
+        .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped());
     c

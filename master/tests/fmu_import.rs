@@ -139,18 +139,26 @@ fn oscillator_matches_the_closed_form_as_folder_and_as_archive() {
 }
 
 #[test]
-fn an_archive_is_unpacked_into_a_temporary_folder_removed_on_drop() {
+fn an_archive_is_loaded_from_the_unpack_cache() {
     let fmu = Fmu::open(&built().oscillator_fmu).unwrap();
     let dir = fmu.unpacked_dir().to_path_buf();
     assert_ne!(dir, built().oscillator_dir);
+    let cache = master::fmu::cache::cache_dir().unwrap();
+    assert!(
+        dir.starts_with(&cache),
+        "{} not in {}",
+        dir.display(),
+        cache.display()
+    );
     assert!(dir.join("modelDescription.xml").is_file());
     assert!(dir.join("binaries/linux64/Oscillator.so").is_file());
     let s = fmu.instantiate("a", false).unwrap();
     drop(fmu);
-    // The instance keeps the FMU (files and library) alive.
-    assert!(dir.is_dir());
     drop(s);
-    assert!(!dir.exists(), "{} left behind", dir.display());
+    // the entry stays for the next run, and no temporary folder is left
+    assert!(dir.is_dir());
+    let again = Fmu::open(&built().oscillator_fmu).unwrap();
+    assert_eq!(again.unpacked_dir(), dir);
 }
 
 #[test]
@@ -692,6 +700,66 @@ fn a_highly_compressed_entry_is_cut_at_the_limit() {
         e.contains("bomb.fmu") && e.contains("resources/zeros.bin"),
         "{e}"
     );
+}
+
+/// Set the uncompressed size every header of `archive` declares to
+/// `size` (local headers at offset 22, central directory at 24).
+fn lie_about_sizes(archive: &Path, size: u32) {
+    let mut bytes = std::fs::read(archive).unwrap();
+    let mut patched = 0;
+    for i in 0..bytes.len().saturating_sub(30) {
+        let at = match &bytes[i..i + 4] {
+            [0x50, 0x4b, 0x03, 0x04] => i + 22,
+            [0x50, 0x4b, 0x01, 0x02] => i + 24,
+            _ => continue,
+        };
+        bytes[at..at + 4].copy_from_slice(&size.to_le_bytes());
+        patched += 1;
+    }
+    assert_eq!(patched, 2, "one local and one central header");
+    std::fs::write(archive, bytes).unwrap();
+}
+
+#[test]
+fn an_entry_that_holds_more_than_it_declares_is_refused() {
+    // declares 1000 B, holds 8 MiB (deflated to a few KiB): the limits
+    // count the bytes written, so the lie stops the unpacking at 1001
+    let zeros = vec![0u8; 8 << 20];
+    let fmu = raw_zip("liar.fmu", &[("resources/zeros.bin", &zeros)], &[]);
+    lie_about_sizes(&fmu, 1000);
+    let e = extract_fmu(&fmu, &ExtractLimits::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("liar.fmu") && e.contains("resources/zeros.bin"),
+        "{e}"
+    );
+    assert!(e.contains("more than the 1000 bytes it declares"), "{e}");
+}
+
+#[test]
+fn archives_unpack_once_into_the_content_addressed_cache() {
+    let cache = scratch().join("cache");
+    let fmu = &built().oscillator_fmu;
+    let limits = ExtractLimits::default();
+    let a = master::fmu::cache::unpacked(fmu, &cache, &limits).unwrap();
+    let b = master::fmu::cache::unpacked(fmu, &cache, &limits).unwrap();
+    assert_eq!(a, b);
+    assert!(a.join("modelDescription.xml").is_file());
+    // a copy under another name is the same content, the same entry
+    let copy = scratch().join("copy of Oscillator.fmu");
+    std::fs::copy(fmu, &copy).unwrap();
+    assert_eq!(
+        master::fmu::cache::unpacked(&copy, &cache, &limits).unwrap(),
+        a
+    );
+    // nothing but the one entry: no half-unpacked folder is left
+    let names: Vec<String> = std::fs::read_dir(&cache)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+    assert_eq!(names[0].len(), 64, "a SHA-256 in hex: {names:?}");
 }
 
 // ---- info -----------------------------------------------------------------

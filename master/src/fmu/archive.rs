@@ -1,5 +1,5 @@
-//! Unpacking a `.fmu` (a zip archive) into a temporary folder, refusing
-//! anything that could write outside it or exhaust the disk.
+//! Unpacking a `.fmu` (a zip archive) into a folder, refusing anything
+//! that could write outside it or exhaust the disk.
 
 use std::fs::File;
 use std::io::{Read, Write};
@@ -33,8 +33,19 @@ const S_IFDIR: u32 = 0o040_000;
 /// Unpack `archive` into a new temporary folder (deleted when the returned
 /// `TempDir` drops). Entries with `..`, absolute paths, drive or UNC
 /// prefixes, NUL bytes, symbolic links or special files are refused, as are
-/// archives past `limits`; every error names the archive and the entry.
+/// archives past `limits` and entries that hold more bytes than they
+/// declare (the limits count the bytes actually written); every error
+/// names the archive and the entry.
 pub fn extract_fmu(archive: &Path, limits: &ExtractLimits) -> Result<tempfile::TempDir, FmuError> {
+    extract_fmu_in(archive, limits, &std::env::temp_dir())
+}
+
+/// [`extract_fmu`] into a new folder inside `parent` (`.unpack-*`).
+pub(super) fn extract_fmu_in(
+    archive: &Path,
+    limits: &ExtractLimits,
+    parent: &Path,
+) -> Result<tempfile::TempDir, FmuError> {
     let file = File::open(archive).map_err(|source| FmuError::Io {
         path: archive.to_path_buf(),
         source,
@@ -82,18 +93,18 @@ pub fn extract_fmu(archive: &Path, limits: &ExtractLimits) -> Result<tempfile::T
                 ),
             });
         }
-        plan.push((i, name, relative, is_dir));
+        plan.push((i, name, relative, is_dir, entry.size()));
     }
 
     let dir = tempfile::Builder::new()
-        .prefix("fmu-")
-        .tempdir()
+        .prefix(".unpack-")
+        .tempdir_in(parent)
         .map_err(|source| FmuError::Io {
-            path: std::env::temp_dir(),
+            path: parent.to_path_buf(),
             source,
         })?;
     let mut written: u64 = 0;
-    for (i, name, relative, is_dir) in plan {
+    for (i, name, relative, is_dir, declared) in plan {
         let target = dir.path().join(&relative);
         let io_err = |source| FmuError::Io {
             path: PathBuf::from(format!("{}: entry '{name}'", archive.display())),
@@ -108,12 +119,21 @@ pub fn extract_fmu(archive: &Path, limits: &ExtractLimits) -> Result<tempfile::T
         }
         let mut entry = zip.by_index(i).map_err(zip_err)?;
         let mut out = File::create(&target).map_err(io_err)?;
-        // Do not trust the declared sizes: read at most what is left of the
-        // budget plus one byte, and refuse if that byte arrives.
+        // Do not trust the declared sizes: read at most the declared size
+        // (or what is left of the budget) plus one byte, and refuse if
+        // that byte arrives.
         let budget = limits.max_total_size - written;
-        let n = std::io::copy(&mut (&mut entry).take(budget + 1), &mut out).map_err(io_err)?;
+        let allowed = declared.min(budget);
+        let n = std::io::copy(&mut (&mut entry).take(allowed + 1), &mut out).map_err(io_err)?;
         out.flush().map_err(io_err)?;
         written += n;
+        if n > declared {
+            return Err(FmuError::UnsafeEntry {
+                archive: archive.to_path_buf(),
+                entry: name,
+                reason: format!("it holds more than the {declared} bytes it declares"),
+            });
+        }
         if n > budget {
             return Err(FmuError::TooLarge {
                 archive: archive.to_path_buf(),

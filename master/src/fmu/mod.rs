@@ -1,6 +1,10 @@
 //! Loading FMI 2.0 co-simulation FMUs as [`Slave`](crate::slave::Slave)s.
 //!
-//! - [`archive`]: unpacking a `.fmu` (zip) safely into a temporary folder;
+//! - [`archive`]: unpacking a `.fmu` (zip) safely into a folder;
+//! - [`cache`]: the content-addressed unpack cache (one folder per
+//!   archive's SHA-256, shared by every run and process);
+//! - [`guard`]: what a crash, an `exit()` or a hang inside an FMU call
+//!   leaves (a message naming element, call and time; a watchdog);
 //! - [`binding`]: the table of `fmi2*` functions resolved from
 //!   `binaries/linux64/<modelIdentifier>.so` (C types from `fmi2-sys`);
 //! - [`instance`]: one instance ([`FmuSlave`]) and the one path every call
@@ -13,12 +17,13 @@
 //! Any FMU that follows the standard loads, not only this project's: the
 //! tests build their own small FMUs in C (tests/fixtures).
 //!
-//! `unsafe` code lives in `binding`, `instance`, `logging` and `state`
-//! only; the rest of the crate denies it.
+//! `unsafe` code lives in `binding`, `guard`, `instance`, `logging` and
+//! `state` only; the rest of the crate denies it.
 
 mod archive;
 #[allow(unsafe_code)]
 mod binding;
+pub mod cache;
 #[allow(unsafe_code)]
 pub mod guard;
 mod info;
@@ -129,10 +134,12 @@ fn fmt_log(log: &str) -> String {
     }
 }
 
-/// Where the FMU's files are: a folder we unpacked (deleted on drop) or the
+/// Where the FMU's files are: the unpack cache's folder of the archive, a
+/// temporary folder (deleted on drop; only without a cache folder) or the
 /// user's own folder.
 #[derive(Debug)]
 enum Unpacked {
+    Cached(PathBuf),
     Temp(tempfile::TempDir),
     Folder(PathBuf),
 }
@@ -145,10 +152,14 @@ impl Unpacked {
             path: path.to_path_buf(),
             source,
         })?;
+        let limits = ExtractLimits::default();
         let unpacked = if meta.is_dir() {
             Unpacked::Folder(path.to_path_buf())
         } else {
-            Unpacked::Temp(extract_fmu(path, &ExtractLimits::default())?)
+            match cache::cache_dir() {
+                Some(dir) => Unpacked::Cached(cache::unpacked(path, &dir, &limits)?),
+                None => Unpacked::Temp(extract_fmu(path, &limits)?),
+            }
         };
         let md = read_model_description(path, unpacked.dir())?;
         Ok((unpacked, md))
@@ -157,7 +168,7 @@ impl Unpacked {
     fn dir(&self) -> &Path {
         match self {
             Unpacked::Temp(t) => t.path(),
-            Unpacked::Folder(p) => p,
+            Unpacked::Cached(p) | Unpacked::Folder(p) => p,
         }
     }
 }
