@@ -13,6 +13,7 @@ use crate::fmu::{DEFAULT_CALL_LIMIT, Fmu, FmuError};
 use crate::layout::{Layout, LayoutError};
 use crate::resolved::Resolved;
 use crate::slave::Slave;
+use crate::supervise::HostedSlave;
 
 /// Why instances could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -21,6 +22,8 @@ pub enum ImportError {
     /// resolved with another set).
     #[error("{}: not opened", .0.display())]
     NotOpened(PathBuf),
+    #[error("the master's own program (to host isolated FMUs): {0}")]
+    HostProgram(#[source] std::io::Error),
     #[error("element '{element}': {source}")]
     Instantiate {
         element: String,
@@ -37,6 +40,12 @@ pub struct FmuSet {
     /// runs: `fmu::guard::install`); `None`: no limit. An element's own
     /// `call_timeout` in the layout wins.
     pub call_limit: Option<Duration>,
+    /// Host every element in a child process, not only those the layout
+    /// marks `isolate="true"`.
+    pub isolate_all: bool,
+    /// The program that hosts an isolated FMU (`PROGRAM __host FMU NAME`):
+    /// the master binary; `None`: this process's own executable.
+    pub host_program: Option<PathBuf>,
 }
 
 impl Default for FmuSet {
@@ -44,6 +53,8 @@ impl Default for FmuSet {
         FmuSet {
             fmus: HashMap::new(),
             call_limit: Some(DEFAULT_CALL_LIMIT),
+            isolate_all: false,
+            host_program: None,
         }
     }
 }
@@ -102,11 +113,26 @@ impl FmuSet {
         resolved
             .elements
             .iter()
-            .map(|e| {
+            .zip(&resolved.layout.elements)
+            .map(|(e, spec)| {
                 let fmu = self
                     .fmus
                     .get(&e.fmu)
                     .ok_or_else(|| ImportError::NotOpened(e.fmu.clone()))?;
+                if self.isolate_all || spec.isolate {
+                    let program = match &self.host_program {
+                        Some(p) => p.clone(),
+                        None => std::env::current_exe().map_err(ImportError::HostProgram)?,
+                    };
+                    let md = Arc::new(fmu.model_description().clone());
+                    let hosted =
+                        HostedSlave::spawn(&program, &e.fmu, &e.name, md, logging, self.call_limit)
+                            .map_err(|source| ImportError::Instantiate {
+                                element: e.name.clone(),
+                                source,
+                            })?;
+                    return Ok(Box::new(hosted) as Box<dyn Slave>);
+                }
                 let mut slave = fmu.instantiate(&e.name, logging).map_err(|source| {
                     ImportError::Instantiate {
                         element: e.name.clone(),

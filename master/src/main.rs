@@ -120,6 +120,15 @@ enum Command {
     /// CSV's rows at 25 per simulated second (all of them when it has
     /// fewer).
     Animate(AnimateArgs),
+    /// Host one FMU instance for an isolated element (started by the
+    /// master itself; requests on stdin, replies on stdout).
+    #[command(name = "__host", hide = true)]
+    Host {
+        fmu: PathBuf,
+        instance: String,
+        #[arg(long)]
+        log: bool,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -156,6 +165,9 @@ fn main() -> ExitCode {
         Command::Sweep(a) => cmd_sweep(a),
         Command::Freqresp(a) => cmd_freqresp(a),
         Command::Animate(a) => cmd_animate(a),
+        Command::Host { fmu, instance, log } => {
+            return ExitCode::from(master::supervise::host::serve(&fmu, &instance, log) as u8);
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -276,6 +288,13 @@ struct RunArgs {
     /// with its results kept. 0: no limit.
     #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
     call_timeout: f64,
+    /// Host every FMU in a child process of its own, so that the master
+    /// survives any fault of an FMU (a crash, exit(), a hang) and reports
+    /// it with the results so far (plots included). Costs a few
+    /// microseconds per element and step; one element: isolate="true" in
+    /// the layout.
+    #[arg(long)]
+    isolate: bool,
 }
 
 /// `--call-timeout` as a limit (`None` for 0).
@@ -294,6 +313,7 @@ fn call_limit(seconds: f64) -> Result<Option<std::time::Duration>, Failure> {
 fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     let mut fmus = FmuSet::default();
     fmus.call_limit = call_limit(a.call_timeout)?;
+    fmus.isolate_all = a.isolate;
     let mut resolved = load_with(&mut fmus, &a.layout, |l| {
         if let Some(s) = a.stop {
             l.run.stop = s;

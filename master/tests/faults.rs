@@ -475,3 +475,86 @@ fn a_closed_pipe_ends_quietly() {
     assert!(matches!(e.code, Some(0) | Some(141)), "{:?}", e.code);
     assert!(e.stdout.is_empty());
 }
+
+/// [`run_faulty`] with `bad` hosted in a child process
+/// (`isolate="true"`), plotting into `plots/`.
+fn run_isolated(name: &str, fault: i32, call: i32, at: f64, more: &[&str]) -> (Ended, PathBuf) {
+    let dir = scratch(name);
+    let l = layout(&dir, fault, call, at, 0.1, "");
+    let text = std::fs::read_to_string(&l).unwrap().replace(
+        r#"<element name="bad""#,
+        r#"<element name="bad" isolate="true""#,
+    );
+    std::fs::write(&l, text).unwrap();
+    let out = dir.join("r.csv");
+    let plots = dir.join("plots");
+    let mut args = vec![
+        "run",
+        l.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--plot",
+        plots.to_str().unwrap(),
+        "-q",
+    ];
+    args.extend_from_slice(more);
+    let ended = run(&args);
+    (ended, out)
+}
+
+#[test]
+fn an_isolated_fmu_cannot_take_the_master_with_it() {
+    for (f, how) in [
+        (
+            fault::SEGFAULT,
+            "the FMU crashed: its host process was killed by SIGSEGV",
+        ),
+        (
+            fault::ABORT,
+            "the FMU crashed: its host process was killed by SIGABRT",
+        ),
+        (fault::EXIT, "the FMU ended its host process (exit status 0"),
+        (9, "the FMU ended its host process (exit status 3"),
+        (fault::HANG, "did not return within 0.3 s"),
+    ] {
+        let (e, out) = run_isolated(
+            &format!("isolated-{f}"),
+            f,
+            call::DO_STEP,
+            0.05,
+            &["--call-timeout", "0.3"],
+        );
+        assert_eq!(e.code, Some(1), "fault {f}: {}", e.stderr);
+        assert!(
+            e.stderr
+                .contains(&format!("at t = 0.05 s: bad: fmi2DoStep failed: {how}")),
+            "fault {f}: {}",
+            e.stderr
+        );
+        let t = rows(&out);
+        assert_eq!(*t.last().unwrap(), 0.05, "fault {f}");
+        // the master lived on to draw the plots of the rows it has
+        let plots = out.parent().unwrap().join("plots");
+        assert!(
+            std::fs::read_dir(&plots).unwrap().count() > 0,
+            "fault {f}: no plots"
+        );
+    }
+    // in any call, with the same results as in the master's own process
+    let (e, _) = run_isolated("isolated-get", fault::SEGFAULT, call::GET_REAL, 0.02, &[]);
+    assert!(
+        e.stderr
+            .contains("bad: fmi2GetReal failed: the FMU crashed"),
+        "{}",
+        e.stderr
+    );
+    let (ok, out) = run_isolated("isolated-ok", 0, call::DO_STEP, 0.0, &[]);
+    assert_eq!(ok.code, Some(0), "{}", ok.stderr);
+    let (inproc, out2) = run_faulty("in-process-ok", 0, call::DO_STEP, 0.0, &[]);
+    assert_eq!(inproc.code, Some(0));
+    assert_eq!(
+        std::fs::read_to_string(out).unwrap(),
+        std::fs::read_to_string(out2).unwrap(),
+        "hosted and in-process runs give the same numbers"
+    );
+}

@@ -31,20 +31,59 @@ pub struct BenchArgs {
     #[arg(long, conflicts_with = "serial")]
     parallel: bool,
     /// Only the serial Jacobi steps.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "isolated")]
     serial: bool,
+    /// Only the serial Jacobi steps with every FMU hosted in a child
+    /// process (`run --isolate`), and the cost of that against serial.
+    #[arg(long, conflicts_with = "parallel")]
+    isolated: bool,
+}
+
+/// How the elements are stepped.
+#[derive(Clone, Copy, PartialEq)]
+enum Mode {
+    Serial,
+    Parallel,
+    Isolated,
 }
 
 pub fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
     let layout = a.layout.clone().unwrap_or_else(default_layout);
-    let modes = match (a.parallel, a.serial) {
-        (true, _) => vec![true],
-        (_, true) => vec![false],
-        _ => vec![false, true],
+    let modes = match (a.parallel, a.serial, a.isolated) {
+        (true, _, _) => vec![Mode::Parallel],
+        (_, true, _) => vec![Mode::Serial],
+        (_, _, true) => vec![Mode::Serial, Mode::Isolated],
+        _ => vec![Mode::Serial, Mode::Parallel, Mode::Isolated],
     };
-    modes
-        .into_iter()
-        .try_for_each(|parallel| bench(&layout, &a, parallel))
+    let mut serial = None;
+    for mode in modes {
+        let s = bench(&layout, &a, mode)?;
+        match mode {
+            Mode::Serial => serial = Some(s),
+            Mode::Isolated => {
+                if let Some(base) = &serial {
+                    isolation_cost(base, &s)?;
+                }
+            }
+            Mode::Parallel => {}
+        }
+    }
+    Ok(())
+}
+
+/// What hosting every FMU in a child process costs, against the serial run
+/// measured just before.
+fn isolation_cost(serial: &Summary, isolated: &Summary) -> Result<(), Failure> {
+    let per_step = |s: &Summary| s.wall.as_secs_f64() * 1e6 / s.steps.max(1) as f64;
+    let extra = per_step(isolated) - per_step(serial);
+    let n = isolated.per_element.len().max(1) as f64;
+    outln!(
+        "isolation cost    {extra:.2} us per macro step = {:.2} us per element and step \
+         ({:.1}x the serial wall time; replies are awaited once per element and step)",
+        extra / n,
+        per_step(isolated) / per_step(serial)
+    )?;
+    outln!()
 }
 
 fn default_layout() -> PathBuf {
@@ -55,12 +94,13 @@ fn default_layout() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
 }
 
-fn bench(path: &Path, a: &BenchArgs, parallel: bool) -> Result<(), Failure> {
+fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
     let (stop, step, repeat, no_record) = (a.stop, a.step, a.repeat, a.no_record);
+    let parallel = mode == Mode::Parallel;
     let mut best: Option<Summary> = None;
     let tmp = tempfile::tempdir().map_err(|e| Failure::new(e.to_string()))?;
     for _ in 0..repeat.max(1) {
-        let (mut resolved, fmus) = load(path, |l| {
+        let (mut resolved, mut fmus) = load(path, |l| {
             l.run.start = 0.0;
             l.run.stop = stop;
             l.run.step = step;
@@ -71,6 +111,7 @@ fn bench(path: &Path, a: &BenchArgs, parallel: bool) -> Result<(), Failure> {
         if no_record {
             resolved.columns.clear();
         }
+        fmus.isolate_all = mode == Mode::Isolated;
         let slaves = instantiate(&resolved, &fmus, false)?;
         let mut csv = CsvObserver::create(&tmp.path().join("bench.csv"), None)
             .map_err(|e| Failure::new(e.to_string()))?;
@@ -91,16 +132,18 @@ fn bench(path: &Path, a: &BenchArgs, parallel: bool) -> Result<(), Failure> {
             best = Some(summary);
         }
     }
-    let Some(s) = best else { return Ok(()) };
+    let Some(s) = best else {
+        return Err(Failure::new("no run".into()));
+    };
     let us = |d: std::time::Duration| d.as_secs_f64() * 1e6 / s.steps.max(1) as f64;
     outln!(
         "bench: {} ({}{}), {} s simulated at a {} s macro step = {} steps, best of {}",
         path.display(),
         s.algorithm,
-        if parallel {
-            ", parallel: 2 threads"
-        } else {
-            ", serial"
+        match mode {
+            Mode::Parallel => ", parallel: 2 threads",
+            Mode::Serial => ", serial",
+            Mode::Isolated => ", serial, every FMU in a child process",
         },
         s.simulated(),
         s.step,
@@ -152,6 +195,11 @@ fn bench(path: &Path, a: &BenchArgs, parallel: bool) -> Result<(), Failure> {
             "(parallel: the FMU time is the wall time of set inputs + doStep + get outputs on both threads)"
         )?;
     }
+    if mode == Mode::Isolated {
+        outln!(
+            "(isolated: doStep is sent without waiting; its time is counted in the getter that waits for the reply)"
+        )?;
+    }
     outln!()?;
-    Ok(())
+    Ok(s)
 }

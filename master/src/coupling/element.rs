@@ -100,9 +100,12 @@ impl Values {
         }
     }
 
-    /// Get every value from the slave.
+    /// Get every value from the slave. At least one getter is called, even
+    /// with no variables: a slave in another process answers its pending
+    /// calls there (so a failed step is found in that step).
     fn read(&mut self, s: &mut dyn Slave) -> SlaveResult<()> {
-        if !self.real.vrs.is_empty() {
+        let none = self.int.vrs.is_empty() && self.boolean.vrs.is_empty();
+        if !self.real.vrs.is_empty() || none {
             s.get_real(&self.real.vrs, &mut self.real.values)?;
         }
         if !self.int.vrs.is_empty() {

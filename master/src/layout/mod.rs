@@ -85,6 +85,9 @@ pub struct ElementSpec {
     /// The FMU, resolved against the layout file's folder.
     pub fmu: PathBuf,
     pub params: Vec<ParamSpec>,
+    /// Host the FMU in a child process (`isolate="true"`): the run
+    /// survives any fault of it.
+    pub isolate: bool,
     pub line: usize,
 }
 

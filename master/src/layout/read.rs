@@ -45,6 +45,8 @@ struct RawElement {
     name: Option<String>,
     #[serde(rename = "@fmu", default)]
     fmu: Option<String>,
+    #[serde(rename = "@isolate", default)]
+    isolate: Option<String>,
     #[serde(rename = "param", default)]
     params: Vec<RawParam>,
 }
@@ -311,6 +313,7 @@ fn read_element(
 ) -> Option<ElementSpec> {
     let name = tag.required(&e.name, "name").map(str::to_string);
     let fmu = tag.required(&e.fmu, "fmu");
+    let isolate = tag.flag(&e.isolate, "isolate", false);
     let (name, fmu) = (name?, fmu?);
     let line = tag.line;
     if !valid_name(&name) {
@@ -344,6 +347,7 @@ fn read_element(
         name,
         fmu: base.join(fmu),
         params,
+        isolate,
         line,
     })
 }

@@ -12,7 +12,7 @@ use super::{At, Diagnostics, LayoutError};
 /// Tags allowed directly under a parent, and the attributes each takes.
 const VOCABULARY: &[(&str, &str, &[&str])] = &[
     ("", "layout", &["name", "description"]),
-    ("layout", "element", &["name", "fmu"]),
+    ("layout", "element", &["name", "fmu", "isolate"]),
     ("element", "param", &["name", "value"]),
     (
         "layout",
