@@ -270,7 +270,7 @@ impl Execution {
                 .name
                 .clone()
                 .unwrap_or_else(|| self.resolved.layout.path.display().to_string()),
-            algorithm: run.algorithm.as_str(),
+            algorithm: run.algorithm.as_str().to_string(),
             parallel: run.parallel && run.algorithm == Algorithm::Jacobi,
             start: run.start,
             end: tidy_time(end),

@@ -120,6 +120,10 @@ enum Command {
     /// CSV's rows at 25 per simulated second (all of them when it has
     /// fewer).
     Animate(AnimateArgs),
+    /// Run one case of a sweep or frequency response (started by the
+    /// master itself; the case on stdin, its outcome on stdout).
+    #[command(name = "__case", hide = true)]
+    Case,
     /// Host one FMU instance for an isolated element (started by the
     /// master itself; requests on stdin, replies on stdout).
     #[command(name = "__host", hide = true)]
@@ -165,6 +169,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => cmd_sweep(a),
         Command::Freqresp(a) => cmd_freqresp(a),
         Command::Animate(a) => cmd_animate(a),
+        Command::Case => return ExitCode::from(master::analysis::serve_case() as u8),
         Command::Host { fmu, instance, log } => {
             return ExitCode::from(master::supervise::host::serve(&fmu, &instance, log) as u8);
         }

@@ -19,8 +19,8 @@ use fmus::{fmu_path, require_fmus};
 use master::analysis::cases::parse_values;
 use master::analysis::fit::{unity_crossing, wrap_degrees};
 use master::analysis::{
-    AnalysisError, Combine, FreqOptions, FreqReport, SetAxis, SweepOptions, cases, fit_harmonic,
-    frequency_response, parse_frequencies, sweep,
+    AnalysisError, CaseHost, Combine, FreqOptions, FreqReport, SetAxis, SweepOptions, cases,
+    fit_harmonic, frequency_response, parse_frequencies, sweep,
 };
 use master::fmu::Fmu;
 use master::import::FmuSet;
@@ -336,6 +336,7 @@ fn sweep_opts(out: Option<PathBuf>, jobs: Option<usize>) -> SweepOptions {
         jobs,
         stop: Some(3.0),
         progress: false,
+        host: CaseHost::default(),
     }
 }
 
@@ -398,13 +399,20 @@ fn sweep_writes_one_row_per_combination_and_parallel_equals_serial() {
         "run,*.ground.f,distributor.D_hf.px,tractor.tire_f.cornering,status,end_s,wall_s,final."
     ));
 
-    // parallel and serial: bit-identical
-    assert_eq!(ser.rows.len(), par.rows.len());
-    for (a, b) in par.rows.iter().zip(&ser.rows) {
-        assert_eq!(a.sets, b.sets);
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&a.finals), bits(&b.finals), "run {}", a.run);
-        assert_eq!(bits(&a.max_gaps), bits(&b.max_gaps), "run {}", a.run);
+    // parallel and serial, and each case in a child process (as `master
+    // sweep` runs them): bit-identical
+    let mut opts = sweep_opts(None, None);
+    opts.host.program = Some(env!("CARGO_BIN_EXE_master").into());
+    let hosted = sweep(&layout, &opts, &mut fmus).unwrap();
+    for other in [&ser, &hosted] {
+        assert_eq!(other.rows.len(), par.rows.len());
+        for (a, b) in par.rows.iter().zip(&other.rows) {
+            assert_eq!(a.sets, b.sets);
+            assert_eq!(b.status, "ok");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a.finals), bits(&b.finals), "run {}", a.run);
+            assert_eq!(bits(&a.max_gaps), bits(&b.max_gaps), "run {}", a.run);
+        }
     }
 }
 

@@ -558,3 +558,126 @@ fn an_isolated_fmu_cannot_take_the_master_with_it() {
         "hosted and in-process runs give the same numbers"
     );
 }
+
+#[test]
+fn a_sweep_reports_each_failing_case_in_its_row_and_finishes_the_others() {
+    let dir = scratch("sweep");
+    let l = layout(&dir, 0, call::DO_STEP, 0.05, 0.1, "");
+    let out = dir.join("sweep");
+    let e = run(&[
+        "sweep",
+        l.to_str().unwrap(),
+        "--set",
+        "bad.fault=0,1,3,4,9,0",
+        "--final",
+        "bad.x",
+        "--call-timeout",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(e.code, Some(1), "{}", e.stderr);
+    let mut table = csv::Reader::from_path(out.join("sweep.csv")).unwrap();
+    let table: Vec<csv::StringRecord> = table.records().map(|r| r.unwrap()).collect();
+    assert_eq!(table.len(), 6);
+    let status = |k: usize| table[k][2].to_string();
+    for k in [0, 5] {
+        assert_eq!(status(k), "ok");
+        let x: f64 = table[k][5].parse().unwrap();
+        assert!((x - 0.1).abs() < 1e-9, "final bad.x {x}");
+    }
+    assert!(
+        status(1).starts_with("element 'bad': fmi2DoStep crashed at t = 0.05 s: SIGSEGV"),
+        "{}",
+        status(1)
+    );
+    assert!(status(2).contains("called exit()"), "{}", status(2));
+    assert!(
+        status(3).contains("did not return within 0.3 s"),
+        "{}",
+        status(3)
+    );
+    assert!(status(4).contains("ended with status 3"), "{}", status(4));
+    // every per-run CSV whole, the failed ones up to the fault
+    for k in 0..6 {
+        let t = rows(&out.join(format!("runs/run_{k:03}.csv")));
+        let last = *t.last().unwrap();
+        assert_eq!(
+            last,
+            if [0, 5].contains(&k) { 0.1 } else { 0.05 },
+            "run {k}"
+        );
+    }
+}
+
+/// Send SIGINT once the child has written `file`, and wait for it.
+fn interrupt_when(child: Child, file: &Path) -> Ended {
+    let started = Instant::now();
+    while !file.exists() {
+        assert!(started.elapsed() < Duration::from_secs(20), "never started");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    kill(&child, "INT");
+    wait(child, Duration::from_secs(30))
+}
+
+#[test]
+fn ctrl_c_on_sweep_and_freqresp_writes_the_table_of_what_finished() {
+    let dir = scratch("sweep-int");
+    // slow cases (1 ms per step of `bad`): 100 s each, stopped after ~0.3 s
+    let l = layout(&dir, fault::SLOW, call::DO_STEP, 0.0, 100.0, "");
+    let out = dir.join("sweep");
+    let child = master()
+        .args(["sweep", l.to_str().unwrap(), "--set", "bad.u=1,2,3,4"])
+        .args([
+            "--final",
+            "bad.x",
+            "--jobs",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ])
+        .spawn()
+        .unwrap();
+    let e = interrupt_when(child, &out.join("runs/run_000.csv"));
+    assert_eq!(e.code, Some(130), "{}", e.stderr);
+    assert!(e.stderr.contains("interrupted by SIGINT"), "{}", e.stderr);
+    let mut table = csv::Reader::from_path(out.join("sweep.csv")).unwrap();
+    let statuses: Vec<String> = table.records().map(|r| r.unwrap()[2].to_string()).collect();
+    assert_eq!(statuses.len(), 4);
+    // the two started cases stopped at a macro step, the others never ran
+    for (k, s) in statuses.iter().enumerate() {
+        assert!(
+            s.contains("interrupted"),
+            "run {k}: {s} (all of {statuses:?})"
+        );
+        let csv = out.join(format!("runs/run_{k:03}.csv"));
+        if csv.exists() {
+            rows(&csv);
+        }
+    }
+
+    let out = dir.join("freq");
+    let child = master()
+        .args([
+            "freqresp",
+            l.to_str().unwrap(),
+            "--input",
+            "bad.u",
+            "--output",
+            "bad.x",
+        ])
+        .args(["--freq", "1,2", "--amplitude", "0.1", "--settle", "50"])
+        .args(["--out", out.to_str().unwrap(), "-q"])
+        .spawn()
+        .unwrap();
+    // the folder is made before the runs start
+    let e = interrupt_when(child, &out);
+    assert_eq!(e.code, Some(130), "{}", e.stderr);
+    assert!(e.stderr.contains("interrupted by SIGINT"), "{}", e.stderr);
+    let table = std::fs::read_to_string(out.join("freqresp.csv")).unwrap();
+    assert_eq!(table.lines().count(), 3, "{table}");
+}

@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 use super::bode::{Bode, UnityPlot};
 use super::cases::{Case, Combine, SetAxis, ValuesError, cases, format_value, parse_values};
 use super::fit::{HarmonicFit, fit_harmonic, unity_crossing, unwrap_radians, wrap_degrees};
-use super::runs::{RunPlan, resolve_cases, run_plans};
+use super::runs::{CaseHost, RunPlan, resolve_cases, run_plans};
 use super::{AnalysisError, create_dir, write_csv};
 use crate::import::FmuSet;
 use crate::layout::{Every, Layout, Shape, SignalSpec, VarRef};
@@ -109,6 +109,8 @@ pub struct FreqOptions {
     /// Image format of the Bode plot; `None`: no plot.
     pub plot: Option<PlotFormat>,
     pub progress: bool,
+    /// Where the runs run (this process, or each in a child process).
+    pub host: CaseHost,
 }
 
 impl FreqOptions {
@@ -128,6 +130,7 @@ impl FreqOptions {
             runs_csv: false,
             plot: Some(PlotFormat::Svg),
             progress: false,
+            host: CaseHost::default(),
         }
     }
 
@@ -300,7 +303,7 @@ pub fn frequency_response(
             keep: keep.clone(),
         })
         .collect();
-    let outcomes = run_plans(&plans, fmus, opts.jobs, opts.progress)?;
+    let outcomes = run_plans(&plans, fmus, opts.jobs, opts.progress, &opts.host)?;
 
     let mut curves: Vec<FreqCurve> = param_cases
         .iter()

@@ -2,7 +2,9 @@
 //!
 //! - [`cases`]: `--set` axes and the cases they make (product or zip);
 //! - [`runs`]: resolving every case, then running them in parallel, each
-//!   an independent execution with its own FMU instances on rayon's pool;
+//!   an independent execution with its own FMU instances on rayon's pool,
+//!   in this process or each in a child process (`child.rs`: a case that
+//!   crashes or hangs is a row of the table, the others finish);
 //! - [`sweep`]: parameter sweeps (`master sweep`): one summary table and
 //!   per-run CSVs;
 //! - [`freqresp`]: frequency response (`master freqresp`): drive an input
@@ -12,6 +14,7 @@
 
 pub mod bode;
 pub mod cases;
+mod child;
 pub mod fit;
 pub mod freqresp;
 pub mod runs;
@@ -20,11 +23,12 @@ pub mod sweep;
 use std::path::{Path, PathBuf};
 
 pub use cases::{Case, Combine, SetAxis, SetError, ValuesError, apply_sets, cases};
+pub use child::serve as serve_case;
 pub use fit::{HarmonicFit, fit_harmonic};
 pub use freqresp::{
     FreqCurve, FreqError, FreqOptions, FreqPoint, FreqReport, frequency_response, parse_frequencies,
 };
-pub use runs::{RunOutcome, RunPlan, run_plans};
+pub use runs::{CaseHost, RunOutcome, RunPlan, run_plans};
 pub use sweep::{SweepOptions, SweepTable, sweep};
 
 use crate::layout::LayoutError;

@@ -56,7 +56,7 @@ pub struct RunPlan {
 }
 
 /// What one run gave.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct RunOutcome {
     /// `None` if the run failed before it started.
     pub summary: Option<Summary>,
@@ -131,7 +131,14 @@ impl Observer for Capture {
     }
 }
 
-fn run_one(plan: &RunPlan, fmus: &FmuSet) -> RunOutcome {
+/// Run one plan here; `interrupt` stops it at the next macro step;
+/// `fault_notes`: the fault reports of this process name its CSV.
+pub(super) fn run_one(
+    plan: &RunPlan,
+    fmus: &FmuSet,
+    interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    fault_notes: bool,
+) -> RunOutcome {
     let started = Instant::now();
     let failed = |error: String| RunOutcome {
         error: Some(error),
@@ -145,7 +152,12 @@ fn run_one(plan: &RunPlan, fmus: &FmuSet) -> RunOutcome {
     let n_recorded = plan.resolved.columns.len();
     let mut csv = match &plan.csv {
         Some(path) => match CsvObserver::create(path, Some(n_recorded)) {
-            Ok(c) => Some(c),
+            Ok(mut c) => {
+                if fault_notes {
+                    c.note_in_fault_reports();
+                }
+                Some(c)
+            }
             Err(e) => return failed(e.to_string()),
         },
         None => None,
@@ -159,7 +171,11 @@ fn run_one(plan: &RunPlan, fmus: &FmuSet) -> RunOutcome {
     if let Some(c) = csv.as_mut() {
         observers.push(c);
     }
-    let result = exec.run(&mut observers, &RunOptions::default());
+    let options = RunOptions {
+        interrupt,
+        ..RunOptions::default()
+    };
+    let result = exec.run(&mut observers, &options);
     drop(observers);
     let (summary, error) = match result {
         Ok(s) => (s, None),
@@ -176,14 +192,27 @@ fn run_one(plan: &RunPlan, fmus: &FmuSet) -> RunOutcome {
     }
 }
 
+/// Where the cases of an analysis run.
+#[derive(Debug, Clone, Default)]
+pub struct CaseHost {
+    /// Each case in a child process of this program (the master binary:
+    /// `PROGRAM __case`), so a case that crashes, exits or hangs is a row
+    /// with its message while the others finish; `None`: in this process.
+    pub program: Option<PathBuf>,
+    /// Stop the cases at their next macro step (and start no more) when
+    /// this is requested (a signal); the table of what finished is kept.
+    pub stop: Option<crate::supervise::Stop>,
+}
+
 /// Run every plan, in parallel on `jobs` threads (`None`: rayon's global
-/// pool, one thread per core; `Some(1)`: one after the other). Outcomes come
-/// back in plan order.
+/// pool, one thread per core; `Some(1)`: one after the other), here or in
+/// child processes (`host`). Outcomes come back in plan order.
 pub fn run_plans(
     plans: &[RunPlan],
     fmus: &FmuSet,
     jobs: Option<usize>,
     progress: bool,
+    host: &CaseHost,
 ) -> Result<Vec<RunOutcome>, AnalysisError> {
     let bar = if progress && std::io::stderr().is_terminal() && plans.len() > 1 {
         let b = indicatif::ProgressBar::new(plans.len() as u64);
@@ -196,23 +225,42 @@ pub fn run_plans(
     } else {
         indicatif::ProgressBar::hidden()
     };
+    let children = super::child::Children::default();
+    let stop_flag = host.stop.as_ref().map(|s| s.flag());
     let work = || -> Vec<RunOutcome> {
         plans
             .par_iter()
-            .map(|p| {
-                let o = run_one(p, fmus);
+            .enumerate()
+            .map(|(k, p)| {
+                let o = if host.stop.as_ref().is_some_and(|s| s.requested()) {
+                    RunOutcome {
+                        error: Some("not run: the analysis was interrupted".into()),
+                        ..RunOutcome::default()
+                    }
+                } else if let Some(program) = &host.program {
+                    children.run(k, p, fmus, program)
+                } else {
+                    run_one(p, fmus, stop_flag.clone(), false)
+                };
                 bar.inc(1);
                 o
             })
             .collect()
     };
-    let out = match jobs {
-        None => work(),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()?
-            .install(work),
-    };
+    let out = std::thread::scope(|scope| {
+        if let Some(stop) = &host.stop {
+            scope.spawn(|| children.stop_when(stop));
+        }
+        let out = match jobs {
+            None => Ok(work()),
+            Some(n) => rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+                .map(|pool| pool.install(work)),
+        };
+        children.finished();
+        out
+    })?;
     bar.finish_and_clear();
     Ok(out)
 }

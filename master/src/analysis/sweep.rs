@@ -16,7 +16,7 @@
 use std::path::{Path, PathBuf};
 
 use super::cases::{SetAxis, cases, format_value};
-use super::runs::{RunPlan, resolve_cases, run_plans};
+use super::runs::{CaseHost, RunPlan, resolve_cases, run_plans};
 use super::{AnalysisError, Combine, create_dir, write_csv};
 use crate::import::FmuSet;
 use crate::layout::{Layout, glob_match};
@@ -39,6 +39,8 @@ pub struct SweepOptions {
     pub stop: Option<f64>,
     /// Progress bar on a terminal.
     pub progress: bool,
+    /// Where the runs run (this process, or each in a child process).
+    pub host: CaseHost,
 }
 
 /// Final values reported by default.
@@ -168,7 +170,7 @@ pub fn sweep(
                 .collect()
         })
         .unwrap_or_default();
-    let outcomes = run_plans(&plans, fmus, opts.jobs, opts.progress)?;
+    let outcomes = run_plans(&plans, fmus, opts.jobs, opts.progress, &opts.host)?;
     let rows = outcomes
         .iter()
         .zip(&cases)

@@ -4,12 +4,13 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use master::analysis::{self, Combine, FreqOptions, SetAxis, SweepOptions};
+use master::analysis::{self, CaseHost, Combine, FreqOptions, SetAxis, SweepOptions};
 use master::import::FmuSet;
 use master::layout::{Layout, VarRef};
 use master::observe::PlotFormat;
+use master::supervise::Stop;
 
-use crate::{Failure, Format};
+use crate::{Failure, Format, call_limit};
 
 fn layout_stem(path: &Path) -> String {
     path.file_stem()
@@ -72,6 +73,10 @@ pub struct SweepArgs {
     /// Do not write the per-run CSVs.
     #[arg(long)]
     no_runs: bool,
+    /// The longest one FMU call may take, s (0: no limit): a case whose
+    /// FMU hangs longer is stopped and reported in its row.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    call_timeout: f64,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -99,9 +104,15 @@ pub fn cmd_sweep(a: SweepArgs) -> Result<(), Failure> {
         jobs: a.jobs,
         stop: a.stop,
         progress: !a.quiet,
+        host: case_host()?,
     };
     let mut fmus = FmuSet::default();
+    fmus.call_limit = call_limit(a.call_timeout)?;
     let table = analysis::sweep(&layout, &opts, &mut fmus)?;
+    let interrupted = interrupted(
+        &opts.host,
+        table.rows.iter().filter(|r| r.status == "ok").count(),
+    );
     let failed = table.rows.iter().filter(|r| r.status != "ok").count();
     if !a.quiet {
         let header = table.header();
@@ -120,6 +131,9 @@ pub fn cmd_sweep(a: SweepArgs) -> Result<(), Failure> {
             );
         }
     }
+    if let Some(f) = interrupted {
+        return Err(f);
+    }
     if failed > 0 {
         return Err(Failure::new(format!(
             "{failed} of {} runs failed (see the status column)",
@@ -127,6 +141,31 @@ pub fn cmd_sweep(a: SweepArgs) -> Result<(), Failure> {
         )));
     }
     Ok(())
+}
+
+/// Every case in a child process of this program, stopped by SIGINT,
+/// SIGTERM or SIGHUP.
+fn case_host() -> Result<CaseHost, Failure> {
+    let program =
+        std::env::current_exe().map_err(|e| Failure::new(format!("the master's program: {e}")))?;
+    let stop = Stop::install().map_err(|e| Failure::new(format!("signal handlers: {e}")))?;
+    Ok(CaseHost {
+        program: Some(program),
+        stop: Some(stop),
+    })
+}
+
+/// The failure of an analysis stopped by a signal (its table is written).
+fn interrupted(host: &CaseHost, finished: usize) -> Option<Failure> {
+    let stop = host.stop.as_ref().filter(|s| s.requested())?;
+    Some(Failure {
+        message: format!(
+            "interrupted by {}: the table holds the {finished} runs that finished, the others say \
+             where they stopped",
+            stop.signal_name()
+        ),
+        code: stop.exit_code(),
+    })
 }
 
 #[derive(Args)]
@@ -167,6 +206,10 @@ pub struct FreqArgs {
     /// Also write each run's CSV (DIR/runs/).
     #[arg(long)]
     runs: bool,
+    /// The longest one FMU call may take, s (0: no limit): a run whose
+    /// FMU hangs longer is stopped and reported at its frequency.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    call_timeout: f64,
     /// Threads [default: one per core].
     #[arg(long, short)]
     jobs: Option<usize>,
@@ -197,8 +240,16 @@ pub fn cmd_freqresp(a: FreqArgs) -> Result<(), Failure> {
     opts.runs_csv = a.runs;
     opts.plot = Some(PlotFormat::from(a.plot_format));
     opts.progress = !a.quiet;
+    opts.host = case_host()?;
     let mut fmus = FmuSet::default();
+    fmus.call_limit = call_limit(a.call_timeout)?;
     let report = analysis::frequency_response(&layout, &opts, &mut fmus)?;
+    let finished = report
+        .curves
+        .iter()
+        .flat_map(|c| &c.points)
+        .filter(|p| p.error.is_none())
+        .count();
     let mut failed = 0;
     for c in &report.curves {
         failed += c.points.iter().filter(|p| p.error.is_some()).count();
@@ -222,6 +273,9 @@ pub fn cmd_freqresp(a: FreqArgs) -> Result<(), Failure> {
         for f in &report.written {
             eprintln!("wrote       {}", f.display());
         }
+    }
+    if let Some(f) = interrupted(&opts.host, finished) {
+        return Err(f);
     }
     if failed > 0 {
         return Err(Failure::new(format!("{failed} frequency runs failed")));

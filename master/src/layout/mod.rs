@@ -53,7 +53,7 @@ pub const DEFAULT_ROT_DAMPING: f64 = 2.0e5;
 
 /// `element.variable`, split at the first dot (variable names may contain
 /// dots and brackets: `tractor.wheel[1].omega`).
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct VarRef {
     pub element: String,
     pub variable: String,
@@ -79,7 +79,7 @@ impl fmt::Display for VarRef {
 }
 
 /// One component instance of the layout.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ElementSpec {
     pub name: String,
     /// The FMU, resolved against the layout file's folder.
@@ -93,14 +93,14 @@ pub struct ElementSpec {
 
 /// `<param name=".." value=".."/>`: the value's text, typed when checked
 /// against the FMU's declaration.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ParamSpec {
     pub name: String,
     pub value: String,
     pub line: usize,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum HingeKind {
     /// Ball hitch: force only.
     Ball,
@@ -109,7 +109,7 @@ pub enum HingeKind {
 }
 
 /// A hinge between two ports, `element.PORT` (PORT = D_hf, D_hr, ...).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct HingeSpec {
     pub name: String,
     pub kind: HingeKind,
@@ -127,7 +127,7 @@ pub struct HingeSpec {
 }
 
 /// `<connect from="a.out" to="b.in"/>`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ConnectionSpec {
     pub from: VarRef,
     pub to: VarRef,
@@ -135,7 +135,7 @@ pub struct ConnectionSpec {
 }
 
 /// `<signal to="a.in" kind=".." .../>`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SignalSpec {
     pub to: VarRef,
     pub shape: Shape,
@@ -144,7 +144,7 @@ pub struct SignalSpec {
     pub line: usize,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Algorithm {
     /// All elements step from the same communication point's outputs.
     Jacobi,
@@ -163,7 +163,7 @@ impl Algorithm {
 }
 
 /// How often to record: every n macro steps, or every interval seconds.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Every {
     Steps(u32),
     Interval(f64),
@@ -179,7 +179,7 @@ impl Every {
     }
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RecordSpec {
     /// Patterns (`tractor.*`, `*.speed`, `hopper.product_mass`); `None`:
     /// every output of every element and every hinge quantity.
@@ -188,7 +188,7 @@ pub struct RecordSpec {
     pub line: Option<usize>,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RunSpec {
     pub start: f64,
     pub stop: f64,
@@ -224,7 +224,7 @@ impl Default for RunSpec {
 }
 
 /// A parsed layout file (not yet checked against the FMUs).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Layout {
     /// The file it was read from.
     pub path: PathBuf,

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 /// The shape of an input signal. Times in s, values in the input's unit.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Shape {
     /// `value` for all t.
     Constant { value: f64 },
@@ -27,7 +27,7 @@ pub enum Shape {
 }
 
 /// A time table: strictly increasing times and their values.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Table {
     pub times: Vec<f64>,
     pub values: Vec<f64>,

@@ -4,7 +4,7 @@ use std::fmt;
 use std::time::Duration;
 
 /// Per hinge: the largest gap between its ports during the run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HingeSummary {
     pub name: String,
     /// m
@@ -16,10 +16,10 @@ pub struct HingeSummary {
 }
 
 /// What a run did and what it cost.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     pub layout: String,
-    pub algorithm: &'static str,
+    pub algorithm: String,
     pub parallel: bool,
     pub start: f64,
     /// Time reached (the stop time, or where the run ended early).
