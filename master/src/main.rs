@@ -63,6 +63,10 @@ enum Command {
     Check {
         /// The layout (connection) file.
         layout: PathBuf,
+        /// Accept a run beyond the limits of the estimate (steps, CSV
+        /// size).
+        #[arg(long)]
+        force: bool,
     },
     /// Describe an FMU: its variables and co-simulation capabilities.
     Info {
@@ -160,7 +164,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(a) => cmd_run(a),
-        Command::Check { layout } => cmd_check(&layout),
+        Command::Check { layout, force } => cmd_check(&layout, force),
         Command::Info { fmu } => match fmu::info_text(&fmu) {
             Ok(text) => outln!("{}", text.trim_end_matches('\n')),
             Err(e) => Err(Failure::new(e.to_string())),
@@ -300,6 +304,10 @@ struct RunArgs {
     /// the layout.
     #[arg(long)]
     isolate: bool,
+    /// Run even beyond the limits of the estimate (1e8 macro steps, a
+    /// 20 GB CSV).
+    #[arg(long)]
+    force: bool,
 }
 
 /// `--call-timeout` as a limit (`None` for 0).
@@ -334,6 +342,7 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         if a.parallel {
             l.run.parallel = true;
         }
+        l.run.force = a.force;
     })?;
     print_warnings(&resolved);
     let out = a.out.unwrap_or_else(|| {
@@ -445,8 +454,8 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     }
 }
 
-fn cmd_check(path: &Path) -> Result<(), Failure> {
-    let (resolved, _fmus) = load(path, |_| {})?;
+fn cmd_check(path: &Path, force: bool) -> Result<(), Failure> {
+    let (resolved, _fmus) = load(path, |l| l.run.force = force)?;
     print_warnings(&resolved);
     let l = &resolved.layout;
     outln!(
@@ -480,6 +489,16 @@ fn cmd_check(path: &Path) -> Result<(), Failure> {
             a.hinge,
             a.h_max,
             a.h_max.min(a.h_max_rot.unwrap_or(f64::INFINITY)) / a.step
+        )?;
+    }
+    if let Some(e) = &resolved.estimate {
+        use master::check::run::{human_bytes, human_time};
+        outln!(
+            "estimate: {:.0} macro steps, about {} of wall time, {:.0} rows ({} of CSV)",
+            e.steps,
+            human_time(e.wall),
+            e.rows,
+            human_bytes(e.csv_bytes)
         )?;
     }
     Ok(())

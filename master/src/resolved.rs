@@ -268,6 +268,20 @@ pub struct StepLimit {
     pub h_max_rot: Option<f64>,
 }
 
+/// What a run will cost, as [`crate::check`] estimates it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// Macro steps.
+    pub steps: f64,
+    /// Wall time, s, at the per-element step cost `master bench` measures
+    /// for the shipped FMUs.
+    pub wall: f64,
+    /// Recorded rows.
+    pub rows: f64,
+    /// Size of the results CSV, bytes.
+    pub csv_bytes: f64,
+}
+
 /// A layout checked against its FMUs, every name resolved.
 #[derive(Debug, Clone)]
 pub struct Resolved {
@@ -282,6 +296,8 @@ pub struct Resolved {
     pub warnings: Vec<Diagnostic>,
     /// Per hinge, the stability limit of its explicit coupling.
     pub stability: Vec<StepLimit>,
+    /// What the run will cost (steps, wall time, CSV size).
+    pub estimate: Option<Estimate>,
 }
 
 impl Resolved {

@@ -153,10 +153,135 @@ fn table_signal_from_csv() {
     let e = Layout::load(&fx.layout).unwrap_err();
     let msg = e.to_string();
     assert!(
-        msg.contains(":11:") && msg.contains("steer.csv:3") && msg.contains("'x' is not a number"),
+        msg.contains(":11:")
+            && msg.contains("steer.csv:3")
+            && msg.contains("field 2 is not a finite number"),
         "{msg}"
     );
     assert!(msg.contains("element 'a', variable 'u'"), "{msg}");
+}
+
+#[test]
+fn tables_are_regular_files_and_their_contents_are_not_echoed() {
+    let table = |file: &str| {
+        GOOD.replace(
+            r#"<signal to="a.u" kind="sine" amplitude="1" frequency="0.5"/>"#,
+            &format!(r#"<signal to="a.u" kind="table" file="{file}" column="steer"/>"#),
+        )
+    };
+    // an endless file is refused, not read into memory
+    expect_one(&table("/dev/zero"), 11, &["/dev/zero: not a regular file"]);
+    // any file's first line stays out of the message
+    let fx = Fixture::new(&table("secret.txt"), &["mass.fmu"]);
+    fx.file("secret.txt", "root:x:0:0:hunter2\n1,2\n");
+    let msg = Layout::load(&fx.layout).unwrap_err().to_string();
+    assert!(
+        msg.contains("no column 'steer' (the header has 1 fields)"),
+        "{msg}"
+    );
+    assert!(!msg.contains("hunter2"), "{msg}");
+    // too big
+    let fx = Fixture::new(&table("big.csv"), &["mass.fmu"]);
+    let big = fx.file("big.csv", "");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(master::layout::signal::MAX_TABLE_BYTES + 1)
+        .unwrap();
+    let msg = Layout::load(&fx.layout).unwrap_err().to_string();
+    assert!(msg.contains("a table may have at most"), "{msg}");
+    // a layout that is no layout is not quoted either
+    let fx = Fixture::new("root:x:0:0:hunter2\n", &[]);
+    let msg = Layout::load(&fx.layout).unwrap_err().to_string();
+    assert!(!msg.contains("hunter2"), "{msg}");
+    assert!(Layout::load(std::path::Path::new("/dev/zero")).is_err());
+}
+
+#[test]
+fn values_outside_the_declared_ranges_are_refused() {
+    // mass has min 1, u has [-5, 5] (tests/common)
+    expect_one(
+        &with_line(4, r#"    <param name="mass" value="-3"/>"#),
+        4,
+        &[
+            "element 'a', variable 'mass'",
+            "-3, outside the declared range [1, ..]",
+        ],
+    );
+    for (signal, reaches) in [
+        (r#"<signal to="a.u" value="6"/>"#, "reaches 6,"),
+        (
+            r#"<signal to="a.u" kind="sine" amplitude="6" frequency="0.5"/>"#,
+            "reaches 6,",
+        ),
+        (
+            r#"<signal to="a.u" kind="ramp" t0="0" t1="0.5" v1="-7"/>"#,
+            "reaches -7,",
+        ),
+    ] {
+        expect_one(
+            &with_line(11, &format!("  {signal}")),
+            11,
+            &[
+                "variable 'u'",
+                reaches,
+                "outside the declared range [-5, 5] of the input",
+            ],
+        );
+    }
+    // a step that comes after the stop time never reaches its value
+    let late = with_line(11, r#"  <signal to="a.u" kind="step" t0="5" v1="9"/>"#);
+    let fx = Fixture::new(&late, &["mass.fmu"]);
+    common::resolve(&fx.layout).unwrap();
+}
+
+#[test]
+fn loops_of_hinges_are_refused() {
+    let text = GOOD.replace(
+        r#"  <connect from="a.echo_u" to="b.u"/>"#,
+        r#"  <element name="c" fmu="mass.fmu"/>
+  <hinge name="h2" from="b.D_hr" to="c.D_hf"/>
+  <hinge name="h3" from="c.D_hr" to="a.D_hf"/>"#,
+    );
+    let msg = expect_one(&text, 12, &["hinge 'h3' closes a loop of hinges"]);
+    assert!(msg.contains("c - b - a - c"), "{msg}");
+    // two hinges between the same two elements are a loop too
+    let text = GOOD.replace(
+        r#"  <connect from="a.echo_u" to="b.u"/>"#,
+        r#"  <hinge name="again" from="b.D_hr" to="a.D_hf"/>"#,
+    );
+    expect_one(
+        &text,
+        10,
+        &["hinge 'again' closes a loop", "already joined by 'link'"],
+    );
+}
+
+#[test]
+fn run_settings_from_the_command_line_are_checked_like_the_file() {
+    let fx = Fixture::new(GOOD, &["mass.fmu"]);
+    let mut layout = Layout::load(&fx.layout).unwrap();
+    for (step, stop, what) in [
+        (f64::NAN, 1.0, "step (NaN) must be a finite number"),
+        (-1e-3, 1.0, "step (-0.001) must be positive"),
+        (1e-3, f64::NAN, "stop (NaN) must be a finite number"),
+    ] {
+        layout.run.step = step;
+        layout.run.stop = stop;
+        let e = master::check::resolve(&layout, &mut common::describe).unwrap_err();
+        assert!(e.to_string().contains(what), "{e}");
+    }
+    // an estimate beyond the limits is refused unless forced
+    layout.run.step = 1e-6;
+    layout.run.stop = 1e9;
+    let e = master::check::resolve(&layout, &mut common::describe).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("1.000e15 macro steps") && msg.contains("--force"),
+        "{msg}"
+    );
+    layout.run.force = true;
+    let r = master::check::resolve(&layout, &mut common::describe).unwrap();
+    assert_eq!(r.estimate.unwrap().steps, 1e15);
 }
 
 #[test]

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use fmi2_schema::{Causality, ModelDescription, VarType, Variability};
 
-use super::{Checker, real_parameter};
+use super::{Checker, out_of_bounds, real_parameter};
 use crate::layout::{At, Diagnostics, ElementSpec, Layout, ParamSpec};
 use crate::resolved::{PlacementVrs, ResolvedElement, Value, parse_value};
 
@@ -127,6 +127,15 @@ fn parameter(
         diags.error(at, format!("value \"{}\" is not a valid {ty}", p.value));
         return None;
     };
+    let x = match value {
+        Value::Real(x) => x,
+        Value::Integer(i) => f64::from(i),
+        Value::Boolean(_) => 0.0,
+    };
+    if let Some(msg) = out_of_bounds(v, x, x) {
+        diags.error(at, format!("the value is {msg} in {}", e.fmu.display()));
+        return None;
+    }
     Some((v.value_reference, value))
 }
 

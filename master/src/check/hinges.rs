@@ -189,3 +189,70 @@ pub(super) fn warn_unplaceable(
         }
     }
 }
+
+/// Hinges must join the elements as a tree: a hinge between two elements
+/// already joined (by a chain of earlier hinges, or directly) closes a
+/// loop, which placement cannot close and the explicit coupling of stiff
+/// loops does not survive (the run would end in "coupling diverged").
+pub(super) fn refuse_loops(
+    ck: &mut Checker<'_>,
+    elements: &[ResolvedElement],
+    hinges: &[ResolvedHinge],
+) {
+    let n = elements.len();
+    // the hinges accepted so far, as adjacency lists
+    let mut joined: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
+    for (k, h) in hinges.iter().enumerate() {
+        let (a, b) = (h.from.element, h.to.element);
+        if let Some(path) = chain(&joined, a, b) {
+            let mut names = vec![elements[a].name.clone()];
+            let mut via = Vec::new();
+            for (e, hinge) in path {
+                names.push(elements[e].name.clone());
+                via.push(format!("'{}'", hinges[hinge].spec.name));
+            }
+            names.push(elements[a].name.clone());
+            ck.diags.error(
+                At::line(h.spec.line),
+                format!(
+                    "hinge '{}' closes a loop of hinges ({}; already joined by {}): the \
+                     elements must form a chain or tree; remove one of the hinges",
+                    h.spec.name,
+                    names.join(" - "),
+                    via.join(", ")
+                ),
+            );
+            continue;
+        }
+        joined[a].push((b, k));
+        joined[b].push((a, k));
+    }
+}
+
+/// The elements and hinges from `a` to `b` (breadth first), if joined.
+fn chain(joined: &[Vec<(usize, usize)>], a: usize, b: usize) -> Option<Vec<(usize, usize)>> {
+    let mut prev: Vec<Option<(usize, usize)>> = vec![None; joined.len()];
+    let mut seen = vec![false; joined.len()];
+    let mut queue = std::collections::VecDeque::from([a]);
+    seen[a] = true;
+    while let Some(e) = queue.pop_front() {
+        if e == b {
+            let mut path = Vec::new();
+            let mut at = b;
+            while let Some((from, hinge)) = prev[at] {
+                path.push((at, hinge));
+                at = from;
+            }
+            path.reverse();
+            return Some(path);
+        }
+        for &(next, hinge) in &joined[e] {
+            if !seen[next] {
+                seen[next] = true;
+                prev[next] = Some((e, hinge));
+                queue.push_back(next);
+            }
+        }
+    }
+    None
+}

@@ -9,7 +9,10 @@
 //! - [`connections`]: causality, type and unit of each connection;
 //! - [`signals`]: the inputs signals drive;
 //! - [`records`]: the recorded columns;
-//! - [`stability`]: the macro step against each hinge's stability limit.
+//! - [`stability`]: the macro step against each hinge's stability limit;
+//! - [`run`]: the run settings (after command-line overrides) and an
+//!   estimate of steps, wall time and CSV size, refused beyond a limit
+//!   unless forced.
 //!
 //! Hinges, connections and signals all drive inputs; an input driven twice
 //! is found across them ([`Checker::drive`]).
@@ -18,6 +21,7 @@ mod connections;
 mod elements;
 mod hinges;
 mod records;
+pub mod run;
 mod signals;
 mod stability;
 
@@ -57,8 +61,10 @@ pub fn resolve<E: Display>(
     let connections = connections::resolve(&mut ck);
     let signals = signals::resolve(&mut ck);
     hinges::warn_unplaceable(&mut ck, &elements, &hinges);
+    hinges::refuse_loops(&mut ck, &elements, &hinges);
     let columns = records::columns(&mut ck, &elements, &hinges);
     let stability = stability::assess(&mut ck, &elements, &hinges);
+    let estimate = run::check(&mut ck, elements.len(), columns.len());
     let (mut resolved, warnings) = ck.diags.finish(Resolved {
         layout: layout.clone(),
         elements,
@@ -68,6 +74,7 @@ pub fn resolve<E: Display>(
         columns,
         warnings: Vec::new(),
         stability,
+        estimate,
     })?;
     resolved.warnings = warnings;
     Ok(resolved)
@@ -139,6 +146,36 @@ impl Checker<'_> {
             }
         }
     }
+}
+
+/// The declared `min` and `max` of a Real, Integer or Enumeration
+/// variable.
+fn bounds(v: &ScalarVariable) -> (Option<f64>, Option<f64>) {
+    use fmi2_schema::VariableKind;
+    match &v.kind {
+        VariableKind::Real(r) => (r.min, r.max),
+        VariableKind::Integer(i) | VariableKind::Enumeration(i) => {
+            (i.min.map(f64::from), i.max.map(f64::from))
+        }
+        _ => (None, None),
+    }
+}
+
+/// "X, outside the declared range [min, max]" when `lo..=hi` leaves it.
+fn out_of_bounds(v: &ScalarVariable, lo: f64, hi: f64) -> Option<String> {
+    let (min, max) = bounds(v);
+    let below = min.is_some_and(|m| lo < m);
+    let above = max.is_some_and(|m| hi > m);
+    if !below && !above {
+        return None;
+    }
+    let fmt = |b: Option<f64>| b.map_or("..".to_string(), |x| x.to_string());
+    let value = if below { lo } else { hi };
+    Some(format!(
+        "{value}, outside the declared range [{}, {}]",
+        fmt(min),
+        fmt(max)
+    ))
 }
 
 /// The value reference of a Real parameter `name`, if the FMU has one.

@@ -3,8 +3,8 @@
 
 use fmi2_schema::Causality;
 
-use super::Checker;
-use crate::layout::At;
+use super::{Checker, out_of_bounds};
+use crate::layout::{At, Shape};
 use crate::resolved::{ResolvedSignal, VarId};
 
 /// Every signal that passes the checks.
@@ -35,6 +35,13 @@ pub(super) fn resolve(ck: &mut Checker<'_>) -> Vec<ResolvedSignal> {
             ck.diags.error(at, msg);
             continue;
         }
+        let run = &layout.run;
+        let (lo, hi) = range(&s.shape, run.start, run.stop);
+        if let Some(msg) = out_of_bounds(&tv, lo, hi) {
+            ck.diags
+                .error(at, format!("the signal reaches {msg} of the input"));
+            continue;
+        }
         let id = VarId {
             element: ti,
             vr: tv.value_reference,
@@ -48,4 +55,41 @@ pub(super) fn resolve(ck: &mut Checker<'_>) -> Vec<ResolvedSignal> {
         });
     }
     signals
+}
+
+/// The smallest and largest value `shape` takes on `[start, stop]`.
+fn range(shape: &Shape, start: f64, stop: f64) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    let mut see = |v: f64| {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    };
+    // steps and ramps are monotone: their ends are their extremes
+    see(shape.at(start));
+    see(shape.at(stop));
+    match shape {
+        Shape::Table { table, .. } => table
+            .times
+            .iter()
+            .zip(&table.values)
+            .filter(|(t, _)| (start..=stop).contains(*t))
+            .for_each(|(_, &v)| see(v)),
+        Shape::Sine {
+            amplitude,
+            frequency,
+            offset,
+            ..
+        } if (stop - start) * frequency.abs() >= 1.0 => {
+            see(offset - amplitude.abs());
+            see(offset + amplitude.abs());
+        }
+        Shape::Sine { .. } => {
+            for k in 0..=1000 {
+                see(shape.at(start + (stop - start) * f64::from(k) / 1000.0));
+            }
+        }
+        _ => {}
+    }
+    (lo, hi)
 }

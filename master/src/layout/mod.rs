@@ -202,6 +202,10 @@ pub struct RunSpec {
     pub max_gap: f64,
     pub record: RecordSpec,
     pub line: Option<usize>,
+    /// Run even when the estimate of steps is beyond
+    /// [`crate::check`]'s limit (`--force`; never set by the file).
+    #[serde(default)]
+    pub force: bool,
 }
 
 impl Default for RunSpec {
@@ -219,7 +223,38 @@ impl Default for RunSpec {
                 line: None,
             },
             line: None,
+            force: false,
         }
+    }
+}
+
+impl RunSpec {
+    /// What is wrong with the times: not finite, a stop not after the
+    /// start, a step or max_gap not positive.
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (what, v) in [
+            ("start", self.start),
+            ("stop", self.stop),
+            ("step", self.step),
+        ] {
+            if !v.is_finite() {
+                out.push(format!("{what} ({v}) must be a finite number"));
+            }
+        }
+        if self.stop <= self.start {
+            out.push(format!(
+                "stop ({}) must be after start ({})",
+                self.stop, self.start
+            ));
+        }
+        if self.step <= 0.0 {
+            out.push(format!("step ({}) must be positive", self.step));
+        }
+        if self.max_gap.is_nan() || self.max_gap <= 0.0 {
+            out.push("max_gap must be positive".into());
+        }
+        out
     }
 }
 

@@ -133,6 +133,9 @@ struct RawRecord {
     interval: Option<String>,
 }
 
+/// The largest layout file read, bytes.
+pub const MAX_LAYOUT_BYTES: u64 = 16 << 20;
+
 // ------------------------------------------------------------ typed reading
 
 /// The attributes of one tag at one line, read into typed values; every
@@ -198,12 +201,24 @@ impl<'d> Tag<'d> {
 
 impl Layout {
     /// Read and parse a layout file.
+    /// Only regular files of at most [`MAX_LAYOUT_BYTES`] are read.
     pub fn load(path: &Path) -> Result<Layout, LayoutError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let fail = |msg: String| {
             let mut diags = Diagnostics::new(path);
-            diags.error(At::default(), format!("cannot read the layout: {e}"));
+            diags.error(At::default(), format!("cannot read the layout: {msg}"));
             diags.into_error()
-        })?;
+        };
+        let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+        if !meta.is_file() {
+            return Err(fail("not a regular file".into()));
+        }
+        if meta.len() > MAX_LAYOUT_BYTES {
+            return Err(fail(format!(
+                "{} bytes: a layout may have at most {MAX_LAYOUT_BYTES}",
+                meta.len()
+            )));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| fail(e.to_string()))?;
         Layout::parse(&text, path)
     }
 
@@ -554,18 +569,11 @@ fn read_run(r: RawRun, record_line: Option<usize>, mut tag: Tag<'_>) -> RunSpec 
             None => d.record,
         },
         line: Some(line),
+        force: false,
     };
-    if run.stop <= run.start {
-        tag.error(format!(
-            "stop ({}) must be after start ({})",
-            run.stop, run.start
-        ));
-    }
-    if run.step <= 0.0 {
-        tag.error(format!("step ({}) must be positive", run.step));
-    }
-    if run.max_gap <= 0.0 {
-        tag.error("max_gap must be positive");
+    // the same rule again in check/run.rs, after command-line overrides
+    for problem in run.problems() {
+        tag.error(problem);
     }
     run
 }

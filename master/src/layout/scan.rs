@@ -195,7 +195,15 @@ pub fn scan(text: &str, file: &std::path::Path) -> Result<Lines, LayoutError> {
                     let parent = stack.last().map(String::as_str).unwrap_or("(top level)");
                     diags.error(
                         At::line(line),
-                        format!("unexpected text '{}' in <{parent}>", raw.trim()),
+                        // not quoted: the file may be anything
+                        format!(
+                            "unexpected text in <{parent}> (a layout holds tags only{})",
+                            if stack.is_empty() {
+                                "; is this a layout file?"
+                            } else {
+                                ""
+                            }
+                        ),
                     );
                 }
             }

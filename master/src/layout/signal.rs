@@ -52,17 +52,33 @@ impl Table {
 
     /// Read `file`: a header row, then rows of numbers. The first column is
     /// time; the value column is `column` (by header name) or the second.
+    /// Only regular files of at most [`MAX_TABLE_BYTES`] are read (not
+    /// `/dev/zero`, a pipe or a file that grows while it is read), and no
+    /// error quotes the file's contents (it may be any file).
     pub fn from_csv(file: &Path, column: Option<&str>) -> Result<Table, TableError> {
         let at = |line| TableError::at(file, line);
+        let meta = std::fs::metadata(file).map_err(|source| TableError::Open {
+            file: file.to_path_buf(),
+            source,
+        })?;
+        if !meta.is_file() {
+            return Err(at(None).problem("not a regular file".into()));
+        }
+        if meta.len() > MAX_TABLE_BYTES {
+            return Err(at(None).problem(format!(
+                "{} bytes: a table may have at most {MAX_TABLE_BYTES}",
+                meta.len()
+            )));
+        }
+        let handle = std::fs::File::open(file).map_err(|source| TableError::Open {
+            file: file.to_path_buf(),
+            source,
+        })?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .trim(csv::Trim::All)
             .comment(Some(b'#'))
-            .from_path(file)
-            .map_err(|source| TableError::Read {
-                file: file.to_path_buf(),
-                source,
-            })?;
+            .from_reader(std::io::Read::take(handle, MAX_TABLE_BYTES));
         let csv_error = |source| TableError::Csv {
             file: file.to_path_buf(),
             source,
@@ -71,10 +87,19 @@ impl Table {
         let col = match column {
             None => 1,
             Some(name) => headers.iter().position(|h| h == name).ok_or_else(|| {
-                at(None).problem(format!(
-                    "no column '{name}' (columns: {})",
-                    headers.iter().collect::<Vec<_>>().join(", ")
-                ))
+                // the header's names only when they look like names: the
+                // first line of an arbitrary file is not echoed
+                let names = headers.iter().all(|h| {
+                    h.len() <= 64
+                        && h.chars()
+                            .all(|c| c.is_ascii_alphanumeric() || "_.[]-+/ ()".contains(c))
+                });
+                let known = if names {
+                    format!("columns: {}", headers.iter().collect::<Vec<_>>().join(", "))
+                } else {
+                    format!("the header has {} fields", headers.len())
+                };
+                at(None).problem(format!("no column '{name}' ({known})"))
             })?,
         };
         if col == 0 {
@@ -95,7 +120,9 @@ impl Table {
                 s.parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
-                    .ok_or_else(|| at(Some(line)).problem(format!("'{s}' is not a number")))
+                    .ok_or_else(|| {
+                        at(Some(line)).problem(format!("field {} is not a finite number", i + 1))
+                    })
             };
             let t = num(0)?;
             let v = num(col)?;
@@ -116,14 +143,17 @@ impl Table {
     }
 }
 
+/// The largest table file read, bytes.
+pub const MAX_TABLE_BYTES: u64 = 64 << 20;
+
 /// A signal table that cannot be used; each names the file (and the line).
 #[derive(Debug, thiserror::Error)]
 pub enum TableError {
     #[error("cannot read table {}: {source}", .file.display())]
-    Read {
+    Open {
         file: PathBuf,
         #[source]
-        source: csv::Error,
+        source: std::io::Error,
     },
     #[error("{}: {source}", .file.display())]
     Csv {

@@ -147,6 +147,12 @@ fn model_description_xml(name: &str, vars: &[VarDecl]) -> String {
         } else {
             format!(" unit=\"{unit}\"")
         };
+        // declared ranges, for the range checks of parameters and signals
+        let unit = match *n {
+            "mass" => format!("{unit} min=\"1\""),
+            "u" => format!("{unit} min=\"-5\" max=\"5\""),
+            _ => unit,
+        };
         xml += &format!(
             "<ScalarVariable name=\"{n}\" valueReference=\"{i}\" causality=\"{caus}\" variability=\"{var}\"{initial}><{ty}{start}{unit}/></ScalarVariable>\n"
         );
