@@ -116,6 +116,8 @@ pub struct ResolvedElement {
     /// The smallest principal moment of inertia (kg m^2) as far as the
     /// layout or the start values tell it: Real `Jxx Jyy Jzz` (or `Ixx ...`).
     pub inertia: Option<f64>,
+    /// The principal moments `Jxx Jyy Jzz` (kg m^2), likewise.
+    pub inertia_axes: Option<[f64; 3]>,
     pub placement: Option<PlacementVrs>,
 }
 
@@ -124,6 +126,10 @@ pub struct ResolvedElement {
 pub struct HingeEnd {
     pub element: usize,
     pub port: PortVrs,
+    /// The port's place in the body frame, `PORT.px .py .pz` (m), when
+    /// the layout or the FMU's start values tell it: the lever arm the
+    /// stability estimate needs.
+    pub offset: Option<[f64; 3]>,
     /// The Real parameter `PORT.pz` (port height in the body frame), when
     /// the FMU has it and the layout does not set it: placement may raise
     /// or lower a follower's port to meet its leader's.
@@ -259,7 +265,9 @@ impl Column {
 pub struct StepLimit {
     pub hinge: String,
     pub step: f64,
-    /// Reduced mass, kg, when both masses are known.
+    /// Reduced mass, kg, when both masses are known: the effective one at
+    /// the two ports, in the direction where it is smallest (lever arms
+    /// and inertias counted, see [`crate::coupling::stability`]).
     pub reduced_mass: Option<f64>,
     /// Largest stable macro step of the translational spring-damper, s.
     pub h_max: f64,

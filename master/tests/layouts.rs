@@ -138,3 +138,86 @@ fn an_fmu_packaged_before_its_sources_changed_is_refused() {
     std::fs::remove_file(&source).unwrap();
     assert!(fmus::packaged_from_current_sources(&fmu, dir.path()).is_err());
 }
+
+/// Every layout file under `layouts/` and `studies/` with a hinge.
+fn shipped_layouts_with_hinges() -> Vec<String> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut out = Vec::new();
+    for dir in ["layouts", "studies/seed000", "studies/seed001"] {
+        for e in std::fs::read_dir(root.join(dir)).unwrap() {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            let rel = format!("{dir}/{name}");
+            if name.ends_with(".xml") && !fmus::load_layout(&rel).hinges.is_empty() {
+                out.push(rel);
+            }
+        }
+    }
+    out.sort();
+    assert!(out.len() >= 9, "{out:?}");
+    out
+}
+
+#[test]
+fn the_stability_estimate_is_conservative_for_every_shipped_layout() {
+    // The limit is estimated from the effective reduced mass at the ports
+    // (coupling/stability.rs); what is compared is the estimate against
+    // the real, nonlinear unit: at the largest macro step `check` accepts
+    // without a warning (half the smallest hinge limit) the layout must run
+    // its whole stop time with its hinges closed, and twice that step must
+    // be refused. (Measured: the default unit runs at 6 ms and diverges at
+    // 8 ms; its estimate is 5.9 ms, so it runs at 2.9 ms and refuses 5.9.)
+    for rel in shipped_layouts_with_hinges() {
+        let layout = fmus::load_layout(&rel);
+        let (resolved, _) = fmus::instantiate(&layout).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let limit = resolved
+            .stability
+            .iter()
+            .map(|s| s.h_max.min(s.h_max_rot.unwrap_or(f64::INFINITY)))
+            .fold(f64::INFINITY, f64::min);
+        let quiet = limit / 2.0;
+        // the largest step that is at most that and divides the run into
+        // whole steps (a few parts in 1e5 below it)
+        let span = layout.run.stop - layout.run.start;
+        let mut at = layout.clone();
+        at.run.step = span / (span / quiet).ceil();
+        let (resolved, slaves) =
+            fmus::instantiate(&at).unwrap_or_else(|e| panic!("{rel} at {quiet} s: {e}"));
+        assert!(
+            resolved.warnings.is_empty(),
+            "{rel} at {quiet} s: {:?}",
+            resolved.warnings
+        );
+        let (_, summary) = run_with::<Last>(resolved, slaves, &format!("{rel} at {quiet} s"));
+        assert!(
+            (summary.end - layout.run.stop).abs() < quiet,
+            "{rel}: ended at {}",
+            summary.end
+        );
+        for h in &summary.hinges {
+            assert!(
+                h.max_gap < 0.05,
+                "{rel} at {quiet} s: {} opened {} m",
+                h.name,
+                h.max_gap
+            );
+        }
+        let mut edge = layout.clone();
+        edge.run.step = quiet;
+        let (resolved, _) = fmus::instantiate(&edge).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        assert!(
+            resolved.warnings.is_empty(),
+            "{rel}: {:?}",
+            resolved.warnings
+        );
+        let mut twice = layout.clone();
+        twice.run.step = 2.0 * quiet;
+        let e = match fmus::instantiate(&twice) {
+            Ok(_) => panic!("{rel}: {} s accepted", 2.0 * quiet),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            e.contains("beyond the explicit-coupling stability limit"),
+            "{rel}: {e}"
+        );
+    }
+}

@@ -63,7 +63,8 @@ pub(super) fn resolve(ck: &mut Checker<'_>) -> Vec<ResolvedElement> {
                 Some(md) => parameters(ck, e, md),
                 None => Vec::new(),
             };
-            let (mass, inertia) = md.as_deref().map_or((None, None), |md| body(md, &params));
+            let (mass, inertia_axes) = md.as_deref().map_or((None, None), |md| body(md, &params));
+            let inertia = inertia_axes.map(|j| j.iter().copied().fold(f64::INFINITY, f64::min));
             ResolvedElement {
                 name: e.name.clone(),
                 fmu: e.fmu.clone(),
@@ -72,6 +73,7 @@ pub(super) fn resolve(ck: &mut Checker<'_>) -> Vec<ResolvedElement> {
                 params,
                 mass,
                 inertia,
+                inertia_axes,
             }
         })
         .collect()
@@ -139,19 +141,27 @@ fn parameter(
     Some((v.value_reference, value))
 }
 
-/// The body mass and the smallest principal moment of inertia, as far as
-/// the layout's values or the FMU's start values tell them.
-fn body(md: &ModelDescription, params: &[(u32, Value, String)]) -> (Option<f64>, Option<f64>) {
-    let real_value = |n: &str| -> Option<f64> {
-        let v = md.variable(n)?;
-        if v.var_type() != Some(VarType::Real) {
-            return None;
-        }
-        match params.iter().find(|(vr, _, _)| *vr == v.value_reference) {
-            Some((_, Value::Real(x), _)) => Some(*x),
-            _ => v.start_value(),
-        }
-    };
+/// A Real variable's value as far as the layout (`params`) or the FMU's
+/// start value tells it.
+pub(super) fn real_value(
+    md: &ModelDescription,
+    params: &[(u32, Value, String)],
+    name: &str,
+) -> Option<f64> {
+    let v = md.variable(name)?;
+    if v.var_type() != Some(VarType::Real) {
+        return None;
+    }
+    match params.iter().find(|(vr, _, _)| *vr == v.value_reference) {
+        Some((_, Value::Real(x), _)) => Some(*x),
+        _ => v.start_value(),
+    }
+}
+
+/// The body mass and the principal moments of inertia, as far as the
+/// layout's values or the FMU's start values tell them.
+fn body(md: &ModelDescription, params: &[(u32, Value, String)]) -> (Option<f64>, Option<[f64; 3]>) {
+    let real_value = |n: &str| real_value(md, params, n);
     let mass = ["mass", "total_mass", "m"]
         .iter()
         .find_map(|n| real_value(n));
@@ -159,7 +169,7 @@ fn body(md: &ModelDescription, params: &[(u32, Value, String)]) -> (Option<f64>,
         .iter()
         .find_map(|names| {
             let j: Vec<f64> = names.iter().filter_map(|n| real_value(n)).collect();
-            (j.len() == 3).then(|| j.iter().copied().fold(f64::INFINITY, f64::min))
+            (j.len() == 3).then(|| [j[0], j[1], j[2]])
         });
     (mass, inertia)
 }

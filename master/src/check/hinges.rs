@@ -4,9 +4,12 @@
 
 use fmi2_schema::{Causality, ModelDescription, VarType};
 
+use super::elements::real_value;
 use super::{Checker, real_parameter};
 use crate::layout::{At, HingeKind, HingeSpec, VarRef};
-use crate::resolved::{HingeEnd, PortVrs, ResolvedElement, ResolvedHinge, RigidVrs, VarId};
+use crate::resolved::{
+    HingeEnd, PortVrs, ResolvedElement, ResolvedHinge, RigidVrs, VarId, parse_value,
+};
 
 /// Every hinge whose two ends resolve.
 pub(super) fn resolve(ck: &mut Checker<'_>) -> Vec<ResolvedHinge> {
@@ -56,9 +59,31 @@ fn end(ck: &mut Checker<'_>, h: &HingeSpec, r: &VarRef) -> Option<HingeEnd> {
         .params
         .iter()
         .any(|p| p.name == pz);
+    let offset = {
+        let e = &ck.layout.elements[element];
+        let params: Vec<(u32, crate::resolved::Value, String)> = e
+            .params
+            .iter()
+            .filter_map(|p| {
+                let v = md.variable(&p.name)?;
+                let ty = v.var_type()?;
+                Some((
+                    v.value_reference,
+                    parse_value(&p.value, ty)?,
+                    p.name.clone(),
+                ))
+            })
+            .collect();
+        let c = |axis: &str| real_value(&md, &params, &format!("{}.{axis}", r.variable));
+        match (c("px"), c("py"), c("pz")) {
+            (Some(x), Some(y), Some(z)) => Some([x, y, z]),
+            _ => None,
+        }
+    };
     Some(HingeEnd {
         element,
         port,
+        offset,
         pz: if set_by_layout {
             None
         } else {

@@ -3,7 +3,7 @@
 //! a factor 2 of it the run gets a warning.
 
 use super::Checker;
-use crate::coupling::stability::{self, Verdict};
+use crate::coupling::stability::{self, PortBody, Verdict};
 use crate::layout::At;
 use crate::resolved::{ResolvedElement, ResolvedHinge, StepLimit};
 
@@ -16,9 +16,16 @@ pub(super) fn assess(
     let step = ck.layout.run.step;
     let mut limits = Vec::with_capacity(hinges.len());
     for h in hinges {
-        let (a, b) = (&elements[h.from.element], &elements[h.to.element]);
-        let (limit, verdict) =
-            stability::assess(&h.spec, step, (a.mass, b.mass), (a.inertia, b.inertia));
+        let body = |end: &crate::resolved::HingeEnd| {
+            let e = &elements[end.element];
+            PortBody {
+                mass: e.mass,
+                inertia: e.inertia_axes,
+                offset: end.offset,
+            }
+        };
+        let (a, b) = (body(&h.from), body(&h.to));
+        let (limit, verdict) = stability::assess(&h.spec, step, (&a, &b));
         let at = At::line(h.spec.line);
         match verdict {
             Verdict::Stable => {}

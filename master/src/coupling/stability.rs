@@ -44,13 +44,27 @@
 //!
 //! # How it is used
 //!
-//! [`assess`] refuses `h >= h_max` and warns for `h > h_max / 2`: the port
-//! of a real body sits away from its centre of mass, so the effective mass
-//! seen at the port (`1/m_eff = 1/m + r^2/I`) is smaller than the body mass
-//! the limit is computed from, and the bodies' own integrators and tyres
-//! are not the exact free flight assumed above. When an element's mass is
-//! unknown (no Real `mass` / `total_mass` / `m` variable), only
-//! `h < 2 c / k` is checked.
+//! The port of a real body sits away from its centre of mass: a force `F`
+//! at the port (body-frame offset `r`) accelerates the port by
+//! `W F = (I/m + [r]x^T J^-1 [r]x) F` (translation plus the rotation the
+//! moment `r x F` causes, `J = diag(Jxx, Jyy, Jzz)`), so the mass the
+//! hinge sees depends on the direction and is far below the body mass
+//! across a long drawbar: a light cart's tongue 4.6 m ahead of its centre
+//! weighs some 700 kg sideways, not its 4.9 t. The relative motion of the
+//! two ports obeys the derivation above with `W_a + W_b` in place of
+//! `1 / mu`; its stiffest mode, the largest eigenvalue `lambda`, gives the
+//! **effective reduced mass `mu = 1 / lambda`** that [`assess`] uses
+//! (the body mass alone when an element's inertia or port position is not
+//! known).
+//!
+//! [`assess`] refuses `h >= h_max` and warns for `h > h_max / 2` (the
+//! bodies' own integrators and tyres are not the exact free flight assumed
+//! above). Checked on every shipped layout (tests/layouts.rs): each runs
+//! its whole stop time at the largest step without a warning, and twice
+//! that step is refused. When an element's mass is unknown (no Real
+//! `mass` / `total_mass` / `m` variable), only `h < 2 c / k` is checked.
+
+use nalgebra::{Matrix3, Vector3};
 
 use crate::layout::{HingeKind, HingeSpec};
 use crate::resolved::StepLimit;
@@ -99,16 +113,52 @@ fn reduced((a, b): (Option<f64>, Option<f64>)) -> Option<f64> {
     }
 }
 
-/// Assess a hinge for macro step `h`; `masses` and `inertias` (smallest
-/// principal moments) of the two bodies when known.
-pub fn assess(
-    spec: &HingeSpec,
-    h: f64,
-    masses: (Option<f64>, Option<f64>),
-    inertias: (Option<f64>, Option<f64>),
-) -> (StepLimit, Verdict) {
-    let mu = reduced(masses);
-    let j_red = reduced(inertias);
+/// One end of a hinge as the estimate sees it: the body's mass, its
+/// principal moments of inertia and the port's offset from its centre of
+/// mass (body frame), as far as known.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PortBody {
+    pub mass: Option<f64>,
+    /// `Jxx Jyy Jzz`, kg m^2.
+    pub inertia: Option<[f64; 3]>,
+    /// m
+    pub offset: Option<[f64; 3]>,
+}
+
+impl PortBody {
+    /// `W`: the port's acceleration per unit force (kg^-1), or `None`
+    /// without a mass.
+    fn mobility(&self) -> Option<Matrix3<f64>> {
+        let m = self.mass.filter(|m| *m > 0.0)?;
+        let mut w = Matrix3::identity() / m;
+        if let (Some(j), Some(r)) = (self.inertia, self.offset)
+            && j.iter().all(|j| *j > 0.0)
+        {
+            let rx = Vector3::from(r).cross_matrix();
+            let j_inv = Matrix3::from_diagonal(&Vector3::new(1.0 / j[0], 1.0 / j[1], 1.0 / j[2]));
+            w += rx.transpose() * j_inv * rx;
+        }
+        Some(w)
+    }
+}
+
+/// The effective reduced mass of the relative motion of two ports, in its
+/// stiffest direction: `1 / lambda_max(W_a + W_b)` (see the module
+/// documentation); `None` when a mass is unknown.
+pub fn effective_reduced_mass(a: &PortBody, b: &PortBody) -> Option<f64> {
+    let w = a.mobility()? + b.mobility()?;
+    let lambda = w.symmetric_eigenvalues().max();
+    (lambda > 0.0).then(|| 1.0 / lambda)
+}
+
+/// Assess a hinge for macro step `h`, its two ends `bodies`.
+pub fn assess(spec: &HingeSpec, h: f64, bodies: (&PortBody, &PortBody)) -> (StepLimit, Verdict) {
+    let mu = effective_reduced_mass(bodies.0, bodies.1);
+    let smallest = |b: &PortBody| {
+        b.inertia
+            .map(|j| j.iter().copied().fold(f64::INFINITY, f64::min))
+    };
+    let j_red = reduced((smallest(bodies.0), smallest(bodies.1)));
     let h_max = step_limit(spec.stiffness, spec.damping, mu);
     let h_max_rot = (spec.kind == HingeKind::Rigid)
         .then(|| step_limit(spec.rot_stiffness, spec.rot_damping, j_red));
@@ -128,7 +178,7 @@ pub fn assess(
         }
     };
     let law = if mu.is_some() {
-        "min(2c/k, 2mu/c)"
+        "min(2c/k, 2mu/c), mu the effective reduced mass at the ports"
     } else {
         "2c/k, masses unknown"
     };
@@ -165,5 +215,37 @@ mod tests {
         }
         assert_eq!(step_limit(k, 0.0, Some(mu)), 0.0);
         assert!(spectral_radius(k, 0.0, mu, 1e-4) > 1.0);
+    }
+
+    #[test]
+    fn the_effective_mass_counts_lever_arms() {
+        // a port at the centre of mass: the body mass, in every direction
+        let centred = PortBody {
+            mass: Some(1000.0),
+            inertia: Some([500.0, 800.0, 900.0]),
+            offset: Some([0.0, 0.0, 0.0]),
+        };
+        let mu = effective_reduced_mass(&centred, &centred).unwrap();
+        assert!((mu - 500.0).abs() < 1e-9, "{mu}");
+        // a thin rod's end, pushed sideways: 1/m + r^2/J with J = m L^2/12
+        // and r = L/2 gives 1/m + 3/m = 4/m, a quarter of the mass
+        let rod = PortBody {
+            mass: Some(12.0),
+            inertia: Some([1e9, 1e9, 12.0 * 4.0 / 12.0]),
+            offset: Some([1.0, 0.0, 0.0]),
+        };
+        let ground = PortBody {
+            mass: Some(1e30),
+            ..PortBody::default()
+        };
+        let m = effective_reduced_mass(&rod, &ground).unwrap();
+        assert!((m - 3.0).abs() < 1e-9, "{m}");
+        // without inertia or offset: the body mass
+        let plain = PortBody {
+            mass: Some(12.0),
+            ..PortBody::default()
+        };
+        assert!((effective_reduced_mass(&plain, &ground).unwrap() - 12.0).abs() < 1e-9);
+        assert_eq!(effective_reduced_mass(&PortBody::default(), &ground), None);
     }
 }
