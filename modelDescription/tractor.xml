@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{70038bda-3e79-579b-a6f5-190bb8a4c714}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tractor (John Deere 8345R)" guid="{e71ad121-7b96-5730-92d5-e50371803e06}" description="Tractor of a combined sowing unit: 6-DOF body on four tires, MFWD drivetrain, speed governor, hinge ports D_hf / D_hr" author="sowing-unit-fmi contributors" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2 export layer (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tractor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -75,34 +75,34 @@
       <Real unit="m/s" start="0" min="-20" max="20"/>
     </ScalarVariable>
     <ScalarVariable name="mass" valueReference="4" description="total mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="16000" min="1"/>
+      <Real unit="kg" start="16000" min="1" max="1000000"/>
     </ScalarVariable>
     <ScalarVariable name="Jxx" valueReference="5" description="inertia tensor about the centre of mass, body axes" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="14000" min="0.001"/>
+      <Real unit="kg.m2" start="14000" min="0.001" max="100000000"/>
     </ScalarVariable>
     <ScalarVariable name="Jyy" valueReference="6" description="inertia tensor about the centre of mass, body axes" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="40000" min="0.001"/>
+      <Real unit="kg.m2" start="40000" min="0.001" max="100000000"/>
     </ScalarVariable>
     <ScalarVariable name="Jzz" valueReference="7" description="inertia tensor about the centre of mass, body axes" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="44000" min="0.001"/>
+      <Real unit="kg.m2" start="44000" min="0.001" max="100000000"/>
     </ScalarVariable>
     <ScalarVariable name="Jxz" valueReference="8" description="inertia tensor about the centre of mass, body axes" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0"/>
+      <Real unit="kg.m2" start="0" min="-100000000" max="100000000"/>
     </ScalarVariable>
     <ScalarVariable name="h_cg" valueReference="9" description="height of the centre of mass over the ground with unloaded tires (or, with no ground contact, its height)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.25" min="0"/>
+      <Real unit="m" start="1.25" min="0" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="axle_f.x" valueReference="10" description="axle position along body x from the centre of mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.68"/>
+      <Real unit="m" start="1.68" min="-30" max="30"/>
     </ScalarVariable>
     <ScalarVariable name="axle_r.x" valueReference="11" description="axle position along body x from the centre of mass" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-1.37"/>
+      <Real unit="m" start="-1.37" min="-30" max="30"/>
     </ScalarVariable>
     <ScalarVariable name="axle_f.track" valueReference="12" description="track width" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="2.3" min="0.1"/>
+      <Real unit="m" start="2.3" min="0.1" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="axle_r.track" valueReference="13" description="track width" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="2.3" min="0.1"/>
+      <Real unit="m" start="2.3" min="0.1" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="axle_f.present" valueReference="14" description="the machine has its front axle (false: a single-axle machine whose hitch carries the other end; that axle's wheels report zeros)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
@@ -111,97 +111,97 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.radius" valueReference="16" description="front tires: free radius R0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.8" min="0.05"/>
+      <Real unit="m" start="0.8" min="0.05" max="3"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.width" valueReference="17" description="front tires: section width b" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.6" min="0.01"/>
+      <Real unit="m" start="0.6" min="0.01" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.section_height" valueReference="18" description="front tires: section height h" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.42" min="0.01"/>
+      <Real unit="m" start="0.42" min="0.01" max="1.5"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.stiffness" valueReference="19" description="front tires: radial stiffness k (rolling)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/m" start="500000" min="1"/>
+      <Real unit="N/m" start="500000" min="1" max="100000000"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.damping" valueReference="20" description="front tires: radial damping c" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.s/m" start="3500" min="0"/>
+      <Real unit="N.s/m" start="3500" min="0" max="1000000"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.spin_inertia" valueReference="21" description="front tires: spin inertia of wheel and tire" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="45" min="0.001"/>
+      <Real unit="kg.m2" start="45" min="0.001" max="10000"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.cornering" valueReference="22" description="front tires: cornering stiffness per unit load C_alpha/Fz (0 = caster)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad" start="5" min="0"/>
+      <Real unit="1/rad" start="5" min="0" max="50"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.lateral_friction" valueReference="23" description="front tires: peak lateral friction coefficient" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.8" min="0.01"/>
+      <Real start="0.8" min="0.01" max="3"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.relaxation_long" valueReference="24" description="front tires: longitudinal relaxation length" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.5" min="0.01"/>
+      <Real unit="m" start="0.5" min="0.01" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.relaxation_lat" valueReference="25" description="front tires: lateral relaxation length" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.6" min="0.01"/>
+      <Real unit="m" start="0.6" min="0.01" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="tire_f.transient_damping" valueReference="26" description="front tires: damping ratio of the tread transients" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.3" min="0"/>
+      <Real start="0.3" min="0" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.radius" valueReference="27" description="rear tires: free radius R0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.03" min="0.05"/>
+      <Real unit="m" start="1.03" min="0.05" max="3"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.width" valueReference="28" description="rear tires: section width b" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.71" min="0.01"/>
+      <Real unit="m" start="0.71" min="0.01" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.section_height" valueReference="29" description="rear tires: section height h" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.497" min="0.01"/>
+      <Real unit="m" start="0.497" min="0.01" max="1.5"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.stiffness" valueReference="30" description="rear tires: radial stiffness k (rolling)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/m" start="620000" min="1"/>
+      <Real unit="N/m" start="620000" min="1" max="100000000"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.damping" valueReference="31" description="rear tires: radial damping c" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.s/m" start="4000" min="0"/>
+      <Real unit="N.s/m" start="4000" min="0" max="1000000"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.spin_inertia" valueReference="32" description="rear tires: spin inertia of wheel and tire" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="110" min="0.001"/>
+      <Real unit="kg.m2" start="110" min="0.001" max="10000"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.cornering" valueReference="33" description="rear tires: cornering stiffness per unit load C_alpha/Fz (0 = caster)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/rad" start="5" min="0"/>
+      <Real unit="1/rad" start="5" min="0" max="50"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.lateral_friction" valueReference="34" description="rear tires: peak lateral friction coefficient" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.8" min="0.01"/>
+      <Real start="0.8" min="0.01" max="3"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.relaxation_long" valueReference="35" description="rear tires: longitudinal relaxation length" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.5" min="0.01"/>
+      <Real unit="m" start="0.5" min="0.01" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.relaxation_lat" valueReference="36" description="rear tires: lateral relaxation length" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.6" min="0.01"/>
+      <Real unit="m" start="0.6" min="0.01" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="tire_r.transient_damping" valueReference="37" description="rear tires: damping ratio of the tread transients" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.3" min="0"/>
+      <Real start="0.3" min="0" max="10"/>
     </ScalarVariable>
     <ScalarVariable name="D_hf.px" valueReference="38" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="3.2"/>
+      <Real unit="m" start="3.2" min="-30" max="30"/>
     </ScalarVariable>
     <ScalarVariable name="D_hf.py" valueReference="39" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0"/>
+      <Real unit="m" start="0" min="-30" max="30"/>
     </ScalarVariable>
     <ScalarVariable name="D_hf.pz" valueReference="40" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-0.6"/>
+      <Real unit="m" start="-0.6" min="-30" max="30"/>
     </ScalarVariable>
     <ScalarVariable name="D_hr.px" valueReference="41" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-2.57"/>
+      <Real unit="m" start="-2.57" min="-30" max="30"/>
     </ScalarVariable>
     <ScalarVariable name="D_hr.py" valueReference="42" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0"/>
+      <Real unit="m" start="0" min="-30" max="30"/>
     </ScalarVariable>
     <ScalarVariable name="D_hr.pz" valueReference="43" description="hinge point in the body frame" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="-0.75"/>
+      <Real unit="m" start="-0.75" min="-30" max="30"/>
     </ScalarVariable>
     <ScalarVariable name="body.length" valueReference="44" description="body length (body x): a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="4.8" min="0"/>
+      <Real unit="m" start="4.8" min="0" max="60"/>
     </ScalarVariable>
     <ScalarVariable name="body.width" valueReference="45" description="body width (body y): a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.4" min="0"/>
+      <Real unit="m" start="1.4" min="0" max="60"/>
     </ScalarVariable>
     <ScalarVariable name="body.height" valueReference="46" description="body height (body z): a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.6" min="0"/>
+      <Real unit="m" start="1.6" min="0" max="60"/>
     </ScalarVariable>
     <ScalarVariable name="ground.f" valueReference="47" description="rolling resistance coefficient f (0.10 firm ... 0.16 loose soil)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0" max="1"/>

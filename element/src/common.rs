@@ -42,16 +42,21 @@ const BODY_SIZE: [(&str, &str); 3] = [
 ];
 
 const PORTS: [&str; 2] = ["D_hf", "D_hr"];
+/// The farthest an axle or a hinge point may sit from the centre of mass,
+/// m (the longest machines of a sowing unit are some 15 m).
+const MAX_REACH: f64 = 30.0;
 const AXLES: [(&str, &str); 2] = [("axle_f", "tire_f"), ("axle_r", "tire_r")];
 
-/// Tire parameters as variables: suffix, unit, description, read, write, minimum.
+/// Tire parameters as variables: suffix, unit, description, read, write,
+/// and the declared range (min, max): values beyond make no physical sense
+/// for a tire of an agricultural machine and are refused (fmi2Error).
 type TireField = (
     &'static str,
     &'static str,
     &'static str,
     fn(&Tire) -> f64,
     fn(&mut Tire, f64),
-    f64,
+    (f64, f64),
 );
 const TIRE_FIELDS: [TireField; 11] = [
     (
@@ -60,7 +65,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "free radius R0",
         |t| t.radius,
         |t, v| t.radius = v,
-        0.05,
+        (0.05, 3.0),
     ),
     (
         "width",
@@ -68,7 +73,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "section width b",
         |t| t.width,
         |t, v| t.width = v,
-        0.01,
+        (0.01, 2.0),
     ),
     (
         "section_height",
@@ -76,7 +81,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "section height h",
         |t| t.section_height,
         |t, v| t.section_height = v,
-        0.01,
+        (0.01, 1.5),
     ),
     (
         "stiffness",
@@ -84,7 +89,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "radial stiffness k (rolling)",
         |t| t.stiffness,
         |t, v| t.stiffness = v,
-        1.0,
+        (1.0, 1e8),
     ),
     (
         "damping",
@@ -92,7 +97,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "radial damping c",
         |t| t.damping,
         |t, v| t.damping = v,
-        0.0,
+        (0.0, 1e6),
     ),
     (
         "spin_inertia",
@@ -100,7 +105,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "spin inertia of wheel and tire",
         |t| t.spin_inertia,
         |t, v| t.spin_inertia = v,
-        1e-3,
+        (1e-3, 1e4),
     ),
     (
         "cornering",
@@ -108,7 +113,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "cornering stiffness per unit load C_alpha/Fz (0 = caster)",
         |t| t.cornering_coefficient,
         |t, v| t.cornering_coefficient = v,
-        0.0,
+        (0.0, 50.0),
     ),
     (
         "lateral_friction",
@@ -116,7 +121,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "peak lateral friction coefficient",
         |t| t.lateral_friction,
         |t, v| t.lateral_friction = v,
-        0.01,
+        (0.01, 3.0),
     ),
     (
         "relaxation_long",
@@ -124,7 +129,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "longitudinal relaxation length",
         |t| t.relaxation_long,
         |t, v| t.relaxation_long = v,
-        0.01,
+        (0.01, 10.0),
     ),
     (
         "relaxation_lat",
@@ -132,7 +137,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "lateral relaxation length",
         |t| t.relaxation_lat,
         |t, v| t.relaxation_lat = v,
-        0.01,
+        (0.01, 10.0),
     ),
     (
         "transient_damping",
@@ -140,7 +145,7 @@ const TIRE_FIELDS: [TireField; 11] = [
         "damping ratio of the tread transients",
         |t| t.transient_damping,
         |t, v| t.transient_damping = v,
-        0.0,
+        (0.0, 10.0),
     ),
 ];
 
@@ -293,7 +298,11 @@ impl ChassisVars {
                 .min(-20.0)
                 .max(20.0),
         );
-        let mass = t.add(Variable::param("mass", d.mass, "kg", "total mass").min(1.0));
+        let mass = t.add(
+            Variable::param("mass", d.mass, "kg", "total mass")
+                .min(1.0)
+                .max(1e6),
+        );
         let names = ["Jxx", "Jyy", "Jzz", "Jxz"];
         let inertia = vrs(|i| {
             let v = Variable::param(
@@ -302,19 +311,28 @@ impl ChassisVars {
                 "kg.m2",
                 "inertia tensor about the centre of mass, body axes",
             );
-            t.add(if i < 3 { v.min(1e-3) } else { v })
+            t.add(if i < 3 {
+                v.min(1e-3).max(1e8)
+            } else {
+                v.min(-1e8).max(1e8)
+            })
         });
         let h_cg = t.add(
             Variable::param("h_cg", d.h_cg, "m", "height of the centre of mass over the ground with unloaded tires (or, with no ground contact, its height)")
-                .min(0.0),
+                .min(0.0)
+                .max(10.0),
         );
         let axle_x = vrs(|a| {
-            t.add(Variable::param(
-                &format!("{}.x", AXLES[a].0),
-                d.axles[a].x,
-                "m",
-                "axle position along body x from the centre of mass",
-            ))
+            t.add(
+                Variable::param(
+                    &format!("{}.x", AXLES[a].0),
+                    d.axles[a].x,
+                    "m",
+                    "axle position along body x from the centre of mass",
+                )
+                .min(-MAX_REACH)
+                .max(MAX_REACH),
+            )
         });
         let track = vrs(|a| {
             t.add(
@@ -324,7 +342,8 @@ impl ChassisVars {
                     "m",
                     "track width",
                 )
-                .min(0.1),
+                .min(0.1)
+                .max(10.0),
             )
         });
         let axle_present = vrs(|a| {
@@ -337,7 +356,7 @@ impl ChassisVars {
         });
         let tires = std::array::from_fn(|a| {
             vrs(|f| {
-                let (suffix, unit, desc, read, _, min) = TIRE_FIELDS[f];
+                let (suffix, unit, desc, read, _, (min, max)) = TIRE_FIELDS[f];
                 let axle = if a == 0 { "front" } else { "rear" };
                 t.add(
                     Variable::param(
@@ -346,19 +365,24 @@ impl ChassisVars {
                         unit,
                         &format!("{axle} tires: {desc}"),
                     )
-                    .min(min),
+                    .min(min)
+                    .max(max),
                 )
             })
         });
         let port_position = std::array::from_fn(|p| {
             vrs(|k| {
                 let axis = ["px", "py", "pz"][k];
-                t.add(Variable::param(
-                    &format!("{}.{axis}", PORTS[p]),
-                    d.ports[p][k],
-                    "m",
-                    "hinge point in the body frame",
-                ))
+                t.add(
+                    Variable::param(
+                        &format!("{}.{axis}", PORTS[p]),
+                        d.ports[p][k],
+                        "m",
+                        "hinge point in the body frame",
+                    )
+                    .min(-MAX_REACH)
+                    .max(MAX_REACH),
+                )
             })
         });
         // read by tools that draw the element (the master's 3D playback)
@@ -370,7 +394,8 @@ impl ChassisVars {
                     "m",
                     &format!("body {what}: a box centred at the centre of mass, drawn by the 3D playback (not used by the dynamics)"),
                 )
-                .min(0.0),
+                .min(0.0)
+                .max(2.0 * MAX_REACH),
             );
         }
         let ground = [

@@ -14,7 +14,9 @@
 //! - [`observe`]: results (CSV, summary, plots);
 //! - [`analysis`]: many runs of a layout: parameter sweeps, frequency
 //!   response;
-//! - [`animate`]: the 3D playback page of a run.
+//! - [`animate`]: the 3D playback page of a run;
+//! - [`supervise`]: keeping results when things go wrong: stop signals,
+//!   results that never overwrite an input, FMUs in child processes.
 
 #![deny(unsafe_code)]
 

@@ -227,7 +227,15 @@ pub enum ChassisError {
     },
     #[error("the body state is no longer finite (diverged)")]
     Diverged,
+    /// A state no machine of this model reaches (see `Chassis::step`).
+    #[error("absurd state after the step: {0}; check the inputs and parameters")]
+    Absurd(String),
 }
+
+/// Speeds beyond these are no state of a machine of this model: the centre
+/// of mass, m/s (360 km/h), and the body's rotation, rad/s.
+const MAX_SPEED: f64 = 100.0;
+const MAX_ANGULAR_RATE: f64 = 50.0;
 
 impl Chassis {
     pub fn new(params: ChassisParams) -> Result<Self, ChassisError> {
@@ -485,12 +493,54 @@ impl Chassis {
             return Err(ChassisError::Diverged);
         }
         self.refresh_outputs(inputs);
+        if let Some(why) = self.absurd() {
+            return Err(ChassisError::Absurd(why));
+        }
         let (roll, pitch, wrapped) = self.kinematics().rotation.euler_angles();
         self.roll_pitch = (roll, pitch);
         // unwrap: add the change of yaw, taken in (-pi, pi]
         let pi = std::f64::consts::PI;
         self.yaw += (wrapped - self.yaw + pi).rem_euclid(2.0 * pi) - pi;
         Ok(())
+    }
+
+    /// What makes the current state absurd, if anything: a body faster
+    /// than [`MAX_SPEED`] or turning faster than [`MAX_ANGULAR_RATE`], or
+    /// (with ground contact) every wheel it has clear of the ground by
+    /// more than its tire's diameter: nothing in this model lifts a
+    /// machine that high (a tire spring that explodes does).
+    fn absurd(&self) -> Option<String> {
+        let kin = self.kinematics();
+        let v = kin.velocity.norm();
+        if v > MAX_SPEED {
+            return Some(format!("the body moves at {v:.1} m/s"));
+        }
+        let w = kin.angular_velocity.norm();
+        if w > MAX_ANGULAR_RATE {
+            return Some(format!("the body turns at {w:.1} rad/s"));
+        }
+        if !self.params.ground_contact {
+            return None;
+        }
+        let clearances: Vec<(f64, f64)> = self
+            .params
+            .wheels
+            .iter()
+            .zip(&self.wheels)
+            .filter(|(spec, _)| spec.present)
+            .map(|(spec, out)| (out.hub_height - spec.tire.radius, 2.0 * spec.tire.radius))
+            .collect();
+        let flying = !clearances.is_empty() && clearances.iter().all(|(c, d)| c > d);
+        flying.then(|| {
+            let lowest = clearances
+                .iter()
+                .map(|(c, _)| *c)
+                .fold(f64::INFINITY, f64::min);
+            format!(
+                "the body left the ground: every wheel is {lowest:.2} m or more above it, more \
+                 than its tire's diameter"
+            )
+        })
     }
 
     fn normalize(&mut self) {
