@@ -119,18 +119,22 @@ impl FmuSet {
                     .fmus
                     .get(&e.fmu)
                     .ok_or_else(|| ImportError::NotOpened(e.fmu.clone()))?;
+                let limit = match spec.call_timeout {
+                    Some(s) if s > 0.0 => Duration::try_from_secs_f64(s).ok(),
+                    Some(_) => None,
+                    None => self.call_limit,
+                };
                 if self.isolate_all || spec.isolate {
                     let program = match &self.host_program {
                         Some(p) => p.clone(),
                         None => std::env::current_exe().map_err(ImportError::HostProgram)?,
                     };
                     let md = Arc::new(fmu.model_description().clone());
-                    let hosted =
-                        HostedSlave::spawn(&program, &e.fmu, &e.name, md, logging, self.call_limit)
-                            .map_err(|source| ImportError::Instantiate {
-                                element: e.name.clone(),
-                                source,
-                            })?;
+                    let hosted = HostedSlave::spawn(&program, &e.fmu, &e.name, md, logging, limit)
+                        .map_err(|source| ImportError::Instantiate {
+                            element: e.name.clone(),
+                            source,
+                        })?;
                     return Ok(Box::new(hosted) as Box<dyn Slave>);
                 }
                 let mut slave = fmu.instantiate(&e.name, logging).map_err(|source| {
@@ -139,7 +143,7 @@ impl FmuSet {
                         source,
                     }
                 })?;
-                slave.set_call_limit(self.call_limit);
+                slave.set_call_limit(limit);
                 Ok(Box::new(slave) as Box<dyn Slave>)
             })
             .collect()

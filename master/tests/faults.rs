@@ -316,11 +316,14 @@ fn a_log_flood_and_a_hostile_format_do_no_harm() {
     assert_eq!(rows(&out).len(), 101);
 }
 
-/// Start a slow run (1 ms of sleep per step of `bad`) and wait until its
-/// CSV has rows.
+/// Start a slow run (1 ms of sleep per step of `bad`), with `dir/tmp` as
+/// its TMPDIR, and wait until its CSV has rows.
 fn slow_run(dir: &Path, out: &Path) -> Child {
     let l = layout(dir, fault::SLOW, call::DO_STEP, 0.0, 100.0, "");
+    let tmp = dir.join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
     let child = master()
+        .env("TMPDIR", &tmp)
         .args([
             "run",
             l.to_str().unwrap(),
@@ -373,7 +376,36 @@ fn stop_signals_end_the_run_at_a_macro_step_with_whole_files() {
             "{}",
             e.stderr
         );
+        let left: Vec<_> = std::fs::read_dir(dir.join("tmp")).unwrap().collect();
+        assert!(left.is_empty(), "{signal}: left in TMPDIR: {left:?}");
     }
+}
+
+#[test]
+fn an_element_may_have_its_own_call_limit() {
+    // the run's limit is 60 s; `bad` has 0.2 s of its own
+    let dir = scratch("element-limit");
+    let l = layout(&dir, fault::HANG, call::DO_STEP, 0.01, 0.1, "");
+    let text = std::fs::read_to_string(&l).unwrap().replace(
+        r#"<element name="bad""#,
+        r#"<element name="bad" call_timeout="0.2""#,
+    );
+    std::fs::write(&l, text).unwrap();
+    let out = dir.join("r.csv");
+    let e = run(&[
+        "run",
+        l.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(e.code, Some(1), "{}", e.stderr);
+    assert!(
+        e.stderr.contains("did not return within 0.2 s"),
+        "{}",
+        e.stderr
+    );
+    assert_eq!(rows(&out).len(), 11);
 }
 
 #[test]

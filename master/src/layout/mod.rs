@@ -88,6 +88,9 @@ pub struct ElementSpec {
     /// Host the FMU in a child process (`isolate="true"`): the run
     /// survives any fault of it.
     pub isolate: bool,
+    /// The longest one call into this element's FMU may take, s (0: no
+    /// limit); `None`: the run's (`--call-timeout`).
+    pub call_timeout: Option<f64>,
     pub line: usize,
 }
 

@@ -47,6 +47,8 @@ struct RawElement {
     fmu: Option<String>,
     #[serde(rename = "@isolate", default)]
     isolate: Option<String>,
+    #[serde(rename = "@call_timeout", default)]
+    call_timeout: Option<String>,
     #[serde(rename = "param", default)]
     params: Vec<RawParam>,
 }
@@ -329,6 +331,13 @@ fn read_element(
     let name = tag.required(&e.name, "name").map(str::to_string);
     let fmu = tag.required(&e.fmu, "fmu");
     let isolate = tag.flag(&e.isolate, "isolate", false);
+    let call_timeout = e.call_timeout.as_ref().map(|_| {
+        let s = tag.number(&e.call_timeout, "call_timeout", 0.0);
+        if s < 0.0 {
+            tag.error("call_timeout must not be negative (0: no limit)");
+        }
+        s
+    });
     let (name, fmu) = (name?, fmu?);
     let line = tag.line;
     if !valid_name(&name) {
@@ -363,6 +372,7 @@ fn read_element(
         fmu: base.join(fmu),
         params,
         isolate,
+        call_timeout,
         line,
     })
 }

@@ -12,7 +12,11 @@ use super::{At, Diagnostics, LayoutError};
 /// Tags allowed directly under a parent, and the attributes each takes.
 const VOCABULARY: &[(&str, &str, &[&str])] = &[
     ("", "layout", &["name", "description"]),
-    ("layout", "element", &["name", "fmu", "isolate"]),
+    (
+        "layout",
+        "element",
+        &["name", "fmu", "isolate", "call_timeout"],
+    ),
     ("element", "param", &["name", "value"]),
     (
         "layout",
