@@ -6,6 +6,7 @@
 use crate::{Element, Physics};
 use fmi2::{CoSimModel, Definition, Experiment, Log, ModelError, Values, Vr};
 use std::path::Path;
+use std::time::{Duration, Instant};
 
 /// One element instance and its variable values.
 pub struct Harness<P: Physics> {
@@ -15,6 +16,18 @@ pub struct Harness<P: Physics> {
     pub time: f64,
     /// Every event the model logged, in order.
     pub events: Vec<String>,
+}
+
+impl<P: Physics> Clone for Harness<P> {
+    fn clone(&self) -> Self {
+        Harness {
+            def: self.def,
+            values: self.values.clone(),
+            model: self.model.clone(),
+            time: self.time,
+            events: self.events.clone(),
+        }
+    }
 }
 
 impl<P: Physics> Harness<P> {
@@ -76,6 +89,30 @@ impl<P: Physics> Harness<P> {
                 panic!("step at t = {}: {e}", self.time);
             }
         }
+    }
+}
+
+/// Steps a benchmark times from one copy of the starting state.
+const BENCH_BATCH: u64 = 1000;
+
+impl<P: Physics> Harness<P> {
+    /// The wall time of `iters` steps of `h` (a benchmark's measurement):
+    /// every `BENCH_BATCH` steps start again from a copy of this state, so
+    /// however many steps a benchmark asks for, they all step the state
+    /// it was set up in (the copying is not timed).
+    pub fn time_steps(&self, iters: u64, h: f64) -> Duration {
+        let mut total = Duration::ZERO;
+        let mut left = iters;
+        while left > 0 {
+            let mut running = self.clone();
+            let n = left.min(BENCH_BATCH);
+            let start = Instant::now();
+            running.run(n as usize, h);
+            total += start.elapsed();
+            std::hint::black_box(&running.values);
+            left -= n;
+        }
+        total
     }
 }
 
