@@ -121,7 +121,7 @@ pub struct Inputs {
 }
 
 /// Pose and velocity of the body, for force laws that depend on them.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Kinematics {
     /// Centre of mass, world, m.
     pub position: Vec3,
@@ -195,9 +195,13 @@ pub struct Chassis {
     /// Roll and pitch (Z-Y-X) of the current state, rad.
     roll_pitch: (f64, f64),
     wheels: [WheelOutput; WHEELS],
-    /// Ground contact at the current state and the steer it was taken with.
+    /// Ground contact at the current state and the steer it was taken with
+    /// (the first RK4 stage of the next step while the steer holds).
     #[serde(skip)]
     contact: Option<(Contact, [f64; WHEELS])>,
+    /// sin and cos of the steer angles of the last step, and those angles.
+    #[serde(skip)]
+    steer_trig: Option<([(f64, f64); WHEELS], [f64; WHEELS])>,
 }
 
 /// Parameters a chassis cannot be built from, or a step it cannot take.
@@ -283,6 +287,7 @@ impl Chassis {
             roll_pitch: (0.0, 0.0),
             wheels: [WheelOutput::default(); WHEELS],
             contact: None,
+            steer_trig: None,
         })
     }
 
@@ -331,7 +336,9 @@ impl Chassis {
                 .unwrap_or_else(Vector4::zeros);
             self.y.fixed_rows_mut::<4>(SPIN).copy_from(&q);
         }
-        self.refresh_outputs(&Inputs::default());
+        self.steer_trig = None;
+        let steer = self.steer_trig(&Inputs::default());
+        self.refresh_outputs(&steer, [0.0; WHEELS]);
     }
 
     fn static_deflection(&self, i: usize, z: f64, pitch: f64, roll: f64) -> f64 {
@@ -466,31 +473,50 @@ impl Chassis {
             });
         }
         let dt = h / n as f64;
-        let steer = steer_trig(inputs);
+        let steer = self.steer_trig(inputs);
         // The ground contact at the end of the last step is this step's first
         // RK4 stage when the steer is unchanged (the held inputs do not enter it).
         let mut reuse = self.contact.take().filter(|(_, s)| *s == inputs.steer);
+        let mut stage = Contact::default();
         for _ in 0..n {
             let next = rk4_step(&self.y, dt, |y| {
-                let contact = match reuse.take() {
+                let contact = match &reuse {
                     Some((contact, _)) => contact,
-                    None => self.ground_contact(y, &steer),
+                    None => {
+                        self.ground_contact::<false>(y, &steer, &mut stage, &mut []);
+                        &stage
+                    }
                 };
-                self.assemble(y, &contact, inputs, &extra)
+                let dy = self.assemble(y, contact, inputs, &extra);
+                reuse = None;
+                dy
             });
             self.y = next;
             self.normalize();
         }
-        if self.y.iter().any(|v| !v.is_finite()) {
+        if !self.y.as_slice().iter().all(|v| v.is_finite()) {
             return Err(ChassisError::Diverged);
         }
-        self.refresh_outputs(inputs);
+        self.refresh_outputs(&steer, inputs.steer);
         let (roll, pitch, wrapped) = self.kinematics().rotation.euler_angles();
         self.roll_pitch = (roll, pitch);
         // unwrap: add the change of yaw, taken in (-pi, pi]
         let pi = std::f64::consts::PI;
         self.yaw += (wrapped - self.yaw + pi).rem_euclid(2.0 * pi) - pi;
         Ok(())
+    }
+
+    /// sin and cos of each wheel's steer angle, worked out again only when
+    /// the angles change.
+    fn steer_trig(&mut self, inputs: &Inputs) -> [(f64, f64); WHEELS] {
+        match self.steer_trig {
+            Some((trig, angles)) if angles == inputs.steer => trig,
+            _ => {
+                let trig = inputs.steer.map(f64::sin_cos);
+                self.steer_trig = Some((trig, inputs.steer));
+                trig
+            }
+        }
     }
 
     fn normalize(&mut self) {
@@ -500,29 +526,34 @@ impl Chassis {
 
     /// Evaluate the ground contact at the current state: wheel outputs, and
     /// the first stage of the next step.
-    fn refresh_outputs(&mut self, inputs: &Inputs) {
-        let contact = self.ground_contact(&self.y, &steer_trig(inputs));
-        self.wheels = contact.wheels;
-        self.contact = Some((contact, inputs.steer));
+    fn refresh_outputs(&mut self, steer: &[(f64, f64); WHEELS], angles: [f64; WHEELS]) {
+        let mut contact = Contact::default();
+        let mut wheels = [WheelOutput::default(); WHEELS];
+        self.ground_contact::<true>(&self.y, steer, &mut contact, &mut wheels);
+        self.wheels = wheels;
+        self.contact = Some((contact, angles));
     }
 
     /// Gravity and tire forces, and the slip-state rates: everything that
-    /// depends on the state and the steer angles only.
-    fn ground_contact(&self, y: &State, steer: &[(f64, f64); WHEELS]) -> Contact {
+    /// depends on the state and the steer angles only, into `c`. With
+    /// `OUTPUTS` also what each wheel reports, into `wheels` (once per
+    /// step, not at every stage).
+    fn ground_contact<const OUTPUTS: bool>(
+        &self,
+        y: &State,
+        steer: &[(f64, f64); WHEELS],
+        c: &mut Contact,
+        wheels: &mut [WheelOutput],
+    ) {
         let p = &self.params;
         let kin = kinematics(y, p.com);
         let rot = kin.rotation.to_rotation_matrix();
         let omega_wheels = p.spin.g * y.fixed_rows::<4>(SPIN);
-        let mut c = Contact {
+        *c = Contact {
             kin,
             rot,
             force: Vec3::new(0.0, 0.0, -p.mass * GRAVITY),
-            moment: Vec3::zeros(),
-            rim_torque: Vector4::zeros(),
-            axle: [Vec3::zeros(); WHEELS],
-            slip_rate: Vector4::zeros(),
-            lateral_rate: Vector4::zeros(),
-            wheels: [WheelOutput::default(); WHEELS],
+            ..Contact::default()
         };
         for i in 0..WHEELS {
             let wheel = &p.wheels[i];
@@ -539,13 +570,15 @@ impl Chassis {
             if !p.ground_contact {
                 c.slip_rate[i] = -y[SLIP + i] / 0.1;
                 c.lateral_rate[i] = -y[LAT + i] / 0.1;
-                c.wheels[i] = WheelOutput {
-                    omega: omega_wheels[i],
-                    r_dyn: wheel.tire.radius,
-                    hub_height,
-                    hub,
-                    ..WheelOutput::default()
-                };
+                if OUTPUTS {
+                    wheels[i] = WheelOutput {
+                        omega: omega_wheels[i],
+                        r_dyn: wheel.tire.radius,
+                        hub_height,
+                        hub,
+                        ..WheelOutput::default()
+                    };
+                }
                 continue;
             }
             let hub_vel = kin.velocity + kin.angular_velocity.cross(&r);
@@ -567,7 +600,7 @@ impl Chassis {
                 slip_state: y[SLIP + i],
                 lateral_state: y[LAT + i],
             };
-            let tf: TireForces = self.tires[i].forces(&ck);
+            let tf: TireForces = self.tires[i].stage_forces(&ck);
             let traction = ex * tf.traction;
             let rolling = ex * tf.rolling;
             let rest = ey * tf.lateral + Vec3::z() * tf.normal;
@@ -593,19 +626,20 @@ impl Chassis {
             c.axle[i] = rot * Vec3::new(-sin_s, cos_s, 0.0);
             c.slip_rate[i] = tf.slip_state_rate;
             c.lateral_rate[i] = tf.lateral_state_rate;
-            c.wheels[i] = WheelOutput {
-                omega: omega_wheels[i],
-                deflection: deflection.max(0.0),
-                r_dyn: tf.r_dyn,
-                hub_height,
-                hub,
-                fx: tf.traction + tf.rolling,
-                fy: tf.lateral,
-                fz: tf.normal,
-                slip: tf.slip,
-            };
+            if OUTPUTS {
+                wheels[i] = WheelOutput {
+                    omega: omega_wheels[i],
+                    deflection: deflection.max(0.0),
+                    r_dyn: tf.r_dyn,
+                    hub_height,
+                    hub,
+                    fx: tf.traction + tf.rolling,
+                    fy: tf.lateral,
+                    fz: tf.normal,
+                    slip: self.tires[i].kinematic_slip(&ck),
+                };
+            }
         }
-        c
     }
 
     /// The state derivative from the ground contact and the held inputs.
@@ -666,7 +700,7 @@ impl Chassis {
 }
 
 /// Gravity and ground forces on a body at one state (see `Chassis::ground_contact`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Contact {
     /// The state's pose and velocities, and its rotation matrix.
     kin: Kinematics,
@@ -681,17 +715,11 @@ struct Contact {
     axle: [Vec3; WHEELS],
     slip_rate: Vector4<f64>,
     lateral_rate: Vector4<f64>,
-    wheels: [WheelOutput; WHEELS],
 }
 
 /// `x > 0`, false for NaN.
 fn is_positive(x: f64) -> bool {
     x > 0.0
-}
-
-/// sin and cos of each wheel's steer angle, once per step.
-fn steer_trig(inputs: &Inputs) -> [(f64, f64); WHEELS] {
-    inputs.steer.map(f64::sin_cos)
 }
 
 fn kinematics(y: &State, com: Vec3) -> Kinematics {

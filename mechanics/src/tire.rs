@@ -240,23 +240,43 @@ impl TireModel {
 
     /// Contact forces and slip-state rates.
     pub fn forces(&self, c: &ContactKinematics) -> TireForces {
+        TireForces {
+            slip: self.kinematic_slip(c),
+            ..self.stage_forces(c)
+        }
+    }
+
+    /// The kinematic slip `1 - v / (omega r_dyn)` (an output only: the force
+    /// law uses the slip state).
+    pub fn kinematic_slip(&self, c: &ContactKinematics) -> f64 {
+        let rim_speed = c.omega * self.rolling_radius(c.deflection);
+        let speed = c.vx.abs();
+        let slip_reference = rim_speed.abs().max(speed);
+        if slip_reference > 1e-3 {
+            ((rim_speed - c.vx) / slip_reference).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        }
+    }
+
+    fn rolling_radius(&self, deflection: f64) -> f64 {
+        self.tire.radius - deflection.max(0.0) * (1.0 / 3.0)
+    }
+
+    /// What an integrator stage needs: [`TireModel::forces`] without the
+    /// kinematic slip (left 0).
+    #[inline]
+    pub fn stage_forces(&self, c: &ContactKinematics) -> TireForces {
         let t = &self.tire;
-        let r_dyn = t.radius - c.deflection.max(0.0) * (1.0 / 3.0);
+        let r_dyn = self.rolling_radius(c.deflection);
         let rim_speed = c.omega * r_dyn;
         let speed = c.vx.abs();
         let slip_state_rate = (rim_speed - c.vx - speed * c.slip_state) * self.inv_relaxation_long;
         let lateral_state_rate = (-c.vy - speed * c.lateral_state) * self.inv_relaxation_lat;
-        let slip_reference = rim_speed.abs().max(speed);
-        let slip = if slip_reference > 1e-3 {
-            ((rim_speed - c.vx) / slip_reference).clamp(-1.0, 1.0)
-        } else {
-            0.0
-        };
         let normal = t.normal_force(c.deflection, c.deflection_rate);
         if normal <= 0.0 {
             return TireForces {
                 r_dyn: t.radius,
-                slip,
                 slip_state_rate,
                 lateral_state_rate,
                 ..TireForces::default()
@@ -301,7 +321,7 @@ impl TireModel {
             lateral,
             normal,
             r_dyn,
-            slip,
+            slip: 0.0,
             slip_state_rate,
             lateral_state_rate,
         }
