@@ -19,7 +19,7 @@ use crate::ground::Ground;
 use crate::integrator::{rk4_step, substeps};
 use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
 use crate::tire::{ContactKinematics, Tire, TireForces, TireModel};
-use nalgebra::{Quaternion, Rotation3};
+use nalgebra::Quaternion;
 use serde::{Deserialize, Serialize};
 
 pub const WHEELS: usize = 4;
@@ -132,12 +132,19 @@ pub struct Kinematics {
     pub angular_velocity: Vec3,
     /// Centre of mass relative to the reference point, body frame.
     com: Vec3,
+    /// `rotation` as a matrix (rotates a vector in 15 flops instead of 30).
+    matrix: Mat3,
 }
 
 impl Kinematics {
+    /// Body to world rotation matrix.
+    pub fn matrix(&self) -> &Mat3 {
+        &self.matrix
+    }
+
     /// World position of a body point given relative to the reference point.
     pub fn point(&self, r: &Vec3) -> Vec3 {
-        self.position + self.rotation * (r - self.com)
+        self.position + self.matrix * (r - self.com)
     }
 
     /// World velocity of a body point given relative to the reference point.
@@ -145,12 +152,12 @@ impl Kinematics {
         self.velocity
             + self
                 .angular_velocity
-                .cross(&(self.rotation * (r - self.com)))
+                .cross(&(self.matrix * (r - self.com)))
     }
 
     /// Speed along the body's heading (x axis projected on the ground), m/s.
     pub fn forward_speed(&self) -> f64 {
-        let x = self.rotation * Vec3::x();
+        let x = self.matrix.column(0);
         let heading = Vec3::new(x.x, x.y, 0.0);
         let n = heading.norm();
         if n > 1e-9 {
@@ -188,6 +195,11 @@ pub struct Chassis {
     y: State,
     inertia_inv: Mat3,
     spin_mass_inv: Matrix4<f64>,
+    /// `spin_mass_inv * G^T`: spin accelerations per rim torque.
+    spin_gain: Matrix4<f64>,
+    /// Hubs and hinge points from the centre of mass (body frame), m.
+    wheel_arms: [Vec3; WHEELS],
+    port_arms: [Vec3; 2],
     /// Each wheel's tire on this ground, constants worked out.
     tires: [TireModel; WHEELS],
     /// Yaw without jumps of 2 pi, rad.
@@ -256,6 +268,7 @@ impl Chassis {
                 }))
                 * params.spin.g;
         let spin_mass_inv = m.try_inverse().ok_or(ChassisError::SpinMass)?;
+        let spin_gain = spin_mass_inv * params.spin.g.transpose();
         for (i, w) in params.wheels.iter().enumerate() {
             let t = &w.tire;
             let positive = [
@@ -277,12 +290,16 @@ impl Chassis {
         let mut y = State::zeros();
         y[QUAT] = 1.0;
         let tires = std::array::from_fn(|i| TireModel::new(&params.wheels[i].tire, &params.ground));
+        let (wheel_arms, port_arms) = arms(&params);
         Ok(Chassis {
             tires,
             params,
             y,
             inertia_inv,
             spin_mass_inv,
+            spin_gain,
+            wheel_arms,
+            port_arms,
             yaw: 0.0,
             roll_pitch: (0.0, 0.0),
             wheels: [WheelOutput::default(); WHEELS],
@@ -417,7 +434,7 @@ impl Chassis {
     ) -> Result<(), ChassisError> {
         let inertia_inv = inertia.try_inverse().ok_or(ChassisError::SingularInertia)?;
         let kin = self.kinematics();
-        let shift = kin.rotation * (com - self.params.com);
+        let shift = kin.matrix * (com - self.params.com);
         let new_pos = kin.position + shift;
         let new_vel = kin.velocity + kin.angular_velocity.cross(&shift);
         self.y.fixed_rows_mut::<3>(POS).copy_from(&new_pos);
@@ -425,6 +442,7 @@ impl Chassis {
         self.params.mass = mass;
         self.params.inertia = inertia;
         self.params.com = com;
+        (self.wheel_arms, self.port_arms) = arms(&self.params);
         self.inertia_inv = inertia_inv;
         self.contact = None; // taken with the old mass and centre of mass
         Ok(())
@@ -478,6 +496,8 @@ impl Chassis {
         // RK4 stage when the steer is unchanged (the held inputs do not enter it).
         let mut reuse = self.contact.take().filter(|(_, s)| *s == inputs.steer);
         let mut stage = Contact::default();
+        // the held drive torques' share of the spin accelerations
+        let drive = self.spin_mass_inv * inputs.spin_torque;
         for _ in 0..n {
             let next = rk4_step(&self.y, dt, |y| {
                 let contact = match &reuse {
@@ -487,7 +507,7 @@ impl Chassis {
                         &stage
                     }
                 };
-                let dy = self.assemble(y, contact, inputs, &extra);
+                let dy = self.assemble(y, contact, inputs, &drive, &extra);
                 reuse = None;
                 dy
             });
@@ -547,67 +567,70 @@ impl Chassis {
     ) {
         let p = &self.params;
         let kin = kinematics(y, p.com);
-        let rot = kin.rotation.to_rotation_matrix();
+        let rot = &kin.matrix;
         let omega_wheels = p.spin.g * y.fixed_rows::<4>(SPIN);
-        *c = Contact {
-            kin,
-            rot,
-            force: Vec3::new(0.0, 0.0, -p.mass * GRAVITY),
-            ..Contact::default()
-        };
+        let (mut fx, mut fy, mut fz) = (0.0, 0.0, -p.mass * GRAVITY);
+        let mut moment = Vec3::zeros();
         for i in 0..WHEELS {
             let wheel = &p.wheels[i];
-            if !wheel.present {
-                // no wheel: its states stay at rest (nothing drives them)
+            if !wheel.present || !p.ground_contact {
+                // no wheel, or no ground under it: its states stay at rest
+                // (nothing drives them)
                 c.slip_rate[i] = -y[SLIP + i] / 0.1;
                 c.lateral_rate[i] = -y[LAT + i] / 0.1;
-                continue;
-            }
-            let r = rot * (wheel.position - p.com);
-            let hub = kin.position + r;
-            let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
-            let hub_height = hub.z - ground_z;
-            if !p.ground_contact {
-                c.slip_rate[i] = -y[SLIP + i] / 0.1;
-                c.lateral_rate[i] = -y[LAT + i] / 0.1;
-                if OUTPUTS {
+                c.rim_torque[i] = 0.0;
+                c.axle[i] = Vec3::zeros();
+                if OUTPUTS && wheel.present {
+                    let hub = kin.position + rot * self.wheel_arms[i];
                     wheels[i] = WheelOutput {
                         omega: omega_wheels[i],
                         r_dyn: wheel.tire.radius,
-                        hub_height,
+                        hub_height: hub.z - p.ground.height(hub.x, hub.y).0,
                         hub,
                         ..WheelOutput::default()
                     };
                 }
                 continue;
             }
+            // r: centre of mass to hub (world)
+            let r = rot * self.wheel_arms[i];
+            let hub = kin.position + r;
+            let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
+            let hub_height = hub.z - ground_z;
             let hub_vel = kin.velocity + kin.angular_velocity.cross(&r);
             let deflection = wheel.tire.radius - hub_height;
             let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
+            // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)), world
             let (sin_s, cos_s) = steer[i];
-            let heading = rot * Vec3::new(cos_s, sin_s, 0.0);
-            let ex = Vec3::new(heading.x, heading.y, 0.0);
-            let ex = ex * (1.0 / ex.norm());
-            let ey = Vec3::new(-ex.y, ex.x, 0.0);
-            let arm = Vec3::new(hub.x, hub.y, ground_z) - kin.position;
+            let (col_x, col_y) = (rot.column(0), rot.column(1));
+            let heading = col_x * cos_s + col_y * sin_s;
+            // its direction on the ground ex, and ey = z x ex
+            let scale = 1.0 / heading.xy().norm();
+            let (ex_x, ex_y) = (heading.x * scale, heading.y * scale);
             // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
             let ck = ContactKinematics {
                 deflection,
                 deflection_rate,
-                vx: hub_vel.dot(&ex),
-                vy: hub_vel.dot(&ey),
+                vx: hub_vel.x * ex_x + hub_vel.y * ex_y,
+                vy: hub_vel.y * ex_x - hub_vel.x * ex_y,
                 omega: omega_wheels[i],
                 slip_state: y[SLIP + i],
                 lateral_state: y[LAT + i],
             };
             let tf: TireForces = self.tires[i].stage_forces(&ck);
-            let traction = ex * tf.traction;
-            let rolling = ex * tf.rolling;
-            let rest = ey * tf.lateral + Vec3::z() * tf.normal;
-            c.force += traction + rolling + rest;
+            // The horizontal forces: traction and rolling resistance along
+            // ex, the side force along ey.
+            let along = tf.traction + tf.rolling;
+            let (hx, hy) = (
+                ex_x * along - ex_y * tf.lateral,
+                ex_y * along + ex_x * tf.lateral,
+            );
+            fx += hx;
+            fy += hy;
+            fz += tf.normal;
             // Where each ground force reaches the body (the bearing carries
             // the moments, except the one about the axle, which spins the
-            // wheel: see `assemble`):
+            // wheel: see `assemble`), all on the vertical through the hub:
             // - side and normal forces at the contact, hub_height below the hub;
             // - traction on the line r_dyn below the hub, the lever it has on
             //   the wheel (rim_torque): the slip is measured against r_dyn, so
@@ -618,12 +641,21 @@ impl Chassis {
             //   Fx (r_dyn - hub_height) / Fz (the same moment);
             // - rolling resistance, the normal force's offset inside the tire
             //   of a free-rolling wheel, as a force at the hub.
-            let traction_arm = arm
-                + (hub - Vec3::new(hub.x, hub.y, ground_z))
-                    * (1.0 - tf.r_dyn / hub_height.max(1e-6));
-            c.moment += arm.cross(&rest) + traction_arm.cross(&traction) + r.cross(&rolling);
+            // A horizontal force (f_x, f_y) at height z over the centre of mass
+            // has the moment (-z f_y, z f_x, r_x f_y - r_y f_x), a vertical one
+            // f_z (r_y f_z, -r_x f_z, 0).
+            let contact_z = r.z - hub_height;
+            let traction_z = contact_z + hub_height * (1.0 - tf.r_dyn / hub_height.max(1e-6));
+            let (lx, ly) = (-ex_y * tf.lateral, ex_x * tf.lateral);
+            let (tx, ty) = (ex_x * tf.traction, ex_y * tf.traction);
+            let (rx, ry) = (ex_x * tf.rolling, ex_y * tf.rolling);
+            moment += Vec3::new(
+                r.y * tf.normal - contact_z * ly - traction_z * ty - r.z * ry,
+                contact_z * lx + traction_z * tx + r.z * rx - r.x * tf.normal,
+                r.x * hy - r.y * hx,
+            );
             c.rim_torque[i] = -tf.traction * tf.r_dyn;
-            c.axle[i] = rot * Vec3::new(-sin_s, cos_s, 0.0);
+            c.axle[i] = col_y * cos_s - col_x * sin_s;
             c.slip_rate[i] = tf.slip_state_rate;
             c.lateral_rate[i] = tf.lateral_state_rate;
             if OUTPUTS {
@@ -633,31 +665,36 @@ impl Chassis {
                     r_dyn: tf.r_dyn,
                     hub_height,
                     hub,
-                    fx: tf.traction + tf.rolling,
+                    fx: along,
                     fy: tf.lateral,
                     fz: tf.normal,
                     slip: self.tires[i].kinematic_slip(&ck),
                 };
             }
         }
+        c.kin = kin;
+        c.force = Vec3::new(fx, fy, fz);
+        c.moment = moment;
     }
 
-    /// The state derivative from the ground contact and the held inputs.
+    /// The state derivative from the ground contact and the held inputs;
+    /// `drive` is the spin accelerations of the held spin torques.
     fn assemble(
         &self,
         y: &State,
         c: &Contact,
         inputs: &Inputs,
+        drive: &Vector4<f64>,
         extra: &impl Fn(&Kinematics) -> Wrench,
     ) -> State {
         let p = &self.params;
-        let (kin, rot) = (&c.kin, &c.rot);
+        let kin = &c.kin;
+        let rot = &kin.matrix;
         let mut force = c.force;
         let mut moment = c.moment; // world, about the centre of mass
-        for (j, wrench) in inputs.ports.iter().enumerate() {
-            let r = rot * (p.ports[j] - p.com);
+        for (wrench, arm) in inputs.ports.iter().zip(&self.port_arms) {
             force += wrench.force;
-            moment += r.cross(&wrench.force) + wrench.moment;
+            moment += (rot * arm).cross(&wrench.force) + wrench.moment;
         }
         let e = extra(kin);
         force += e.force;
@@ -669,26 +706,26 @@ impl Chassis {
         // two, what is left on the body is -I_w w' about the axle
         // (tau = I_w w' + r Fx). Counting both tau and the contact moment
         // would transfer the drive torque's pitch moment twice.
-        let q_dot = self.spin_mass_inv * (inputs.spin_torque + p.spin.g.transpose() * c.rim_torque);
-        let omega_dot = p.spin.g * q_dot;
+        let q_dot = drive + self.spin_gain * c.rim_torque;
         if p.ground_contact {
+            let omega_dot = p.spin.g * q_dot;
             for i in 0..WHEELS {
                 moment -= c.axle[i] * (p.wheels[i].tire.spin_inertia * omega_dot[i]);
             }
         }
 
-        let w = y.fixed_rows::<3>(OMEGA).into_owned();
-        let torque_body = rot.transpose() * moment;
+        let w = Vec3::new(y[OMEGA], y[OMEGA + 1], y[OMEGA + 2]);
+        let torque_body = rot.tr_mul(&moment);
         let w_dot = self.inertia_inv * (torque_body - w.cross(&(p.inertia * w)));
-        let q = Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
-        let q_rate = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
+        // dq/dt = q (0, w) / 2
+        let (qw, qx, qy, qz) = (y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
 
         let mut dy = State::zeros();
         dy.fixed_rows_mut::<3>(POS).copy_from(&kin.velocity);
-        dy[QUAT] = q_rate.w;
-        dy[QUAT + 1] = q_rate.i;
-        dy[QUAT + 2] = q_rate.j;
-        dy[QUAT + 3] = q_rate.k;
+        dy[QUAT] = 0.5 * (-qx * w.x - qy * w.y - qz * w.z);
+        dy[QUAT + 1] = 0.5 * (qw * w.x + qy * w.z - qz * w.y);
+        dy[QUAT + 2] = 0.5 * (qw * w.y + qz * w.x - qx * w.z);
+        dy[QUAT + 3] = 0.5 * (qw * w.z + qx * w.y - qy * w.x);
         dy.fixed_rows_mut::<3>(VEL)
             .copy_from(&(force * (1.0 / p.mass)));
         dy.fixed_rows_mut::<3>(OMEGA).copy_from(&w_dot);
@@ -702,9 +739,8 @@ impl Chassis {
 /// Gravity and ground forces on a body at one state (see `Chassis::ground_contact`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Contact {
-    /// The state's pose and velocities, and its rotation matrix.
+    /// The state's pose and velocities.
     kin: Kinematics,
-    rot: Rotation3<f64>,
     /// Gravity plus tire forces, world, N.
     force: Vec3,
     /// Their moment about the centre of mass, world, N m.
@@ -726,12 +762,22 @@ fn kinematics(y: &State, com: Vec3) -> Kinematics {
     // RK4's intermediate stages leave the quaternion slightly off unit length
     let raw = Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
     let q = Quat::new_unchecked(raw * (1.0 / raw.norm()));
+    let matrix = *q.to_rotation_matrix().matrix();
     let w_body = Vec3::new(y[OMEGA], y[OMEGA + 1], y[OMEGA + 2]);
     Kinematics {
         position: Vec3::new(y[POS], y[POS + 1], y[POS + 2]),
         rotation: q,
         velocity: Vec3::new(y[VEL], y[VEL + 1], y[VEL + 2]),
-        angular_velocity: q * w_body,
+        angular_velocity: matrix * w_body,
         com,
+        matrix,
     }
+}
+
+/// Hubs and hinge points from the centre of mass, body frame.
+fn arms(p: &ChassisParams) -> ([Vec3; WHEELS], [Vec3; 2]) {
+    (
+        p.wheels.each_ref().map(|w| w.position - p.com),
+        p.ports.map(|r| r - p.com),
+    )
 }
