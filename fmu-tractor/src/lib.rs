@@ -73,6 +73,10 @@ pub struct Tractor {
     /// Commanded drive force, N.
     drive_force: f64,
     drive_power: f64,
+    /// The last `steer` input and its front wheel angles (two arc
+    /// tangents and a tangent saved on each step the steer holds).
+    #[serde(skip)]
+    steering: Option<(f64, [f64; 2])>,
 }
 
 impl Physics for Tractor {
@@ -310,6 +314,7 @@ impl Physics for Tractor {
             torque: 0.0,
             drive_force: 0.0,
             drive_power: 0.0,
+            steering: None,
         })
     }
 
@@ -322,7 +327,15 @@ impl Physics for Tractor {
         step: f64,
         _log: &mut Log,
     ) -> Result<(), ModelError> {
-        let [left, right] = ackermann(values[v.steer], self.wheelbase, self.track_front);
+        let steer = values[v.steer];
+        let [left, right] = match self.steering {
+            Some((last, angles)) if last == steer => angles,
+            _ => {
+                let angles = ackermann(steer, self.wheelbase, self.track_front);
+                self.steering = Some((steer, angles));
+                angles
+            }
+        };
         inputs.steer = [left, right, 0.0, 0.0];
 
         // Governor. The engine governor is a PI on the rim speed of the rear

@@ -18,7 +18,7 @@ use crate::GRAVITY;
 use crate::ground::Ground;
 use crate::integrator::{rk4_step, substeps};
 use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
-use crate::tire::{ContactKinematics, Tire, TireForces, TireModel};
+use crate::tire::{ContactKinematics, ExpMemo, Tire, TireForces, TireModel};
 use nalgebra::Quaternion;
 use serde::{Deserialize, Serialize};
 
@@ -149,10 +149,7 @@ impl Kinematics {
 
     /// World velocity of a body point given relative to the reference point.
     pub fn point_velocity(&self, r: &Vec3) -> Vec3 {
-        self.velocity
-            + self
-                .angular_velocity
-                .cross(&(self.matrix * (r - self.com)))
+        self.velocity + self.angular_velocity.cross(&(self.matrix * (r - self.com)))
     }
 
     /// Speed along the body's heading (x axis projected on the ground), m/s.
@@ -214,6 +211,9 @@ pub struct Chassis {
     /// sin and cos of the steer angles of the last step, and those angles.
     #[serde(skip)]
     steer_trig: Option<([(f64, f64); WHEELS], [f64; WHEELS])>,
+    /// The tire laws' exponentials of `contact`.
+    #[serde(skip)]
+    tire_memo: [ExpMemo; WHEELS],
 }
 
 /// Parameters a chassis cannot be built from, or a step it cannot take.
@@ -305,6 +305,7 @@ impl Chassis {
             wheels: [WheelOutput::default(); WHEELS],
             contact: None,
             steer_trig: None,
+            tire_memo: [ExpMemo::default(); WHEELS],
         })
     }
 
@@ -498,15 +499,27 @@ impl Chassis {
         let mut stage = Contact::default();
         // the held drive torques' share of the spin accelerations
         let drive = self.spin_mass_inv * inputs.spin_torque;
+        // the tire exponentials of each step's first stage, which the
+        // others expand about
+        let mut memo = self.tire_memo;
         for _ in 0..n {
+            let mut first = true;
             let next = rk4_step(&self.y, dt, |y| {
                 let contact = match &reuse {
                     Some((contact, _)) => contact,
                     None => {
-                        self.ground_contact::<false>(y, &steer, &mut stage, &mut []);
+                        self.ground_contact::<false>(
+                            y,
+                            &steer,
+                            &mut stage,
+                            &mut [],
+                            &mut memo,
+                            first,
+                        );
                         &stage
                     }
                 };
+                first = false;
                 let dy = self.assemble(y, contact, inputs, &drive, &extra);
                 reuse = None;
                 dy
@@ -549,21 +562,26 @@ impl Chassis {
     fn refresh_outputs(&mut self, steer: &[(f64, f64); WHEELS], angles: [f64; WHEELS]) {
         let mut contact = Contact::default();
         let mut wheels = [WheelOutput::default(); WHEELS];
-        self.ground_contact::<true>(&self.y, steer, &mut contact, &mut wheels);
+        let mut memo = [ExpMemo::default(); WHEELS];
+        self.ground_contact::<true>(&self.y, steer, &mut contact, &mut wheels, &mut memo, true);
         self.wheels = wheels;
         self.contact = Some((contact, angles));
+        self.tire_memo = memo;
     }
 
     /// Gravity and tire forces, and the slip-state rates: everything that
     /// depends on the state and the steer angles only, into `c`. With
     /// `OUTPUTS` also what each wheel reports, into `wheels` (once per
-    /// step, not at every stage).
+    /// step, not at every stage). `exact`: the tire laws' exponentials are
+    /// evaluated and kept in `memo`, else expanded about it.
     fn ground_contact<const OUTPUTS: bool>(
         &self,
         y: &State,
         steer: &[(f64, f64); WHEELS],
         c: &mut Contact,
         wheels: &mut [WheelOutput],
+        memo: &mut [ExpMemo; WHEELS],
+        exact: bool,
     ) {
         let p = &self.params;
         let kin = kinematics(y, p.com);
@@ -617,7 +635,7 @@ impl Chassis {
                 slip_state: y[SLIP + i],
                 lateral_state: y[LAT + i],
             };
-            let tf: TireForces = self.tires[i].stage_forces(&ck);
+            let tf: TireForces = self.tires[i].stage_forces(&ck, &mut memo[i], exact);
             // The horizontal forces: traction and rolling resistance along
             // ex, the side force along ey.
             let along = tf.traction + tf.rolling;

@@ -242,7 +242,7 @@ impl TireModel {
     pub fn forces(&self, c: &ContactKinematics) -> TireForces {
         TireForces {
             slip: self.kinematic_slip(c),
-            ..self.stage_forces(c)
+            ..self.stage_forces(c, &mut ExpMemo::default(), true)
         }
     }
 
@@ -264,9 +264,16 @@ impl TireModel {
     }
 
     /// What an integrator stage needs: [`TireModel::forces`] without the
-    /// kinematic slip (left 0).
+    /// kinematic slip (left 0). `exact`: the exponentials are evaluated and
+    /// kept in `memo`; otherwise they are expanded about those in `memo`
+    /// (the step's first stage), see [`ExpNear`].
     #[inline]
-    pub fn stage_forces(&self, c: &ContactKinematics) -> TireForces {
+    pub fn stage_forces(
+        &self,
+        c: &ContactKinematics,
+        memo: &mut ExpMemo,
+        exact: bool,
+    ) -> TireForces {
         let t = &self.tire;
         let r_dyn = self.rolling_radius(c.deflection);
         let rim_speed = c.omega * r_dyn;
@@ -283,11 +290,12 @@ impl TireModel {
             };
         }
         let bn = self.mobility * (1.0 + self.five_over_h * c.deflection) / normal.max(1.0);
-        let mu = t.traction_limit(bn);
+        // 0.88 (1 - exp(-0.1 Bn)), as traction_limit
+        let mu = 0.88 * (1.0 - memo.limit.exp(-0.1 * bn, exact));
         // Brixius slip is relative to the rim speed: s_b = s / (1 + s).
         let s = c.slip_state;
         let s_b = s.abs() / (1.0 + s.abs());
-        let mut traction = s.signum() * mu * (1.0 - (-7.5 * s_b).exp()) * normal;
+        let mut traction = s.signum() * mu * (1.0 - memo.slip.exp(-7.5 * s_b, exact)) * normal;
         // Carcass damping of the transient, scaled to the spin inertia; zero
         // once the slip state is steady.
         traction += self.long_damping * (mu * normal).sqrt() / r_dyn * slip_state_rate;
@@ -326,6 +334,54 @@ impl TireModel {
             lateral_state_rate,
         }
     }
+}
+
+/// `exp` near a point where it is known. Within an RK4 step the arguments
+/// of the tire law's exponentials move little (the load and the slip state
+/// change by well under 1e-3 of their range in 1 ms at work), so stages 2-4
+/// take `exp(x0 + d) = exp(x0) (1 + d + d^2/2 + d^3/6 + d^4/24)` about the
+/// first stage's `x0`: for |d| <= 1e-3 the truncation d^5/120 < 1e-17 is
+/// below the rounding of `exp` itself. Farther away it calls `exp`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExpNear {
+    x: f64,
+    /// exp(x)
+    value: f64,
+}
+
+impl Default for ExpNear {
+    fn default() -> Self {
+        ExpNear { x: 0.0, value: 1.0 }
+    }
+}
+
+impl ExpNear {
+    /// Largest |d| the polynomial is used for.
+    const REACH: f64 = 1e-3;
+
+    /// exp(x): evaluated and kept with `exact`, else from the kept point.
+    #[inline]
+    pub fn exp(&mut self, x: f64, exact: bool) -> f64 {
+        let d = x - self.x;
+        if !exact && d.abs() <= Self::REACH {
+            self.value * (1.0 + d * (1.0 + d * (0.5 + d * (1.0 / 6.0 + d * (1.0 / 24.0)))))
+        } else {
+            let value = x.exp();
+            if exact {
+                *self = ExpNear { x, value };
+            }
+            value
+        }
+    }
+}
+
+/// The exponentials of one tire's law at an RK4 step's first stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ExpMemo {
+    /// exp(-0.1 Bn) of the traction limit.
+    limit: ExpNear,
+    /// exp(-7.5 s_b) of the slip curve.
+    slip: ExpNear,
 }
 
 #[cfg(test)]
@@ -406,6 +462,25 @@ mod tests {
         };
         let f = t.forces(&g, &big);
         assert!(f.lateral <= 0.8 * f.normal + 1e-9 && f.lateral > 0.79 * f.normal);
+    }
+
+    #[test]
+    fn exp_near_a_known_point_matches_exp_to_rounding() {
+        // the polynomial within REACH of the kept point, exp itself beyond;
+        // both to a few units in the last place (1e-15 relative)
+        for x0 in [-2.5, -0.7, 0.0, -6.0] {
+            let mut near = ExpNear::default();
+            assert_eq!(near.exp(x0, true), f64::exp(x0));
+            for d in [1e-3, -1e-3, 3e-4, -1e-7, 0.0, 0.01, -0.5] {
+                let x = x0 + d;
+                let got = near.exp(x, false);
+                assert!(
+                    ((got - x.exp()) / x.exp()).abs() < 1e-15,
+                    "exp({x}) = {} from {x0}: {got}",
+                    x.exp()
+                );
+            }
+        }
     }
 
     #[test]
