@@ -39,6 +39,9 @@ const SLIP: usize = 13;
 const LAT: usize = 17;
 const SPIN: usize = 21;
 
+/// sin and cos of each wheel's steer angle.
+type SteerTrig = [(f64, f64); WHEELS];
+
 /// One wheel: where its hub sits and what tire it carries.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WheelSpec {
@@ -210,7 +213,7 @@ pub struct Chassis {
     contact: Option<(Contact, [f64; WHEELS])>,
     /// sin and cos of the steer angles of the last step, and those angles.
     #[serde(skip)]
-    steer_trig: Option<([(f64, f64); WHEELS], [f64; WHEELS])>,
+    steer_trig: Option<(SteerTrig, [f64; WHEELS])>,
     /// The tire laws' exponentials of `contact`.
     #[serde(skip)]
     tire_memo: [ExpMemo; WHEELS],
@@ -541,7 +544,7 @@ impl Chassis {
 
     /// sin and cos of each wheel's steer angle, worked out again only when
     /// the angles change.
-    fn steer_trig(&mut self, inputs: &Inputs) -> [(f64, f64); WHEELS] {
+    fn steer_trig(&mut self, inputs: &Inputs) -> SteerTrig {
         match self.steer_trig {
             Some((trig, angles)) if angles == inputs.steer => trig,
             _ => {
@@ -559,7 +562,7 @@ impl Chassis {
 
     /// Evaluate the ground contact at the current state: wheel outputs, and
     /// the first stage of the next step.
-    fn refresh_outputs(&mut self, steer: &[(f64, f64); WHEELS], angles: [f64; WHEELS]) {
+    fn refresh_outputs(&mut self, steer: &SteerTrig, angles: [f64; WHEELS]) {
         let mut contact = Contact::default();
         let mut wheels = [WheelOutput::default(); WHEELS];
         let mut memo = [ExpMemo::default(); WHEELS];
@@ -577,7 +580,7 @@ impl Chassis {
     fn ground_contact<const OUTPUTS: bool>(
         &self,
         y: &State,
-        steer: &[(f64, f64); WHEELS],
+        steer: &SteerTrig,
         c: &mut Contact,
         wheels: &mut [WheelOutput],
         memo: &mut [ExpMemo; WHEELS],
