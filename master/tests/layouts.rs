@@ -6,15 +6,23 @@
 mod fmus;
 
 use fmus::{Last, run_with};
+use master::layout::Algorithm;
 use master::resolved::Resolved;
 use master::slave::Slave;
 
-const LAYOUTS: [&str; 4] = [
-    "tractor-hopper-seeder",
-    "tractor-seeder-hopper",
-    "hopper-on-tractor",
-    "seed001-distributor-drill",
-];
+/// Every layout shipped in layouts/ (by file name, without `.xml`).
+fn shipped() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(fmus::root().join("layouts"))
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            name.strip_suffix(".xml").map(String::from)
+        })
+        .collect();
+    names.sort();
+    assert!(names.len() >= 5, "{names:?}");
+    names
+}
 
 /// Largest gap a hinge may open during these runs: the hinges' stiffness is
 /// 1e7 N/m, so 10 mm is 100 kN, well above the drawbar pull of these units
@@ -40,7 +48,8 @@ fn speed_ref(name: &str, t: f64) -> f64 {
 
 #[test]
 fn every_shipped_layout_checks_and_runs_with_closed_hinges() {
-    for name in LAYOUTS {
+    for name in shipped() {
+        let name = name.as_str();
         let (resolved, slaves) = load(name, 30.0);
         assert!(
             resolved.warnings.is_empty(),
@@ -71,6 +80,49 @@ fn every_shipped_layout_checks_and_runs_with_closed_hinges() {
         assert!(
             (v - target).abs() < 0.05,
             "{name}: tractor at {v} m/s, asked {target}"
+        );
+    }
+}
+
+#[test]
+fn gauss_seidel_runs_every_shipped_layout_as_jacobi_does() {
+    // Gauss-Seidel predicts the side of a hinge that has not stepped yet
+    // (coupling/algorithm.rs); without it these layouts diverged within
+    // 2-7 s. Over 10 s both algorithms agree to first order in h: the
+    // tractor's position within 2 cm. (Gauss-Seidel's two hinge forces
+    // come from different times, an O(h) error: on the default layout
+    // 11.7, 5.7 and 2.9 mm at 1, 0.5 and 0.25 ms, while Jacobi moves by
+    // 0.1 mm; the other layouts differ by less.)
+    for name in shipped() {
+        let name = name.as_str();
+        let mut ends = Vec::new();
+        for algorithm in [Algorithm::Jacobi, Algorithm::GaussSeidel] {
+            let mut layout = fmus::load_layout(&format!("layouts/{name}.xml"));
+            layout.run.stop = 10.0;
+            layout.run.algorithm = algorithm;
+            let (resolved, slaves) = fmus::instantiate(&layout).unwrap_or_else(|e| panic!("{e}"));
+            let x = format!("{}.x", resolved.elements[0].name);
+            let (last, summary) = run_with::<Last>(resolved, slaves, name);
+            assert_eq!(summary.steps, 10_000, "{name} {algorithm:?}");
+            for h in &summary.hinges {
+                assert!(
+                    h.max_gap < MAX_GAP,
+                    "{name} {algorithm:?}: hinge {} opened {} m",
+                    h.name,
+                    h.max_gap
+                );
+            }
+            ends.push(last.get(&x));
+        }
+        eprintln!(
+            "{name}: tractor x jacobi {} gauss-seidel {} ({:+.2e} m)",
+            ends[0],
+            ends[1],
+            ends[1] - ends[0]
+        );
+        assert!(
+            (ends[0] - ends[1]).abs() < 0.02,
+            "{name}: tractor x {ends:?}"
         );
     }
 }

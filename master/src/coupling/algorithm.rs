@@ -15,8 +15,10 @@
 //!   `worker.rs`).
 //! - **Gauss-Seidel**: elements step one after the other in layout order;
 //!   each one's inputs are computed from the latest outputs, so later
-//!   elements see the earlier ones at `t + h`. A hinge's two sides are then
-//!   computed at different times and are not exactly opposite.
+//!   elements see the earlier ones at `t + h`, and their own side of such a
+//!   hinge is predicted to `t + h` at its velocity so the gap is taken at
+//!   one time. A hinge's two sides still get forces from different steps
+//!   and are not exactly opposite: momentum drifts by O(h).
 
 use std::time::{Duration, Instant};
 
@@ -223,11 +225,27 @@ impl System {
     /// Compute hinge `k`'s wrench from the current outputs; tracks its
     /// largest gap (at time `t`).
     fn compute_hinge(&mut self, k: usize, t: f64) -> HingeWrench {
+        self.compute_hinge_predicted(k, t, None)
+    }
+
+    /// As [`Self::compute_hinge`], with one side (`Some((is_from, dt))`)
+    /// first predicted `dt` ahead: Gauss-Seidel's element about to step,
+    /// whose partner has already stepped, so both sides meet at `t + h`.
+    fn compute_hinge_predicted(
+        &mut self,
+        k: usize,
+        t: f64,
+        predict: Option<(bool, f64)>,
+    ) -> HingeWrench {
         let h = &self.hinges[k];
         let rot = h.law.kind == HingeKind::Rigid;
-        let w = h
-            .law
-            .wrench(&self.port_state(h.from, rot), &self.port_state(h.to, rot));
+        let (mut from, mut to) = (self.port_state(h.from, rot), self.port_state(h.to, rot));
+        match predict {
+            Some((true, dt)) => from = from.predicted(dt),
+            Some((false, dt)) => to = to.predicted(dt),
+            None => {}
+        }
+        let w = h.law.wrench(&from, &to);
         let h = &mut self.hinges[k];
         h.last = w;
         if w.gap > h.max_gap || w.gap.is_nan() {
@@ -376,12 +394,25 @@ impl System {
     }
 
     /// One Gauss-Seidel macro step from `t`, elements in layout order.
+    ///
+    /// A hinge to an element that has already stepped sees that side at
+    /// `t + h`; this element's side is then predicted to `t + h` at its
+    /// velocity, so the two meet at one time. Without the prediction the
+    /// gap would hold the partner's whole motion over the step (2.8 mm at
+    /// 2.8 m/s and 1 ms: 28 kN through a 1e7 N/m hitch) and the coupling
+    /// would ring up and diverge.
     pub fn step_gauss_seidel(&mut self, t: f64, h: f64) -> Result<Duration, StepError> {
         let mut phase = Duration::ZERO;
         for i in 0..self.elements.len() {
             for j in 0..self.hinges_of[i].len() {
                 let (k, is_from) = self.hinges_of[i][j];
-                self.compute_hinge(k, t);
+                let partner = if is_from {
+                    self.hinges[k].to.elem
+                } else {
+                    self.hinges[k].from.elem
+                };
+                let predict = (partner < i).then_some((is_from, h));
+                self.compute_hinge_predicted(k, t, predict);
                 self.apply_hinge(k, is_from, !is_from);
             }
             for j in 0..self.conns_into[i].len() {

@@ -40,6 +40,28 @@ impl PortState {
         }
         st
     }
+
+    /// The port `dt` later at its current velocities (first order): where
+    /// Gauss-Seidel expects a side that has not stepped yet when the other
+    /// side already has.
+    pub fn predicted(&self, dt: f64) -> PortState {
+        let mut st = *self;
+        for i in 0..3 {
+            st.p[i] += self.v[i] * dt;
+        }
+        // q' = q + (dt / 2) w (x) q, w in the world frame, renormalised
+        let [qw, qx, qy, qz] = self.q;
+        let [wx, wy, wz] = self.w.map(|w| 0.5 * dt * w);
+        let q = [
+            qw - wx * qx - wy * qy - wz * qz,
+            qx + wx * qw + wy * qz - wz * qy,
+            qy - wx * qz + wy * qw + wz * qx,
+            qz + wx * qy - wy * qx + wz * qw,
+        ];
+        let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        st.q = q.map(|x| x / n);
+        st
+    }
 }
 
 /// A hinge's parameters.
