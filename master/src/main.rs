@@ -46,8 +46,11 @@ enum Command {
     /// Checks the layout against its FMUs, instantiates and places the
     /// elements, and runs the fixed-step algorithm from the layout's <run>
     /// settings (overridable here). Results go to a CSV file (`time`, then
-    /// `element.variable` columns) written as the run goes, so a failed or
-    /// interrupted (Ctrl-C) run leaves a valid CSV of what was computed. A
+    /// `element.variable` columns) written as the run goes, every row whole
+    /// in the file before the next step, so a failed, crashed or
+    /// interrupted (Ctrl-C, SIGTERM, SIGHUP: exit 130, 143, 129) run leaves
+    /// a valid CSV of what was computed. A crash, exit() or hang inside an
+    /// FMU call is named (element, call, simulated time) and exits 1. A
     /// summary (simulated and wall time, real-time factor, doStep time vs
     /// master overhead, largest hinge gaps) goes to stderr.
     Run(RunArgs),
@@ -57,9 +60,13 @@ enum Command {
     /// reports every problem with its file and line: malformed XML, unknown
     /// tags or attributes, unknown elements or variables, output-to-output
     /// or input-to-input connections, type or unit mismatches, inputs driven
-    /// twice, hinges on elements without the port variables, missing FMU
-    /// files, and macro steps beyond the stability limit of the explicit
-    /// hinge coupling.
+    /// twice, hinges on elements without the port variables, loops of
+    /// hinges, missing FMU files, parameters and signal values outside the
+    /// declared min/max, macro steps beyond the stability limit of the
+    /// explicit hinge coupling (from the effective masses at the ports),
+    /// and runs beyond the estimate's limits (1e8 steps, a 20 GB CSV)
+    /// unless --force. Prints each hinge's limit and the estimate of steps,
+    /// wall time and CSV size.
     Check {
         /// The layout (connection) file.
         layout: PathBuf,
@@ -299,9 +306,9 @@ struct RunArgs {
     call_timeout: f64,
     /// Host every FMU in a child process of its own, so that the master
     /// survives any fault of an FMU (a crash, exit(), a hang) and reports
-    /// it with the results so far (plots included). Costs a few
-    /// microseconds per element and step; one element: isolate="true" in
-    /// the layout.
+    /// it with the results so far (plots included). Costs about 7 us per
+    /// element and step (`master bench --isolated`); one element:
+    /// isolate="true" in the layout.
     #[arg(long)]
     isolate: bool,
     /// Run even beyond the limits of the estimate (1e8 macro steps, a

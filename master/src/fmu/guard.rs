@@ -387,11 +387,28 @@ extern "C" fn on_exit() {
     }
 }
 
+/// Whether [`install`] ran: only then does the watchdog end this process
+/// for a hung in-process call (it always kills a hung host).
+static IN_PROCESS: AtomicBool = AtomicBool::new(false);
+
+/// Start the watchdog (once per process): hung calls into FMUs hosted in
+/// child processes are ended by killing the host; hung in-process calls
+/// end this process only after [`install`].
+pub fn start_watchdog() {
+    static DONE: std::sync::Once = std::sync::Once::new();
+    DONE.call_once(|| {
+        let _ = std::thread::Builder::new()
+            .name("fmu-watchdog".into())
+            .spawn(watch);
+    });
+}
+
 /// Install the crash handlers, the `exit()` hook and the watchdog, once
 /// per process. The master binary calls it; a library user decides.
 pub fn install() {
     static DONE: std::sync::Once = std::sync::Once::new();
     DONE.call_once(|| {
+        IN_PROCESS.store(true, Ordering::Release);
         for (k, &sig) in FAULTS.iter().enumerate() {
             // SAFETY: a zeroed sigaction is a valid value to fill in; the
             // handler only touches preallocated statics, async-signal-safe
@@ -412,10 +429,8 @@ pub fn install() {
         }
         // SAFETY: registers a plain extern "C" fn; runs at exit().
         unsafe { libc::atexit(on_exit) };
-        let _ = std::thread::Builder::new()
-            .name("fmu-watchdog".into())
-            .spawn(watch);
     });
+    start_watchdog();
 }
 
 /// The watchdog: a call whose sequence number has not moved for longer
@@ -446,6 +461,9 @@ fn watch() {
                 // pid is gone and the call fails.
                 unsafe { libc::kill(child, libc::SIGKILL) };
                 *since = now + Duration::from_secs(3600);
+                continue;
+            }
+            if !IN_PROCESS.load(Ordering::Acquire) {
                 continue;
             }
             let mut m = Msg::new();

@@ -337,6 +337,8 @@ impl HostedSlave {
             instance: name.to_string(),
             log,
         };
+        // the watchdog kills a host whose call outlasts the limit
+        guard::start_watchdog();
         let mut child = cmd
             .spawn()
             .map_err(|e| fail(format!("cannot start its host {}: {e}", program.display())))?;
@@ -445,9 +447,8 @@ impl HostedSlave {
         call: &'static str,
         values: impl FnOnce(&mut BufReader<ChildStdout>) -> io::Result<T>,
     ) -> SlaveResult<T> {
-        if self.send().is_err() {
-            // the child is gone; the reads below say how
-        }
+        // a child that is gone fails the reads below, which say how
+        let _ = self.send();
         let in_call = guard::enter(&self.callee, call, self.time);
         let mut first_error = None;
         while let Some(pending) = self.pending.pop_front() {
