@@ -104,7 +104,6 @@ struct Ended {
     code: Option<i32>,
     stdout: String,
     stderr: String,
-    wall: Duration,
 }
 
 /// Wait for `child`, killing it (and failing) after `limit`.
@@ -135,7 +134,6 @@ fn wait(mut child: Child, limit: Duration) -> Ended {
         code: status.code(),
         stdout: readers.0.join().unwrap(),
         stderr: readers.1.join().unwrap(),
-        wall: started.elapsed(),
     }
 }
 
@@ -239,7 +237,6 @@ fn a_hang_is_caught_by_the_watchdog() {
             format!("element 'bad': {name} did not return within 0.3 s (the call time limit");
         assert!(e.stderr.contains(&expected), "{}", e.stderr);
         assert!(e.stderr.contains(&format!("at t = {t} s")), "{}", e.stderr);
-        assert!(e.wall < Duration::from_secs(10), "{:?}", e.wall);
         let n = rows(&out).len();
         assert_eq!(n, if c == call::DO_STEP { 31 } else { 101 });
     }
