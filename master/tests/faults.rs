@@ -699,14 +699,68 @@ fn ctrl_c_on_sweep_and_freqresp_writes_the_table_of_what_finished() {
             "--output",
             "bad.x",
         ])
-        .args(["--freq", "1,2", "--amplitude", "0.1", "--settle", "50"])
+        .args([
+            "--freq",
+            "1,2",
+            "--amplitude",
+            "0.1",
+            "--settle",
+            "50",
+            "--runs",
+        ])
         .args(["--out", out.to_str().unwrap(), "-q"])
         .spawn()
         .unwrap();
-    // the folder is made before the runs start
-    let e = interrupt_when(child, &out);
+    let e = interrupt_when(child, &out.join("runs/case00_w1.csv"));
     assert_eq!(e.code, Some(130), "{}", e.stderr);
     assert!(e.stderr.contains("interrupted by SIGINT"), "{}", e.stderr);
     let table = std::fs::read_to_string(out.join("freqresp.csv")).unwrap();
     assert_eq!(table.lines().count(), 3, "{table}");
+    // the runs' CSVs whole, with the pose the faulty FMU has (x)
+    let csv = out.join("runs/case00_w1.csv");
+    rows(&csv);
+    let header = std::fs::read_to_string(&csv).unwrap();
+    assert!(header.starts_with("time,") && header.lines().next().unwrap().contains("good.x"));
+}
+
+#[test]
+fn a_stopped_run_leaves_no_host_process_behind() {
+    // SIGTERM to a run whose FMUs are hosted in child processes: the run
+    // stops at a macro step, terminates and frees the hosts, and none is
+    // left (their command lines name this test's own copy of the FMU)
+    let dir = scratch("signal-isolated");
+    let fmu = dir.join("Faulty.fmu");
+    std::fs::copy(&faulty().1, &fmu).unwrap();
+    let out = dir.join("r.csv");
+    let l = layout_of(&fmu, &dir, fault::SLOW, call::DO_STEP, 0.0, 100.0, "");
+    let child = master()
+        .args(["run", l.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(["-q", "--isolate"])
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) < 20 {
+        assert!(started.elapsed() < Duration::from_secs(20), "no rows");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let hosts = || {
+        let o = Command::new("pgrep")
+            .args(["-f", &format!("__host {}", fmu.display())])
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .map(String::from)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(hosts().len(), 2, "one host per element while it runs");
+    kill(&child, "TERM");
+    let e = wait(child, Duration::from_secs(20));
+    assert_eq!(e.code, Some(143), "{}", e.stderr);
+    rows(&out);
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while !hosts().is_empty() {
+        assert!(Instant::now() < deadline, "hosts left: {:?}", hosts());
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }

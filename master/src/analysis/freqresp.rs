@@ -31,7 +31,7 @@ use super::fit::{HarmonicFit, fit_harmonic, unity_crossing, unwrap_radians, wrap
 use super::runs::{CaseHost, RunPlan, resolve_cases, run_plans};
 use super::{AnalysisError, create_dir, write_csv};
 use crate::import::FmuSet;
-use crate::layout::{Every, Layout, Shape, SignalSpec, VarRef};
+use crate::layout::{Every, Layout, Shape, SignalSpec, VarRef, glob_match};
 use crate::observe::PlotFormat;
 use crate::observe::chart::render;
 
@@ -254,6 +254,26 @@ pub fn frequency_response(
     let output_name = opts.output.to_string();
     let keep = vec![input_name.clone(), output_name.clone()];
     let runs_csv = opts.runs_csv;
+    // the runs' CSVs also keep the poses, where the FMUs have them (a
+    // pattern that matches nothing would be an error of the layout)
+    let names: Vec<String> = layout
+        .elements
+        .iter()
+        .filter_map(|e| Some((e.name.clone(), fmus.open(&e.fmu).ok()?)))
+        .flat_map(|(element, fmu)| {
+            fmu.model_description()
+                .model_variables
+                .variables
+                .iter()
+                .map(|v| format!("{element}.{}", v.name))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let poses: Vec<String> = ["*.x", "*.y", "*.yaw", "*.speed"]
+        .into_iter()
+        .filter(|p| names.iter().any(|n| glob_match(p, n)))
+        .map(String::from)
+        .collect();
     let adjust = |l: &mut Layout, c: &Case| {
         let w = runs[c.index].1;
         let period = 2.0 * PI / w;
@@ -267,7 +287,7 @@ pub fn frequency_response(
         l.run.record.every = Every::Interval(((dt / h).floor().max(1.0)) * h);
         let mut patterns = keep.clone();
         if runs_csv {
-            patterns.extend(["*.x", "*.y", "*.yaw", "*.speed"].map(String::from));
+            patterns.extend(poses.iter().cloned());
             if let Some(p) = &l.run.record.patterns {
                 patterns.extend(p.iter().cloned());
             }
