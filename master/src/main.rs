@@ -2,12 +2,11 @@
 
 #![forbid(unsafe_code)]
 
+#[macro_use]
 mod cli;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -25,6 +24,7 @@ use master::observe::plot::{PlotObserver, plot_columns};
 use master::observe::{CsvObserver, Observer, PlotFormat};
 use master::resolved::Resolved;
 use master::slave::Slave;
+use master::supervise::{Stop, output};
 
 /// Generic FMI 2.0 co-simulation master for combined sowing units.
 ///
@@ -46,8 +46,11 @@ enum Command {
     /// Checks the layout against its FMUs, instantiates and places the
     /// elements, and runs the fixed-step algorithm from the layout's <run>
     /// settings (overridable here). Results go to a CSV file (`time`, then
-    /// `element.variable` columns) written as the run goes, so a failed or
-    /// interrupted (Ctrl-C) run leaves a valid CSV of what was computed. A
+    /// `element.variable` columns) written as the run goes, every row whole
+    /// in the file before the next step, so a failed, crashed or
+    /// interrupted (Ctrl-C, SIGTERM, SIGHUP: exit 130, 143, 129) run leaves
+    /// a valid CSV of what was computed. A crash, exit() or hang inside an
+    /// FMU call is named (element, call, simulated time) and exits 1. A
     /// summary (simulated and wall time, real-time factor, doStep time vs
     /// master overhead, largest hinge gaps) goes to stderr.
     Run(RunArgs),
@@ -57,12 +60,20 @@ enum Command {
     /// reports every problem with its file and line: malformed XML, unknown
     /// tags or attributes, unknown elements or variables, output-to-output
     /// or input-to-input connections, type or unit mismatches, inputs driven
-    /// twice, hinges on elements without the port variables, missing FMU
-    /// files, and macro steps beyond the stability limit of the explicit
-    /// hinge coupling.
+    /// twice, hinges on elements without the port variables, loops of
+    /// hinges, missing FMU files, parameters and signal values outside the
+    /// declared min/max, macro steps beyond the stability limit of the
+    /// explicit hinge coupling (from the effective masses at the ports),
+    /// and runs beyond the estimate's limits (1e8 steps, a 20 GB CSV)
+    /// unless --force. Prints each hinge's limit and the estimate of steps,
+    /// wall time and CSV size.
     Check {
         /// The layout (connection) file.
         layout: PathBuf,
+        /// Accept a run beyond the limits of the estimate (steps, CSV
+        /// size).
+        #[arg(long)]
+        force: bool,
     },
     /// Describe an FMU: its variables and co-simulation capabilities.
     Info {
@@ -120,6 +131,19 @@ enum Command {
     /// CSV's rows at 25 per simulated second (all of them when it has
     /// fewer).
     Animate(AnimateArgs),
+    /// Run one case of a sweep or frequency response (started by the
+    /// master itself; the case on stdin, its outcome on stdout).
+    #[command(name = "__case", hide = true)]
+    Case,
+    /// Host one FMU instance for an isolated element (started by the
+    /// master itself; requests on stdin, replies on stdout).
+    #[command(name = "__host", hide = true)]
+    Host {
+        fmu: PathBuf,
+        instance: String,
+        #[arg(long)]
+        log: bool,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -147,29 +171,32 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(a) => cmd_run(a),
-        Command::Check { layout } => cmd_check(&layout),
+        Command::Check { layout, force } => cmd_check(&layout, force),
         Command::Info { fmu } => match fmu::info_text(&fmu) {
-            Ok(text) => {
-                print!("{text}");
-                Ok(())
-            }
+            Ok(text) => outln!("{}", text.trim_end_matches('\n')),
             Err(e) => Err(Failure::new(e.to_string())),
         },
         Command::Bench(a) => cmd_bench(a),
         Command::Sweep(a) => cmd_sweep(a),
         Command::Freqresp(a) => cmd_freqresp(a),
         Command::Animate(a) => cmd_animate(a),
+        Command::Case => return ExitCode::from(master::analysis::serve_case() as u8),
+        Command::Host { fmu, instance, log } => {
+            return ExitCode::from(master::supervise::host::serve(&fmu, &instance, log) as u8);
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            if !f.message.is_empty() {
+                eprintln!("error: {}", f.message);
+            }
             ExitCode::from(f.code)
         }
     }
 }
 
-struct Failure {
+pub(crate) struct Failure {
     message: String,
     code: u8,
 }
@@ -177,6 +204,15 @@ struct Failure {
 impl Failure {
     fn new(message: String) -> Self {
         Failure { message, code: 1 }
+    }
+
+    /// Standard output is a closed pipe: stop without a message, with the
+    /// status a process ended by SIGPIPE has (128 + 13).
+    fn broken_pipe() -> Self {
+        Failure {
+            message: String::new(),
+            code: 141,
+        }
     }
 }
 
@@ -196,8 +232,16 @@ impl From<LayoutError> for Failure {
 /// The layout, checked (after `adjust`), and the FMUs it opened.
 fn load(path: &Path, adjust: impl FnOnce(&mut Layout)) -> Result<(Resolved, FmuSet), Failure> {
     let mut fmus = FmuSet::default();
-    let resolved = fmus.load(path, adjust)?;
-    Ok((resolved, fmus))
+    load_with(&mut fmus, path, adjust).map(|r| (r, fmus))
+}
+
+/// [`load`] into a given set.
+fn load_with(
+    fmus: &mut FmuSet,
+    path: &Path,
+    adjust: impl FnOnce(&mut Layout),
+) -> Result<Resolved, Failure> {
+    Ok(fmus.load(path, adjust)?)
 }
 
 /// One fresh slave per element.
@@ -255,10 +299,42 @@ struct RunArgs {
     /// animate` can make the page again from it.
     #[arg(long, value_name = "PAGE.html")]
     animate: Option<PathBuf>,
+    /// The longest one FMU call may take, s: a call still running then is
+    /// reported as hung (element, call, simulated time) and the run ends
+    /// with its results kept. 0: no limit.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    call_timeout: f64,
+    /// Host every FMU in a child process of its own, so that the master
+    /// survives any fault of an FMU (a crash, exit(), a hang) and reports
+    /// it with the results so far (plots included). Costs about 7 us per
+    /// element and step (`master bench --isolated`); one element:
+    /// isolate="true" in the layout.
+    #[arg(long)]
+    isolate: bool,
+    /// Run even beyond the limits of the estimate (1e8 macro steps, a
+    /// 20 GB CSV).
+    #[arg(long)]
+    force: bool,
+}
+
+/// `--call-timeout` as a limit (`None` for 0).
+fn call_limit(seconds: f64) -> Result<Option<std::time::Duration>, Failure> {
+    if seconds == 0.0 {
+        return Ok(None);
+    }
+    std::time::Duration::try_from_secs_f64(seconds)
+        .map(Some)
+        .map_err(|_| Failure {
+            message: format!("--call-timeout {seconds}: expected a number of seconds >= 0"),
+            code: 2,
+        })
 }
 
 fn cmd_run(a: RunArgs) -> Result<(), Failure> {
-    let (mut resolved, fmus) = load(&a.layout, |l| {
+    let mut fmus = FmuSet::default();
+    fmus.call_limit = call_limit(a.call_timeout)?;
+    fmus.isolate_all = a.isolate;
+    let mut resolved = load_with(&mut fmus, &a.layout, |l| {
         if let Some(s) = a.stop {
             l.run.stop = s;
         }
@@ -273,12 +349,8 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         if a.parallel {
             l.run.parallel = true;
         }
+        l.run.force = a.force;
     })?;
-    if resolved.layout.run.stop <= resolved.layout.run.start || resolved.layout.run.step <= 0.0 {
-        return Err(Failure::new(
-            "--stop must be after the start time and --step positive".into(),
-        ));
-    }
     print_warnings(&resolved);
     let out = a.out.unwrap_or_else(|| {
         let stem = a
@@ -288,12 +360,22 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
             .unwrap_or_else(|| "results".into());
         PathBuf::from("results").join(format!("{stem}.csv"))
     });
-    if let Some(dir) = out.parent()
-        && !dir.as_os_str().is_empty()
-    {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Failure::new(format!("{}: {e}", dir.display())))?;
+    // results never go onto an input, and every folder is usable before
+    // anything runs
+    let mut outputs = vec![("--out", out.as_path())];
+    if let Some(page) = &a.animate {
+        outputs.push(("--animate", page.as_path()));
     }
+    output::check_outputs(&outputs, &output::inputs(&resolved))?;
+    output::prepare_parent(&out)?;
+    if let Some(dir) = &a.plot {
+        output::prepare_dir(dir)?;
+    }
+    if let Some(page) = &a.animate {
+        output::prepare_parent(page)?;
+    }
+    fmu::guard::install();
+    let stop = Stop::install().map_err(|e| Failure::new(format!("signal handlers: {e}")))?;
     let slaves = instantiate(&resolved, &fmus, a.log)?;
     let extra = if a.plot.is_some() {
         plot_columns(&resolved)
@@ -321,23 +403,14 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         let plots = PlotObserver::new(dir, a.plot_format.into(), &resolved);
         Decimate::new(plots, csv_keep)
     });
-    let csv =
+    let mut csv =
         CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?;
+    csv.note_in_fault_reports();
     let mut csv = Decimate::new(csv, csv_keep);
     let mut exec = Execution::new(resolved, slaves, &extra);
 
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = Arc::clone(&interrupt);
-        // a second Ctrl-C while stopping kills as usual
-        let _ = ctrlc::set_handler(move || {
-            if flag.swap(true, Ordering::Relaxed) {
-                std::process::exit(130);
-            }
-        });
-    }
     let options = RunOptions {
-        interrupt: Some(interrupt),
+        interrupt: Some(stop.flag()),
         progress: !a.quiet,
     };
     let mut observers: Vec<&mut dyn Observer> = vec![&mut csv];
@@ -368,22 +441,31 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     }
     match failure {
         None => Ok(()),
-        Some(e) => Err(Failure {
-            message: format!(
-                "{e}\nthe results up to t = {} s are in {}",
-                summary.end,
-                out.display()
-            ),
-            code: if e.interrupted() { 130 } else { 1 },
-        }),
+        Some(e) => {
+            let place = match csv.inner().written_until() {
+                Some(t) => format!("the results up to t = {t} s are in {}", out.display()),
+                None => format!(
+                    "{} holds the header only (no row was computed)",
+                    out.display()
+                ),
+            };
+            Err(if e.interrupted() {
+                Failure {
+                    message: format!("{e} by {}\n{place}", stop.signal_name()),
+                    code: stop.exit_code(),
+                }
+            } else {
+                Failure::new(format!("{e}\n{place}"))
+            })
+        }
     }
 }
 
-fn cmd_check(path: &Path) -> Result<(), Failure> {
-    let (resolved, _fmus) = load(path, |_| {})?;
+fn cmd_check(path: &Path, force: bool) -> Result<(), Failure> {
+    let (resolved, _fmus) = load(path, |l| l.run.force = force)?;
     print_warnings(&resolved);
     let l = &resolved.layout;
-    println!(
+    outln!(
         "{}: ok: {} elements, {} hinges, {} connections, {} signals, {} recorded columns",
         path.display(),
         l.elements.len(),
@@ -391,15 +473,15 @@ fn cmd_check(path: &Path) -> Result<(), Failure> {
         l.connections.len(),
         l.signals.len(),
         resolved.columns.len()
-    );
-    println!(
+    )?;
+    outln!(
         "run: t = {} .. {} s, macro step {} s, {}{}",
         l.run.start,
         l.run.stop,
         l.run.step,
         l.run.algorithm.as_str(),
         if l.run.parallel { " (parallel)" } else { "" }
-    );
+    )?;
     for a in &resolved.stability {
         let mu = a
             .reduced_mass
@@ -409,14 +491,33 @@ fn cmd_check(path: &Path) -> Result<(), Failure> {
             .h_max_rot
             .map(|r| format!(", rotational limit {r:.3e} s"))
             .unwrap_or_default();
-        println!(
+        outln!(
             "hinge {}: stability limit of the explicit coupling h < {:.3e} s ({mu}){rot}; margin {:.1}x",
             a.hinge,
             a.h_max,
             a.h_max.min(a.h_max_rot.unwrap_or(f64::INFINITY)) / a.step
-        );
+        )?;
+    }
+    if let Some(e) = &resolved.estimate {
+        use master::check::run::{human_bytes, human_time};
+        outln!(
+            "estimate: {:.0} macro steps, about {} of wall time, {:.0} rows ({} of CSV)",
+            e.steps,
+            human_time(e.wall),
+            e.rows,
+            human_bytes(e.csv_bytes)
+        )?;
     }
     Ok(())
+}
+
+impl From<output::OutputError> for Failure {
+    fn from(e: output::OutputError) -> Self {
+        Failure {
+            message: e.to_string(),
+            code: 2,
+        }
+    }
 }
 
 impl From<AnalysisError> for Failure {

@@ -53,7 +53,7 @@ pub const DEFAULT_ROT_DAMPING: f64 = 2.0e5;
 
 /// `element.variable`, split at the first dot (variable names may contain
 /// dots and brackets: `tractor.wheel[1].omega`).
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct VarRef {
     pub element: String,
     pub variable: String,
@@ -79,25 +79,31 @@ impl fmt::Display for VarRef {
 }
 
 /// One component instance of the layout.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ElementSpec {
     pub name: String,
     /// The FMU, resolved against the layout file's folder.
     pub fmu: PathBuf,
     pub params: Vec<ParamSpec>,
+    /// Host the FMU in a child process (`isolate="true"`): the run
+    /// survives any fault of it.
+    pub isolate: bool,
+    /// The longest one call into this element's FMU may take, s (0: no
+    /// limit); `None`: the run's (`--call-timeout`).
+    pub call_timeout: Option<f64>,
     pub line: usize,
 }
 
 /// `<param name=".." value=".."/>`: the value's text, typed when checked
 /// against the FMU's declaration.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ParamSpec {
     pub name: String,
     pub value: String,
     pub line: usize,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum HingeKind {
     /// Ball hitch: force only.
     Ball,
@@ -106,7 +112,7 @@ pub enum HingeKind {
 }
 
 /// A hinge between two ports, `element.PORT` (PORT = D_hf, D_hr, ...).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct HingeSpec {
     pub name: String,
     pub kind: HingeKind,
@@ -124,7 +130,7 @@ pub struct HingeSpec {
 }
 
 /// `<connect from="a.out" to="b.in"/>`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ConnectionSpec {
     pub from: VarRef,
     pub to: VarRef,
@@ -132,7 +138,7 @@ pub struct ConnectionSpec {
 }
 
 /// `<signal to="a.in" kind=".." .../>`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SignalSpec {
     pub to: VarRef,
     pub shape: Shape,
@@ -141,7 +147,7 @@ pub struct SignalSpec {
     pub line: usize,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Algorithm {
     /// All elements step from the same communication point's outputs.
     Jacobi,
@@ -160,7 +166,7 @@ impl Algorithm {
 }
 
 /// How often to record: every n macro steps, or every interval seconds.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Every {
     Steps(u32),
     Interval(f64),
@@ -176,7 +182,7 @@ impl Every {
     }
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RecordSpec {
     /// Patterns (`tractor.*`, `*.speed`, `hopper.product_mass`); `None`:
     /// every output of every element and every hinge quantity.
@@ -185,7 +191,7 @@ pub struct RecordSpec {
     pub line: Option<usize>,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RunSpec {
     pub start: f64,
     pub stop: f64,
@@ -199,6 +205,10 @@ pub struct RunSpec {
     pub max_gap: f64,
     pub record: RecordSpec,
     pub line: Option<usize>,
+    /// Run even when the estimate of steps is beyond
+    /// [`crate::check`]'s limit (`--force`; never set by the file).
+    #[serde(default)]
+    pub force: bool,
 }
 
 impl Default for RunSpec {
@@ -216,12 +226,43 @@ impl Default for RunSpec {
                 line: None,
             },
             line: None,
+            force: false,
         }
     }
 }
 
+impl RunSpec {
+    /// What is wrong with the times: not finite, a stop not after the
+    /// start, a step or max_gap not positive.
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (what, v) in [
+            ("start", self.start),
+            ("stop", self.stop),
+            ("step", self.step),
+        ] {
+            if !v.is_finite() {
+                out.push(format!("{what} ({v}) must be a finite number"));
+            }
+        }
+        if self.stop <= self.start {
+            out.push(format!(
+                "stop ({}) must be after start ({})",
+                self.stop, self.start
+            ));
+        }
+        if self.step <= 0.0 {
+            out.push(format!("step ({}) must be positive", self.step));
+        }
+        if self.max_gap.is_nan() || self.max_gap <= 0.0 {
+            out.push("max_gap must be positive".into());
+        }
+        out
+    }
+}
+
 /// A parsed layout file (not yet checked against the FMUs).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Layout {
     /// The file it was read from.
     pub path: PathBuf,

@@ -45,6 +45,10 @@ struct RawElement {
     name: Option<String>,
     #[serde(rename = "@fmu", default)]
     fmu: Option<String>,
+    #[serde(rename = "@isolate", default)]
+    isolate: Option<String>,
+    #[serde(rename = "@call_timeout", default)]
+    call_timeout: Option<String>,
     #[serde(rename = "param", default)]
     params: Vec<RawParam>,
 }
@@ -131,6 +135,9 @@ struct RawRecord {
     interval: Option<String>,
 }
 
+/// The largest layout file read, bytes.
+pub const MAX_LAYOUT_BYTES: u64 = 16 << 20;
+
 // ------------------------------------------------------------ typed reading
 
 /// The attributes of one tag at one line, read into typed values; every
@@ -196,12 +203,24 @@ impl<'d> Tag<'d> {
 
 impl Layout {
     /// Read and parse a layout file.
+    /// Only regular files of at most [`MAX_LAYOUT_BYTES`] are read.
     pub fn load(path: &Path) -> Result<Layout, LayoutError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let fail = |msg: String| {
             let mut diags = Diagnostics::new(path);
-            diags.error(At::default(), format!("cannot read the layout: {e}"));
+            diags.error(At::default(), format!("cannot read the layout: {msg}"));
             diags.into_error()
-        })?;
+        };
+        let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+        if !meta.is_file() {
+            return Err(fail("not a regular file".into()));
+        }
+        if meta.len() > MAX_LAYOUT_BYTES {
+            return Err(fail(format!(
+                "{} bytes: a layout may have at most {MAX_LAYOUT_BYTES}",
+                meta.len()
+            )));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| fail(e.to_string()))?;
         Layout::parse(&text, path)
     }
 
@@ -311,6 +330,14 @@ fn read_element(
 ) -> Option<ElementSpec> {
     let name = tag.required(&e.name, "name").map(str::to_string);
     let fmu = tag.required(&e.fmu, "fmu");
+    let isolate = tag.flag(&e.isolate, "isolate", false);
+    let call_timeout = e.call_timeout.as_ref().map(|_| {
+        let s = tag.number(&e.call_timeout, "call_timeout", 0.0);
+        if s < 0.0 {
+            tag.error("call_timeout must not be negative (0: no limit)");
+        }
+        s
+    });
     let (name, fmu) = (name?, fmu?);
     let line = tag.line;
     if !valid_name(&name) {
@@ -344,6 +371,8 @@ fn read_element(
         name,
         fmu: base.join(fmu),
         params,
+        isolate,
+        call_timeout,
         line,
     })
 }
@@ -550,18 +579,11 @@ fn read_run(r: RawRun, record_line: Option<usize>, mut tag: Tag<'_>) -> RunSpec 
             None => d.record,
         },
         line: Some(line),
+        force: false,
     };
-    if run.stop <= run.start {
-        tag.error(format!(
-            "stop ({}) must be after start ({})",
-            run.stop, run.start
-        ));
-    }
-    if run.step <= 0.0 {
-        tag.error(format!("step ({}) must be positive", run.step));
-    }
-    if run.max_gap <= 0.0 {
-        tag.error("max_gap must be positive");
+    // the same rule again in check/run.rs, after command-line overrides
+    for problem in run.problems() {
+        tag.error(problem);
     }
     run
 }
