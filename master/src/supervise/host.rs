@@ -17,6 +17,10 @@
 //! When the child ends during a call, the call fails with how it ended
 //! (the signal that killed it, or its exit status) and the run stops
 //! there with its results, plots included, as for any failing call.
+//!
+//! One file: both ends of the protocol (the child's [`serve`] loop and the
+//! master's [`HostedSlave`]) share its op codes and framing, and are read
+//! side by side when either changes.
 
 use std::collections::VecDeque;
 use std::io::{self, BufReader, Read, Write};
