@@ -1,14 +1,16 @@
 //! Running the cases of an analysis: each case's layout resolved before
 //! anything runs (so a wrong `--set` fails at once), then every run an
 //! independent execution with its own FMU instances, in parallel on
-//! rayon's pool. Runs share no state, so a parallel analysis gives the
-//! same numbers as a serial one, bit for bit (tests/analysis.rs checks it).
+//! rayon's pool, the longest cases first. Runs share no state, so a
+//! parallel analysis gives the same numbers as a serial one, bit for bit
+//! (tests/analysis.rs checks it).
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use rayon::prelude::*;
 
 use super::AnalysisError;
 use super::cases::{Case, apply_sets};
@@ -206,7 +208,10 @@ pub struct CaseHost {
 
 /// Run every plan, in parallel on `jobs` threads (`None`: rayon's global
 /// pool, one thread per core; `Some(1)`: one after the other), here or in
-/// child processes (`host`). Outcomes come back in plan order.
+/// child processes (`host`). The plans with the most macro steps start
+/// first, each thread taking the next plan when it is free, so no thread
+/// is left with a long case at the end while the others idle. Outcomes
+/// come back in plan order.
 pub fn run_plans(
     plans: &[RunPlan],
     fmus: &FmuSet,
@@ -227,27 +232,41 @@ pub fn run_plans(
     };
     let children = super::child::Children::default();
     let stop_flag = host.stop.as_ref().map(|s| s.flag());
-    let work = || -> Vec<RunOutcome> {
-        plans
-            .par_iter()
-            .enumerate()
-            .map(|(k, p)| {
-                let o = if host.stop.as_ref().is_some_and(|s| s.requested()) {
-                    RunOutcome {
-                        error: Some("not run: the analysis was interrupted".into()),
-                        ..RunOutcome::default()
-                    }
-                } else if let Some(program) = &host.program {
-                    children.run(k, p, fmus, program)
-                } else {
-                    run_one(p, fmus, stop_flag.clone(), false)
-                };
-                bar.inc(1);
-                o
-            })
-            .collect()
+    let run = |k: usize| -> RunOutcome {
+        let p = &plans[k];
+        let o = if host.stop.as_ref().is_some_and(|s| s.requested()) {
+            RunOutcome {
+                error: Some("not run: the analysis was interrupted".into()),
+                ..RunOutcome::default()
+            }
+        } else if let Some(program) = &host.program {
+            children.run(k, p, fmus, program)
+        } else {
+            run_one(p, fmus, stop_flag.clone(), false)
+        };
+        bar.inc(1);
+        o
     };
-    let out = std::thread::scope(|scope| {
+    // longest first, each worker taking the next case when it is free
+    // (cases of a frequency response differ in length by 10x: in plan
+    // order the longest could start last and keep one core busy alone)
+    let order = longest_first(plans);
+    let next = AtomicUsize::new(0);
+    let done: Vec<OnceLock<RunOutcome>> = plans.iter().map(|_| OnceLock::new()).collect();
+    let worker = || {
+        while let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+            let _ = done[k].set(run(k));
+        }
+    };
+    let work = || {
+        let n = rayon::current_num_threads().min(plans.len()).max(1);
+        rayon::scope(|s| {
+            for _ in 0..n {
+                s.spawn(|_| worker());
+            }
+        });
+    };
+    std::thread::scope(|scope| {
         if let Some(stop) = &host.stop {
             scope.spawn(|| children.stop_when(stop));
         }
@@ -262,5 +281,27 @@ pub fn run_plans(
         out
     })?;
     bar.finish_and_clear();
-    Ok(out)
+    Ok(done
+        .into_iter()
+        .map(|o| {
+            o.into_inner().unwrap_or_else(|| RunOutcome {
+                error: Some("not run".into()),
+                ..RunOutcome::default()
+            })
+        })
+        .collect())
+}
+
+/// The plans' indices, the most macro steps first (the order in which
+/// they are started; ties keep plan order).
+fn longest_first(plans: &[RunPlan]) -> Vec<usize> {
+    let steps = |p: &RunPlan| {
+        let r = &p.resolved.layout.run;
+        let n = ((r.stop - r.start) / r.step).round();
+        let n = if n.is_finite() { n.max(0.0) } else { 0.0 };
+        n * p.resolved.elements.len().max(1) as f64
+    };
+    let mut order: Vec<usize> = (0..plans.len()).collect();
+    order.sort_by(|&a, &b| steps(&plans[b]).total_cmp(&steps(&plans[a])));
+    order
 }

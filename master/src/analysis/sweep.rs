@@ -7,9 +7,10 @@
 //!   SetAxis (target, values)  ->  cases(axes, Product | Zip)  ->  Vec<Case>
 //!   resolve_cases             ->  apply_sets + the layout's own checks
 //!                                 (unknown variable, not settable, bad value)
-//!   run_plans(plans)          ->  rayon par_iter: each run instantiates its
-//!                                 own FMU instances from the shared, opened
-//!                                 FMUs and runs an Execution to its end
+//!   run_plans(plans)          ->  rayon's threads, longest case first: each
+//!                                 run instantiates its own FMU instances
+//!                                 from the shared, opened FMUs and runs an
+//!                                 Execution to its end
 //!   SweepTable                ->  DIR/sweep.csv, DIR/runs/run_NNN.csv
 //! ```
 

@@ -171,20 +171,20 @@ impl<W: Sink> CsvObserver<W> {
             push_field(&mut self.text, name);
         }
         self.text.push(b'\n');
-        self.commit()?;
+        self.commit(self.text.len())?;
         self.header_written = true;
         Ok(())
     }
 
-    /// Write the block in `text` with one write; on failure cut the file
-    /// back to the whole rows before it.
-    fn commit(&mut self) -> io::Result<()> {
+    /// Write the block in `text[..len]` with one write; on failure cut
+    /// the file back to the whole rows before it.
+    fn commit(&mut self, len: usize) -> io::Result<()> {
         let Some(out) = self.out.as_mut() else {
             return Err(io::Error::other("the CSV file is closed"));
         };
-        match out.write_all(&self.text) {
+        match out.write_all(&self.text[..len]) {
             Ok(()) => {
-                self.committed += self.text.len() as u64;
+                self.committed += len as u64;
                 Ok(())
             }
             Err(e) => {
@@ -225,17 +225,21 @@ impl<W: Sink> Observer for CsvObserver<W> {
 
     fn sample(&mut self, t: f64, row: &[f64]) -> io::Result<()> {
         let n = self.n_columns.unwrap_or(row.len()).min(row.len());
-        let mut buf = ryu::Buffer::new();
-        self.text.clear();
-        self.text
-            .extend_from_slice(format_f64(&mut buf, t).as_bytes());
-        for &v in &row[..n] {
-            self.text.push(b',');
-            self.text
-                .extend_from_slice(format_f64(&mut buf, v).as_bytes());
+        let mut buf = zmij::Buffer::new();
+        // the row is written into `text` in place (it only grows, to the
+        // longest row possible, once): no capacity check per value
+        let longest = (n + 1) * (MAX_F64_TEXT + 1);
+        if self.text.len() < longest {
+            self.text.resize(longest, 0);
         }
-        self.text.push(b'\n');
-        self.commit()?;
+        let text = &mut self.text[..];
+        let mut end = put_f64(text, 0, &mut buf, t);
+        for &v in &row[..n] {
+            text[end] = b',';
+            end = put_f64(text, end + 1, &mut buf, v);
+        }
+        text[end] = b'\n';
+        self.commit(end + 1)?;
         self.rows += 1;
         self.last_time = Some(t);
         if self.crash_notes {
@@ -252,19 +256,39 @@ impl<W: Sink> Observer for CsvObserver<W> {
     }
 }
 
-/// Shortest round-trip text of `v` (`NaN`, `inf`, `-inf` for non-finite).
-fn format_f64(buf: &mut ryu::Buffer, v: f64) -> &str {
-    if v.is_finite() {
-        let s = buf.format_finite(v);
+/// The longest text [`put_f64`] writes: `-2.2250738585072014e-308`.
+const MAX_F64_TEXT: usize = 24;
+
+/// Write the shortest text of `v` that reads back as `v` bit for bit
+/// (`NaN`, `inf`, `-inf` for non-finite) at `text[at..]`, as `ryu` writes
+/// it: `1.5`, `0.001`, `-2.5e-7`, `1e16`, and integers without `.0`.
+/// Returns where the text ends. `text[at..]` holds at least
+/// [`MAX_F64_TEXT`] bytes.
+///
+/// zmij (Schubfach, about half of ryu's instructions per value) writes the
+/// same digits; it writes a positive exponent (|v| >= 1e16) as `e+16`, so
+/// the `+` is dropped: the files stay byte for byte what they were.
+fn put_f64(text: &mut [u8], at: usize, buf: &mut zmij::Buffer, v: f64) -> usize {
+    let s: &[u8] = if v.is_finite() {
+        let s = buf.format_finite(v).as_bytes();
+        if v.abs() >= 1e16
+            && let Some(p) = s.iter().position(|&b| b == b'+')
+        {
+            text[at..at + p].copy_from_slice(&s[..p]);
+            text[at + p..at + s.len() - 1].copy_from_slice(&s[p + 1..]);
+            return at + s.len() - 1;
+        }
         // "1.0" -> "1": shorter files, same value
-        s.strip_suffix(".0").unwrap_or(s)
+        s.strip_suffix(b".0").unwrap_or(s)
     } else if v.is_nan() {
-        "NaN"
+        b"NaN"
     } else if v > 0.0 {
-        "inf"
+        b"inf"
     } else {
-        "-inf"
-    }
+        b"-inf"
+    };
+    text[at..at + s.len()].copy_from_slice(s);
+    at + s.len()
 }
 
 #[cfg(test)]
@@ -280,6 +304,34 @@ mod tests {
         obs.sample(0.001, &[f64::NAN, -2.5e-7, 9.0]).unwrap();
         let text = String::from_utf8(obs.into_inner().unwrap()).unwrap();
         assert_eq!(text, "time,a.x,b.y\n0,1,0.5\n0.001,NaN,-2.5e-7\n");
+    }
+
+    /// The text of every kind of value is ryu's (the files do not change
+    /// with the formatter) and reads back as the same bits.
+    #[test]
+    fn values_read_back_exactly_as_ryu_writes_them() {
+        let mut values = vec![
+            0.0, -0.0, 1.0, -1.0, 0.5, 0.001, 2.8, 60.0, 1e15, 1e16, 1e17, -1e22, 1.5e300,
+            f64::MAX, f64::MIN_POSITIVE, 5e-324, 1e-7, -2.5e-7, 123456.789, 1e-300,
+        ];
+        // and a spread of bit patterns (xorshift), every exponent
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            values.push(f64::from_bits(x));
+        }
+        let mut r = ryu::Buffer::new();
+        let mut z = zmij::Buffer::new();
+        for v in values.into_iter().filter(|v| v.is_finite()) {
+            let mut text = [0u8; MAX_F64_TEXT];
+            let end = put_f64(&mut text, 0, &mut z, v);
+            let text = std::str::from_utf8(&text[..end]).unwrap();
+            let ryu = r.format_finite(v);
+            assert_eq!(text, ryu.strip_suffix(".0").unwrap_or(ryu), "{v:e}");
+            assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{text}");
+        }
     }
 
     /// A disk that fills up after `room` bytes: the write that does not fit
