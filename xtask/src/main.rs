@@ -11,8 +11,10 @@
 //!   FMUs just packaged), the fmpy tests in a local Python venv (`.venv`),
 //!   and the 3D playback page in headless Chromium (tests/browser: Debian's
 //!   chromium, playwright-core from npm);
-//! - `bench`: `master bench` on the default layout, then the master against
-//!   fmpy on the same FMU (`bench/fmpy_compare.py`);
+//! - `bench`: `master bench` on the default layout (steps, recording,
+//!   analyses on 1 and 2 threads), then the master against fmpy and against
+//!   libcosim on the same FMU (`bench/fmpy_compare.py`,
+//!   `bench/libcosim_compare.py`, pinned in `bench/requirements.txt`);
 //! - `seed001`: run seed 001's studies and regenerate its figures and
 //!   tables (docs/seed001/, docs/seed001.md).
 //!
@@ -281,7 +283,13 @@ fn dep_info_paths(deps: &str) -> Vec<PathBuf> {
 }
 
 fn venv_python() -> Result<PathBuf> {
-    let venv = root().join(".venv");
+    venv_with(".venv", "tests/python/requirements.txt")
+}
+
+/// The python of the venv `dir` (created when missing) with the pinned
+/// packages of `requirements` installed.
+fn venv_with(dir: &str, requirements: &str) -> Result<PathBuf> {
+    let venv = root().join(dir);
     let python = venv.join("bin/python");
     if !python.exists() {
         run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
@@ -293,7 +301,7 @@ fn venv_python() -> Result<PathBuf> {
         "--quiet",
         "--disable-pip-version-check",
         "-r",
-        "tests/python/requirements.txt",
+        requirements,
     ]))?;
     Ok(python)
 }
@@ -331,8 +339,10 @@ fn bench() -> Result {
     package(Committed::Regenerate)?;
     run(cargo().args(["build", "--release", "-q", "-p", "master"]))?;
     run(Command::new(root().join("target/release/master")).arg("bench"))?;
-    let python = venv_python()?;
-    run(Command::new(python).arg("bench/fmpy_compare.py"))
+    // fmpy and libcosimpy, pinned, in a venv of their own
+    let python = venv_with(".venv-bench", "bench/requirements.txt")?;
+    run(Command::new(&python).arg("bench/fmpy_compare.py"))?;
+    run(Command::new(&python).arg("bench/libcosim_compare.py"))
 }
 
 /// Seed 001's studies and figures: the paper model, its FMU and the

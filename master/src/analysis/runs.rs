@@ -11,7 +11,6 @@ use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-
 use super::AnalysisError;
 use super::cases::{Case, apply_sets};
 use crate::execution::{Execution, RunOptions};
@@ -271,7 +270,10 @@ pub fn run_plans(
             scope.spawn(|| children.stop_when(stop));
         }
         let out = match jobs {
-            None => Ok(work()),
+            None => {
+                work();
+                Ok(())
+            }
             Some(n) => rayon::ThreadPoolBuilder::new()
                 .num_threads(n.max(1))
                 .build()

@@ -1,12 +1,18 @@
 //! `master bench`: the default layout (or another), serial and parallel
-//! Jacobi, wall time, real-time factor and the master's overhead.
+//! Jacobi, wall time, real-time factor and the master's overhead; what a
+//! recorded row costs; the throughput of `master sweep` and `master
+//! freqresp` on one and on two threads.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use clap::Args;
 
+use master::analysis::{self, CaseHost, Combine, FreqOptions, SetAxis, SweepOptions};
 use master::execution::{Execution, RunOptions};
+use master::import::FmuSet;
+use master::layout::{Layout, VarRef};
 use master::observe::{CsvObserver, Observer, Summary};
 
 use crate::{Failure, instantiate, load};
@@ -37,6 +43,14 @@ pub struct BenchArgs {
     /// process (`run --isolate`), and the cost of that against serial.
     #[arg(long, conflicts_with = "parallel")]
     isolated: bool,
+    /// Only the throughput of `master sweep` and `master freqresp` (runs
+    /// per second on one and on two threads, each case in a child process
+    /// as those commands run them) on the default layout.
+    #[arg(long, conflicts_with_all = ["parallel", "serial", "isolated"])]
+    analyses: bool,
+    /// Simulated time of each sweep case, s.
+    #[arg(long, default_value_t = 10.0)]
+    sweep_stop: f64,
 }
 
 /// How the elements are stepped.
@@ -49,10 +63,11 @@ enum Mode {
 
 pub fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
     let layout = a.layout.clone().unwrap_or_else(default_layout);
-    let modes = match (a.parallel, a.serial, a.isolated) {
-        (true, _, _) => vec![Mode::Parallel],
-        (_, true, _) => vec![Mode::Serial],
-        (_, _, true) => vec![Mode::Serial, Mode::Isolated],
+    let modes = match (a.parallel, a.serial, a.isolated, a.analyses) {
+        (true, ..) => vec![Mode::Parallel],
+        (_, true, ..) => vec![Mode::Serial],
+        (_, _, true, _) => vec![Mode::Serial, Mode::Isolated],
+        (.., true) => vec![],
         _ => vec![Mode::Serial, Mode::Parallel, Mode::Isolated],
     };
     let mut serial = None;
@@ -67,6 +82,9 @@ pub fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
             }
             Mode::Parallel => {}
         }
+    }
+    if a.analyses || !(a.parallel || a.serial || a.isolated) {
+        analyses_throughput(&a)?;
     }
     Ok(())
 }
@@ -86,6 +104,37 @@ fn isolation_cost(serial: &Summary, isolated: &Summary) -> Result<(), Failure> {
     outln!()
 }
 
+/// What a recorded row costs: the best recorded run against the best
+/// unrecorded one of the same session, and the CSV writer's own share
+/// (timed around its calls in the recorded run).
+fn recording_cost(
+    rec: &Summary,
+    writer: Duration,
+    columns: usize,
+    unrec: &Summary,
+    repeat: u32,
+) -> Result<(), Failure> {
+    let rows = rec.rows.max(1) as f64;
+    let values = columns + 1;
+    let per_row = (rec.wall.as_secs_f64() - unrec.wall.as_secs_f64()) * 1e6 / rows;
+    let writer = writer.as_secs_f64() * 1e6 / rows;
+    outln!(
+        "recording         {per_row:.2} us per row = {:.1} ns per value ({} rows of {values} \
+         values; the best recorded run less the best of {repeat} unrecorded ones run in turn: \
+         {:.1}x real time unrecorded) (target <= 5 us: {})",
+        per_row * 1e3 / values as f64,
+        rec.rows,
+        unrec.real_time_factor(),
+        if per_row <= 5.0 { "met" } else { "NOT met" }
+    )?;
+    outln!(
+        "  of which CSV   {writer:.2} us per row = {:.1} ns per value (formatting + one write \
+         per row, timed around the writer); the rest is fetching the values (one \
+         fmi2GetReal per element) and the hinges' forces",
+        writer * 1e3 / values as f64
+    )
+}
+
 fn default_layout() -> PathBuf {
     let rel = PathBuf::from("layouts/tractor-hopper-seeder.xml");
     if rel.exists() {
@@ -94,45 +143,119 @@ fn default_layout() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
 }
 
-fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
-    let (stop, step, repeat, no_record) = (a.stop, a.step, a.repeat, a.no_record);
-    let parallel = mode == Mode::Parallel;
-    let mut best: Option<Summary> = None;
-    let tmp = tempfile::tempdir().map_err(|e| Failure::new(e.to_string()))?;
-    for _ in 0..repeat.max(1) {
-        let (mut resolved, mut fmus) = load(path, |l| {
-            l.run.start = 0.0;
-            l.run.stop = stop;
-            l.run.step = step;
-            if parallel {
-                l.run.parallel = true;
-            }
-        })?;
-        if no_record {
-            resolved.columns.clear();
+/// One run of the layout at the bench's stop time and step; `record`: the
+/// layout's columns to a CSV file in `dir`.
+fn run_once(
+    path: &Path,
+    a: &BenchArgs,
+    mode: Mode,
+    record: bool,
+    dir: &Path,
+) -> Result<Run, Failure> {
+    let (stop, step) = (a.stop, a.step);
+    let (mut resolved, mut fmus) = load(path, |l| {
+        l.run.start = 0.0;
+        l.run.stop = stop;
+        l.run.step = step;
+        if mode == Mode::Parallel {
+            l.run.parallel = true;
         }
-        fmus.isolate_all = mode == Mode::Isolated;
-        let slaves = instantiate(&resolved, &fmus, false)?;
-        let mut csv = CsvObserver::create(&tmp.path().join("bench.csv"), None)
-            .map_err(|e| Failure::new(e.to_string()))?;
-        let mut exec = Execution::new(resolved, slaves, &[]);
-        let mut observers: Vec<&mut dyn Observer> = if no_record {
-            Vec::new()
-        } else {
-            vec![&mut csv]
-        };
-        let options = RunOptions {
-            interrupt: None,
-            progress: std::io::stderr().is_terminal(),
-        };
-        let summary = exec
-            .run(&mut observers, &options)
-            .map_err(|f| Failure::new(f.to_string()))?;
-        if best.as_ref().is_none_or(|b| summary.wall < b.wall) {
-            best = Some(summary);
+    })?;
+    if !record {
+        resolved.columns.clear();
+    }
+    fmus.isolate_all = mode == Mode::Isolated;
+    let slaves = instantiate(&resolved, &fmus, false)?;
+    let mut csv = CsvObserver::create(&dir.join("bench.csv"), None)
+        .map_err(|e| Failure::new(e.to_string()))?;
+    let mut timed = Timed {
+        inner: &mut csv,
+        time: Duration::ZERO,
+        values: 0,
+    };
+    let mut exec = Execution::new(resolved, slaves, &[]);
+    let mut observers: Vec<&mut dyn Observer> = if record { vec![&mut timed] } else { Vec::new() };
+    let options = RunOptions {
+        interrupt: None,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let summary = exec
+        .run(&mut observers, &options)
+        .map_err(|f| Failure::new(f.to_string()))?;
+    drop(observers);
+    Ok(Run {
+        summary,
+        writer: timed.time,
+        values: timed.values,
+    })
+}
+
+/// An observer that times another's `sample` calls.
+struct Timed<'a> {
+    inner: &'a mut dyn Observer,
+    time: Duration,
+    /// Values per row after `time`.
+    values: usize,
+}
+
+impl Observer for Timed<'_> {
+    fn start(&mut self, names: &[String]) -> std::io::Result<()> {
+        self.values = names.len();
+        self.inner.start(names)
+    }
+    fn expect_rows(&mut self, rows: u64) {
+        self.inner.expect_rows(rows);
+    }
+    fn sample(&mut self, t: f64, row: &[f64]) -> std::io::Result<()> {
+        let t0 = Instant::now();
+        let r = self.inner.sample(t, row);
+        self.time += t0.elapsed();
+        r
+    }
+    fn finish(&mut self) -> std::io::Result<()> {
+        self.inner.finish()
+    }
+}
+
+/// A run, and what recording cost in it.
+struct Run {
+    summary: Summary,
+    /// Time spent in the CSV writer (formatting and writing the rows).
+    writer: Duration,
+    /// Values per row after `time`.
+    values: usize,
+}
+
+/// Keep the fastest run.
+fn keep_best(best: &mut Option<Run>, run: Run) {
+    if best
+        .as_ref()
+        .is_none_or(|b| run.summary.wall < b.summary.wall)
+    {
+        *best = Some(run);
+    }
+}
+
+fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
+    let (repeat, no_record) = (a.repeat, a.no_record);
+    let parallel = mode == Mode::Parallel;
+    let tmp = tempfile::tempdir().map_err(|e| Failure::new(e.to_string()))?;
+    // serial and recording: an unrecorded run after each recorded one, so
+    // that the difference (what recording costs) is taken in one session
+    let paired = mode == Mode::Serial && !no_record;
+    let (mut best, mut unrecorded) = (None, None);
+    for _ in 0..repeat.max(1) {
+        keep_best(&mut best, run_once(path, a, mode, !no_record, tmp.path())?);
+        if paired {
+            keep_best(&mut unrecorded, run_once(path, a, mode, false, tmp.path())?);
         }
     }
-    let Some(s) = best else {
+    let Some(Run {
+        summary: s,
+        writer,
+        values,
+    }) = best
+    else {
         return Err(Failure::new("no run".into()));
     };
     let us = |d: std::time::Duration| d.as_secs_f64() * 1e6 / s.steps.max(1) as f64;
@@ -152,9 +275,9 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
     )?;
     outln!("wall time         {:.4} s", s.wall.as_secs_f64())?;
     outln!(
-        "real-time factor  {:.1}x (target >= 200x: {})",
+        "real-time factor  {:.1}x (target >= 300x: {})",
         s.real_time_factor(),
-        if s.real_time_factor() >= 200.0 {
+        if s.real_time_factor() >= 300.0 {
             "met"
         } else {
             "NOT met"
@@ -176,17 +299,20 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
             .join(", ")
     )?;
     outln!(
-        "master overhead   {:.4} s = {:.3} us per step = {:.1}% of total (target < 10%: {})",
+        "master overhead   {:.4} s = {:.3} us per step = {:.1}% of total (target <= 5%: {})",
         s.overhead().as_secs_f64(),
         us(s.overhead()),
         100.0 * s.overhead_fraction(),
-        if s.overhead_fraction() < 0.10 {
+        if s.overhead_fraction() <= 0.05 {
             "met"
         } else {
             "NOT met"
         }
     )?;
     outln!("recorded          {} rows", s.rows)?;
+    if let Some(u) = &unrecorded {
+        recording_cost(&s, writer, values, &u.summary, repeat.max(1))?;
+    }
     for h in &s.hinges {
         outln!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3)?;
     }
@@ -202,4 +328,127 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
     }
     outln!()?;
     Ok(s)
+}
+
+/// The sweep's cases: 8 friction coefficients of the default layout.
+const SWEEP_SET: &str = "tractor.ground.f=0.10:0.17:0.01";
+/// The frequency response's: the tractor's steering to its yaw at 8
+/// frequencies (runs of 5 to 38 s simulated: the longest first matters).
+const FREQ_INPUT: &str = "tractor.steer";
+const FREQ_OUTPUT: &str = "tractor.yaw";
+const FREQ_OMEGAS: &str = "0.5:4:0.5";
+
+/// `master sweep` and `master freqresp` on the default layout, each case in
+/// a child process (as those commands run them), on one thread and on two,
+/// run in turn `repeat` times; the best of each.
+fn analyses_throughput(a: &BenchArgs) -> Result<(), Failure> {
+    let path = default_layout();
+    let layout = Layout::load(&path)?;
+    let program =
+        std::env::current_exe().map_err(|e| Failure::new(format!("the master's program: {e}")))?;
+    let host = CaseHost {
+        program: Some(program),
+        stop: None,
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let tmp = tempfile::tempdir().map_err(|e| Failure::new(e.to_string()))?;
+    let fail = |e: analysis::AnalysisError| Failure::new(e.to_string());
+    let axis = SetAxis::parse(SWEEP_SET).map_err(|e| Failure::new(e.to_string()))?;
+
+    let sweep = |jobs: usize| -> Result<(usize, f64), Failure> {
+        let opts = SweepOptions {
+            axes: vec![axis.clone()],
+            combine: Combine::Product,
+            out: Some(tmp.path().join(format!("sweep-{jobs}"))),
+            per_run_csv: true,
+            finals: Vec::new(),
+            jobs: Some(jobs),
+            stop: Some(a.sweep_stop),
+            progress: false,
+            host: host.clone(),
+        };
+        let started = Instant::now();
+        let table = analysis::sweep(&layout, &opts, &mut FmuSet::default()).map_err(fail)?;
+        let wall = started.elapsed().as_secs_f64();
+        if let Some(r) = table.rows.iter().find(|r| r.status != "ok") {
+            return Err(Failure::new(format!(
+                "bench sweep: run {} failed: {}",
+                r.run, r.status
+            )));
+        }
+        Ok((table.rows.len(), wall))
+    };
+    let omegas =
+        analysis::parse_frequencies(FREQ_OMEGAS).map_err(|e| Failure::new(e.to_string()))?;
+    let var = |s: &str| VarRef::parse(s).ok_or_else(|| Failure::new(format!("{s}: not E.V")));
+    let (input, output) = (var(FREQ_INPUT)?, var(FREQ_OUTPUT)?);
+    let freqresp = |jobs: usize| -> Result<(usize, f64), Failure> {
+        let mut opts = FreqOptions::new(input.clone(), output.clone(), omegas.clone(), 0.02);
+        opts.settle = 2.0;
+        opts.jobs = Some(jobs);
+        opts.plot = None;
+        opts.host = host.clone();
+        let started = Instant::now();
+        let report =
+            analysis::frequency_response(&layout, &opts, &mut FmuSet::default()).map_err(fail)?;
+        let wall = started.elapsed().as_secs_f64();
+        let points: Vec<_> = report.curves.iter().flat_map(|c| &c.points).collect();
+        if let Some(p) = points.iter().find(|p| p.error.is_some()) {
+            return Err(Failure::new(format!(
+                "bench freqresp: the run at {} rad/s failed: {}",
+                p.omega,
+                p.error.as_deref().unwrap_or("")
+            )));
+        }
+        Ok((points.len(), wall))
+    };
+
+    outln!(
+        "analyses: {}, each case in a child process (`master __case`), on 1 thread and on 2 \
+         ({cores} cores here), run in turn, best of {}",
+        path.display(),
+        a.repeat.max(1)
+    )?;
+    throughput(
+        &format!(
+            "sweep             --set {SWEEP_SET}, {} s each",
+            a.sweep_stop
+        ),
+        a.repeat,
+        &sweep,
+    )?;
+    throughput(
+        &format!(
+            "freqresp          {FREQ_INPUT} -> {FREQ_OUTPUT} at {FREQ_OMEGAS} rad/s, settle 2 s + 2 periods"
+        ),
+        a.repeat,
+        &freqresp,
+    )?;
+    outln!()
+}
+
+/// Runs per second of `analysis` (returns runs and wall seconds) on one
+/// and on two threads, and their ratio.
+fn throughput(
+    what: &str,
+    repeat: u32,
+    analysis: &dyn Fn(usize) -> Result<(usize, f64), Failure>,
+) -> Result<(), Failure> {
+    let (mut one, mut two) = (f64::INFINITY, f64::INFINITY);
+    let mut runs = 0;
+    for _ in 0..repeat.max(1) {
+        let (n, w1) = analysis(1)?;
+        let (_, w2) = analysis(2)?;
+        runs = n;
+        one = one.min(w1);
+        two = two.min(w2);
+    }
+    let (r1, r2) = (runs as f64 / one, runs as f64 / two);
+    outln!("{what}: {runs} runs")?;
+    outln!(
+        "                  1 thread {r1:.2} runs/s ({one:.3} s), 2 threads {r2:.2} runs/s \
+         ({two:.3} s) = {:.2}x (target >= 1.8x: {})",
+        r2 / r1,
+        if r2 / r1 >= 1.8 { "met" } else { "NOT met" }
+    )
 }

@@ -311,8 +311,26 @@ mod tests {
     #[test]
     fn values_read_back_exactly_as_ryu_writes_them() {
         let mut values = vec![
-            0.0, -0.0, 1.0, -1.0, 0.5, 0.001, 2.8, 60.0, 1e15, 1e16, 1e17, -1e22, 1.5e300,
-            f64::MAX, f64::MIN_POSITIVE, 5e-324, 1e-7, -2.5e-7, 123456.789, 1e-300,
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            0.001,
+            2.8,
+            60.0,
+            1e15,
+            1e16,
+            1e17,
+            -1e22,
+            1.5e300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            1e-7,
+            -2.5e-7,
+            123456.789,
+            1e-300,
         ];
         // and a spread of bit patterns (xorshift), every exponent
         let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
@@ -330,7 +348,11 @@ mod tests {
             let text = std::str::from_utf8(&text[..end]).unwrap();
             let ryu = r.format_finite(v);
             assert_eq!(text, ryu.strip_suffix(".0").unwrap_or(ryu), "{v:e}");
-            assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{text}");
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                v.to_bits(),
+                "{text}"
+            );
         }
     }
 
