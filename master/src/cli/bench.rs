@@ -109,7 +109,7 @@ fn isolation_cost(serial: &Summary, isolated: &Summary) -> Result<(), Failure> {
 /// (timed around its calls in the recorded run).
 fn recording_cost(
     rec: &Summary,
-    writer: Duration,
+    writer: Writer,
     columns: usize,
     unrec: &Summary,
     repeat: u32,
@@ -117,7 +117,10 @@ fn recording_cost(
     let rows = rec.rows.max(1) as f64;
     let values = columns + 1;
     let per_row = (rec.wall.as_secs_f64() - unrec.wall.as_secs_f64()) * 1e6 / rows;
-    let writer = writer.as_secs_f64() * 1e6 / rows;
+    let (best, writer) = (
+        writer.best_batch * 1e6,
+        writer.total.as_secs_f64() * 1e6 / rows,
+    );
     outln!(
         "recording         {per_row:.2} us per row = {:.1} ns per value ({} rows of {values} \
          values; the best recorded run less the best of {repeat} unrecorded ones run in turn: \
@@ -129,9 +132,11 @@ fn recording_cost(
     )?;
     outln!(
         "  of which CSV   {writer:.2} us per row = {:.1} ns per value (formatting + one write \
-         per row, timed around the writer); the rest is fetching the values (one \
-         fmi2GetReal per element) and the hinges' forces",
-        writer * 1e3 / values as f64
+         per row, timed around the writer; {best:.2} us per row = {:.1} ns per value in its \
+         fastest {BATCH} rows); the rest is fetching the values (one fmi2GetReal per \
+         element) and the hinges' forces",
+        writer * 1e3 / values as f64,
+        best * 1e3 / values as f64
     )
 }
 
@@ -172,6 +177,8 @@ fn run_once(
         inner: &mut csv,
         time: Duration::ZERO,
         values: 0,
+        batch: (Duration::ZERO, 0),
+        best_batch: f64::INFINITY,
     };
     let mut exec = Execution::new(resolved, slaves, &[]);
     let mut observers: Vec<&mut dyn Observer> = if record { vec![&mut timed] } else { Vec::new() };
@@ -185,7 +192,10 @@ fn run_once(
     drop(observers);
     Ok(Run {
         summary,
-        writer: timed.time,
+        writer: Writer {
+            total: timed.time,
+            best_batch: timed.best_batch,
+        },
         values: timed.values,
     })
 }
@@ -196,7 +206,15 @@ struct Timed<'a> {
     time: Duration,
     /// Values per row after `time`.
     values: usize,
+    /// The time and rows of the batch being timed.
+    batch: (Duration, u32),
+    /// The fastest batch's time per row, s (a busy machine's preemptions
+    /// and the other core's work inflate the mean, not the best batch).
+    best_batch: f64,
 }
+
+/// Rows per timed batch.
+const BATCH: u32 = 100;
 
 impl Observer for Timed<'_> {
     fn start(&mut self, names: &[String]) -> std::io::Result<()> {
@@ -209,7 +227,15 @@ impl Observer for Timed<'_> {
     fn sample(&mut self, t: f64, row: &[f64]) -> std::io::Result<()> {
         let t0 = Instant::now();
         let r = self.inner.sample(t, row);
-        self.time += t0.elapsed();
+        let dt = t0.elapsed();
+        self.time += dt;
+        self.batch.0 += dt;
+        self.batch.1 += 1;
+        if self.batch.1 == BATCH {
+            let per_row = self.batch.0.as_secs_f64() / f64::from(BATCH);
+            self.best_batch = self.best_batch.min(per_row);
+            self.batch = (Duration::ZERO, 0);
+        }
         r
     }
     fn finish(&mut self) -> std::io::Result<()> {
@@ -221,9 +247,17 @@ impl Observer for Timed<'_> {
 struct Run {
     summary: Summary,
     /// Time spent in the CSV writer (formatting and writing the rows).
-    writer: Duration,
+    writer: Writer,
     /// Values per row after `time`.
     values: usize,
+}
+
+/// The CSV writer's time in a run.
+#[derive(Clone, Copy)]
+struct Writer {
+    total: Duration,
+    /// Per row in the fastest batch of rows, s.
+    best_batch: f64,
 }
 
 /// Keep the fastest run.
