@@ -157,7 +157,19 @@ fn run_once(
     record: bool,
     dir: &Path,
 ) -> Result<Run, Failure> {
-    let (stop, step) = (a.stop, a.step);
+    run_for(path, a.stop, a.step, mode, record, dir)
+}
+
+/// One run of the layout for `stop` s at a step of `step`; see
+/// [`run_once`].
+fn run_for(
+    path: &Path,
+    stop: f64,
+    step: f64,
+    mode: Mode,
+    record: bool,
+    dir: &Path,
+) -> Result<Run, Failure> {
     let (mut resolved, mut fmus) = load(path, |l| {
         l.run.start = 0.0;
         l.run.stop = stop;
@@ -443,11 +455,44 @@ fn analyses_throughput(a: &BenchArgs) -> Result<(), Failure> {
         path.display(),
         a.repeat.max(1)
     )?;
+    // what this machine gives two independent runs now (other work on it
+    // takes its share of the cores)
+    let (d1, d2) = (tmp.path().join("one"), tmp.path().join("two"));
+    for d in [&d1, &d2] {
+        std::fs::create_dir_all(d).map_err(|e| Failure::new(e.to_string()))?;
+    }
+    let one_run = |d: &Path| run_for(&path, a.sweep_stop, a.step, Mode::Serial, true, d);
+    throughput(
+        &format!(
+            "reference         the layout for {} s in this process, one run and two at once \
+             (the most 2 threads can give here)",
+            a.sweep_stop
+        ),
+        false,
+        a.repeat,
+        &|jobs: usize| -> Result<(usize, f64), Failure> {
+            let started = Instant::now();
+            if jobs == 1 {
+                one_run(&d1)?;
+            } else {
+                std::thread::scope(|scope| {
+                    let other = scope.spawn(|| one_run(&d2).map(|_| ()));
+                    let here = one_run(&d1).map(|_| ());
+                    other
+                        .join()
+                        .unwrap_or_else(|_| Err(Failure::new("a bench thread panicked".into())))
+                        .and(here)
+                })?;
+            }
+            Ok((jobs, started.elapsed().as_secs_f64()))
+        },
+    )?;
     throughput(
         &format!(
             "sweep             --set {SWEEP_SET}, {} s each",
             a.sweep_stop
         ),
+        true,
         a.repeat,
         &sweep,
     )?;
@@ -455,6 +500,7 @@ fn analyses_throughput(a: &BenchArgs) -> Result<(), Failure> {
         &format!(
             "freqresp          {FREQ_INPUT} -> {FREQ_OUTPUT} at {FREQ_OMEGAS} rad/s, settle 2 s + 2 periods"
         ),
+        true,
         a.repeat,
         &freqresp,
     )?;
@@ -465,24 +511,32 @@ fn analyses_throughput(a: &BenchArgs) -> Result<(), Failure> {
 /// and on two threads, and their ratio.
 fn throughput(
     what: &str,
+    target: bool,
     repeat: u32,
     analysis: &dyn Fn(usize) -> Result<(usize, f64), Failure>,
 ) -> Result<(), Failure> {
     let (mut one, mut two) = (f64::INFINITY, f64::INFINITY);
-    let mut runs = 0;
+    let (mut n1, mut n2) = (0, 0);
     for _ in 0..repeat.max(1) {
-        let (n, w1) = analysis(1)?;
-        let (_, w2) = analysis(2)?;
-        runs = n;
-        one = one.min(w1);
-        two = two.min(w2);
+        let (n, w) = analysis(1)?;
+        (n1, one) = (n, one.min(w));
+        let (n, w) = analysis(2)?;
+        (n2, two) = (n, two.min(w));
     }
-    let (r1, r2) = (runs as f64 / one, runs as f64 / two);
-    outln!("{what}: {runs} runs")?;
+    let (r1, r2) = (n1 as f64 / one, n2 as f64 / two);
+    outln!("{what}")?;
     outln!(
-        "                  1 thread {r1:.2} runs/s ({one:.3} s), 2 threads {r2:.2} runs/s \
-         ({two:.3} s) = {:.2}x (target >= 1.8x: {})",
+        "                  1 thread {r1:.2} runs/s ({n1} in {one:.3} s), 2 threads {r2:.2} \
+         runs/s ({n2} in {two:.3} s) = {:.2}x{}",
         r2 / r1,
-        if r2 / r1 >= 1.8 { "met" } else { "NOT met" }
+        if target {
+            if r2 / r1 >= 1.8 {
+                " (target >= 1.8x: met)"
+            } else {
+                " (target >= 1.8x: NOT met)"
+            }
+        } else {
+            ""
+        }
     )
 }
