@@ -297,13 +297,35 @@ pub fn run_plans(
 /// The plans' indices, the most macro steps first (the order in which
 /// they are started; ties keep plan order).
 fn longest_first(plans: &[RunPlan]) -> Vec<usize> {
-    let steps = |p: &RunPlan| {
-        let r = &p.resolved.layout.run;
-        let n = ((r.stop - r.start) / r.step).round();
-        let n = if n.is_finite() { n.max(0.0) } else { 0.0 };
-        n * p.resolved.elements.len().max(1) as f64
-    };
-    let mut order: Vec<usize> = (0..plans.len()).collect();
-    order.sort_by(|&a, &b| steps(&plans[b]).total_cmp(&steps(&plans[a])));
+    let work: Vec<f64> = plans
+        .iter()
+        .map(|p| {
+            let r = &p.resolved.layout.run;
+            let n = ((r.stop - r.start) / r.step).round();
+            let n = if n.is_finite() { n.max(0.0) } else { 0.0 };
+            n * p.resolved.elements.len().max(1) as f64
+        })
+        .collect();
+    order_by_work(&work)
+}
+
+/// Indices of `work`, the largest first; ties keep their order.
+fn order_by_work(work: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..work.len()).collect();
+    order.sort_by(|&a, &b| work[b].total_cmp(&work[a]));
     order
+}
+
+#[cfg(test)]
+mod tests {
+    use super::order_by_work;
+
+    /// A frequency response's cases (simulated seconds, low frequencies
+    /// first) start longest first; equal ones in plan order.
+    #[test]
+    fn cases_start_longest_first() {
+        let work = [37.7, 18.85, 5.1, 12.6, 18.85, 5.1, 9.4];
+        assert_eq!(order_by_work(&work), vec![0, 1, 4, 3, 6, 2, 5]);
+        assert!(order_by_work(&[]).is_empty());
+    }
 }
