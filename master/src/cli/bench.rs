@@ -36,7 +36,8 @@ pub struct BenchArgs {
     /// Only the parallel Jacobi steps.
     #[arg(long, conflicts_with = "serial")]
     parallel: bool,
-    /// Only the serial Jacobi steps.
+    /// Only the serial Jacobi steps (recording: with an unrecorded run
+    /// after each recorded one, for what a recorded row costs).
     #[arg(long, conflicts_with = "isolated")]
     serial: bool,
     /// Only the serial Jacobi steps with every FMU hosted in a child
