@@ -1,14 +1,15 @@
 //! Running the cases of an analysis: each case's layout resolved before
 //! anything runs (so a wrong `--set` fails at once), then every run an
 //! independent execution with its own FMU instances, in parallel on
-//! rayon's pool. Runs share no state, so a parallel analysis gives the
-//! same numbers as a serial one, bit for bit (tests/analysis.rs checks it).
+//! rayon's pool, the longest cases first. Runs share no state, so a
+//! parallel analysis gives the same numbers as a serial one, bit for bit
+//! (tests/analysis.rs checks it).
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-
-use rayon::prelude::*;
 
 use super::AnalysisError;
 use super::cases::{Case, apply_sets};
@@ -206,7 +207,10 @@ pub struct CaseHost {
 
 /// Run every plan, in parallel on `jobs` threads (`None`: rayon's global
 /// pool, one thread per core; `Some(1)`: one after the other), here or in
-/// child processes (`host`). Outcomes come back in plan order.
+/// child processes (`host`). The plans with the most macro steps start
+/// first, each thread taking the next plan when it is free, so no thread
+/// is left with a long case at the end while the others idle. Outcomes
+/// come back in plan order.
 pub fn run_plans(
     plans: &[RunPlan],
     fmus: &FmuSet,
@@ -227,32 +231,49 @@ pub fn run_plans(
     };
     let children = super::child::Children::default();
     let stop_flag = host.stop.as_ref().map(|s| s.flag());
-    let work = || -> Vec<RunOutcome> {
-        plans
-            .par_iter()
-            .enumerate()
-            .map(|(k, p)| {
-                let o = if host.stop.as_ref().is_some_and(|s| s.requested()) {
-                    RunOutcome {
-                        error: Some("not run: the analysis was interrupted".into()),
-                        ..RunOutcome::default()
-                    }
-                } else if let Some(program) = &host.program {
-                    children.run(k, p, fmus, program)
-                } else {
-                    run_one(p, fmus, stop_flag.clone(), false)
-                };
-                bar.inc(1);
-                o
-            })
-            .collect()
+    let run = |k: usize| -> RunOutcome {
+        let p = &plans[k];
+        let o = if host.stop.as_ref().is_some_and(|s| s.requested()) {
+            RunOutcome {
+                error: Some("not run: the analysis was interrupted".into()),
+                ..RunOutcome::default()
+            }
+        } else if let Some(program) = &host.program {
+            children.run(k, p, fmus, program)
+        } else {
+            run_one(p, fmus, stop_flag.clone(), false)
+        };
+        bar.inc(1);
+        o
     };
-    let out = std::thread::scope(|scope| {
+    // longest first, each worker taking the next case when it is free
+    // (cases of a frequency response differ in length by 10x: in plan
+    // order the longest could start last and keep one core busy alone)
+    let order = longest_first(plans);
+    let next = AtomicUsize::new(0);
+    let done: Vec<OnceLock<RunOutcome>> = plans.iter().map(|_| OnceLock::new()).collect();
+    let worker = || {
+        while let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+            let _ = done[k].set(run(k));
+        }
+    };
+    let work = || {
+        let n = rayon::current_num_threads().min(plans.len()).max(1);
+        rayon::scope(|s| {
+            for _ in 0..n {
+                s.spawn(|_| worker());
+            }
+        });
+    };
+    std::thread::scope(|scope| {
         if let Some(stop) = &host.stop {
             scope.spawn(|| children.stop_when(stop));
         }
         let out = match jobs {
-            None => Ok(work()),
+            None => {
+                work();
+                Ok(())
+            }
             Some(n) => rayon::ThreadPoolBuilder::new()
                 .num_threads(n.max(1))
                 .build()
@@ -262,5 +283,49 @@ pub fn run_plans(
         out
     })?;
     bar.finish_and_clear();
-    Ok(out)
+    Ok(done
+        .into_iter()
+        .map(|o| {
+            o.into_inner().unwrap_or_else(|| RunOutcome {
+                error: Some("not run".into()),
+                ..RunOutcome::default()
+            })
+        })
+        .collect())
+}
+
+/// The plans' indices, the most macro steps first (the order in which
+/// they are started; ties keep plan order).
+fn longest_first(plans: &[RunPlan]) -> Vec<usize> {
+    let work: Vec<f64> = plans
+        .iter()
+        .map(|p| {
+            let r = &p.resolved.layout.run;
+            let n = ((r.stop - r.start) / r.step).round();
+            let n = if n.is_finite() { n.max(0.0) } else { 0.0 };
+            n * p.resolved.elements.len().max(1) as f64
+        })
+        .collect();
+    order_by_work(&work)
+}
+
+/// Indices of `work`, the largest first; ties keep their order.
+fn order_by_work(work: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..work.len()).collect();
+    order.sort_by(|&a, &b| work[b].total_cmp(&work[a]));
+    order
+}
+
+#[cfg(test)]
+mod tests {
+    use super::order_by_work;
+
+    /// A frequency response's cases (simulated seconds, low frequencies
+    /// first) start longest first; equal ones in plan order.
+    #[test]
+    fn cases_start_longest_first() {
+        let work = [37.7, 18.85, 5.1, 12.6, 18.85, 5.1, 9.4];
+        assert_eq!(order_by_work(&work), vec![0, 1, 4, 3, 6, 2, 5]);
+        assert!(order_by_work(&[]).is_empty());
+    }
 }
