@@ -24,6 +24,11 @@ pub enum SchemaError {
     Write(#[from] quick_xml::SeError),
     #[error("modelDescription.xml: fmiVersion is '{0}', this reader handles FMI 2.0")]
     Version(String),
+    /// Two variables with one name, a variable whose `declaredType` names
+    /// no type definition, or two variables of one value reference and
+    /// type (FMI 2.0 aliases) that both give a start value.
+    #[error("modelDescription.xml: {0}")]
+    Invalid(String),
 }
 
 /// `<fmiModelDescription>`.
@@ -281,6 +286,14 @@ impl ScalarVariable {
         }
     }
 
+    /// Whether the variable gives a start value (of any type).
+    pub fn has_start(&self) -> bool {
+        match &self.kind {
+            VariableKind::String(s) => s.start.is_some(),
+            _ => self.start_value().is_some(),
+        }
+    }
+
     /// The start value as a number (Real, Integer, Boolean as 0/1), if any.
     pub fn start_value(&self) -> Option<f64> {
         match &self.kind {
@@ -429,6 +442,49 @@ pub struct Unknown {
     pub dependencies: Option<String>,
 }
 
+/// `<TypeDefinitions>`: read (and applied to the variables that name a
+/// type, see [`ModelDescription::from_xml`]), never written.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+struct TypeDefinitions {
+    #[serde(rename = "SimpleType", default)]
+    types: Vec<SimpleType>,
+}
+
+/// `<SimpleType name="..."><Real unit="m" .../></SimpleType>`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+struct SimpleType {
+    #[serde(rename = "@name")]
+    name: String,
+    #[serde(rename = "$value")]
+    kind: SimpleKind,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+enum SimpleKind {
+    Real(RealType),
+    Integer(IntegerType),
+    Boolean(BooleanType),
+    String(StringType),
+    Enumeration(EnumerationType),
+}
+
+/// An enumeration type's attributes (its items are not needed).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+struct EnumerationType {
+    #[serde(rename = "@min", default)]
+    min: Option<i32>,
+    #[serde(rename = "@max", default)]
+    max: Option<i32>,
+}
+
+/// The part of a modelDescription.xml that [`ModelDescription`] does not
+/// keep: read in a second pass over the same text.
+#[derive(Debug, Default, Deserialize)]
+struct TypeDefinitionsOnly {
+    #[serde(rename = "TypeDefinitions", default)]
+    type_definitions: Option<TypeDefinitions>,
+}
+
 macro_rules! string_enum {
     ($(#[$doc:meta])* $name:ident { $($variant:ident = $text:literal),+ $(,)? } default $default:ident) => {
         $(#[$doc])*
@@ -500,12 +556,107 @@ string_enum!(
 
 impl ModelDescription {
     /// Parse a modelDescription.xml document.
+    ///
+    /// A variable that names a `<TypeDefinitions>` type (`declaredType`)
+    /// takes the type's `unit`, `min`, `max` and `nominal` where it does
+    /// not give its own (FMI 2.0, 2.2.3: the variable's attributes win);
+    /// the Reference FMUs declare their units this way.
+    ///
+    /// # Errors
+    /// Malformed XML, another FMI version, two variables of one name, a
+    /// `declaredType` that is not defined, a type definition of another
+    /// base type than the variable, or two aliases (one value reference
+    /// and base type) that both give a start value (FMI 2.0, 2.2.7).
     pub fn from_xml(text: &str) -> Result<Self, SchemaError> {
-        let md: ModelDescription = quick_xml::de::from_str(text)?;
+        let mut md: ModelDescription = quick_xml::de::from_str(text)?;
         if !md.fmi_version.starts_with("2.") {
             return Err(SchemaError::Version(md.fmi_version));
         }
+        let types: TypeDefinitionsOnly = quick_xml::de::from_str(text)?;
+        md.apply_type_definitions(&types.type_definitions.unwrap_or_default().types)?;
+        md.refuse_duplicates()?;
         Ok(md)
+    }
+
+    /// Give each variable with a `declaredType` the type's attributes it
+    /// does not set itself.
+    fn apply_type_definitions(&mut self, types: &[SimpleType]) -> Result<(), SchemaError> {
+        for v in &mut self.model_variables.variables {
+            let declared = match &v.kind {
+                VariableKind::Real(r) => r.declared_type.clone(),
+                VariableKind::Integer(i) | VariableKind::Enumeration(i) => i.declared_type.clone(),
+                _ => None,
+            };
+            let Some(name) = declared else { continue };
+            let Some(t) = types.iter().find(|t| t.name == name) else {
+                return Err(SchemaError::Invalid(format!(
+                    "variable '{}': declaredType '{name}' is not defined in <TypeDefinitions>",
+                    v.name
+                )));
+            };
+            match (&mut v.kind, &t.kind) {
+                (VariableKind::Real(r), SimpleKind::Real(d)) => {
+                    r.unit = r.unit.take().or_else(|| d.unit.clone());
+                    r.min = r.min.or(d.min);
+                    r.max = r.max.or(d.max);
+                    r.nominal = r.nominal.or(d.nominal);
+                }
+                (VariableKind::Integer(i), SimpleKind::Integer(d)) => {
+                    i.min = i.min.or(d.min);
+                    i.max = i.max.or(d.max);
+                }
+                (VariableKind::Enumeration(i), SimpleKind::Enumeration(d)) => {
+                    i.min = i.min.or(d.min);
+                    i.max = i.max.or(d.max);
+                }
+                _ => {
+                    return Err(SchemaError::Invalid(format!(
+                        "variable '{}' is a {} but its declaredType '{name}' is not",
+                        v.name,
+                        v.type_name()
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuse two variables of one name, and aliases (one value reference
+    /// and base type) that both give a start value.
+    fn refuse_duplicates(&self) -> Result<(), SchemaError> {
+        let vars = &self.model_variables.variables;
+        let mut names = std::collections::HashMap::new();
+        let mut refs: std::collections::HashMap<(u32, &str), usize> =
+            std::collections::HashMap::new();
+        for (i, v) in vars.iter().enumerate() {
+            if let Some(j) = names.insert(v.name.as_str(), i) {
+                return Err(SchemaError::Invalid(format!(
+                    "two variables are named '{}' (variables {} and {} of ModelVariables)",
+                    v.name,
+                    j + 1,
+                    i + 1
+                )));
+            }
+            let base = match v.var_type() {
+                Some(t) => t.name(),
+                None => "String",
+            };
+            let key = (v.value_reference, base);
+            if let Some(&j) = refs.get(&key) {
+                let w = &vars[j];
+                if w.has_start() && v.has_start() {
+                    return Err(SchemaError::Invalid(format!(
+                        "variables '{}' and '{}' have the same {base} valueReference {} \
+                         (aliases) and both give a start value: at most one variable \
+                         of an alias set may (FMI 2.0, 2.2.7)",
+                        w.name, v.name, v.value_reference
+                    )));
+                }
+            } else {
+                refs.insert(key, i);
+            }
+        }
+        Ok(())
     }
 
     /// Write the document, indented, with an XML declaration.
@@ -607,5 +758,79 @@ mod tests {
                 .contains("3.0")
         );
         assert!(ModelDescription::from_xml("<fmiModelDescription").is_err());
+    }
+
+    const TYPED: &str = r#"<fmiModelDescription fmiVersion="2.0" modelName="BouncingBall" guid="g">
+  <CoSimulation modelIdentifier="BouncingBall"/>
+  <UnitDefinitions><Unit name="m"><BaseUnit m="1"/></Unit><Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit></UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Position"><Real quantity="Position" unit="m" min="0"/></SimpleType>
+    <SimpleType name="Velocity"><Real quantity="Velocity" unit="m/s"/></SimpleType>
+    <SimpleType name="Mode"><Enumeration><Item name="a" value="1"/><Item name="b" value="2"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="h" valueReference="1" causality="output" initial="exact"><Real declaredType="Position" start="1"/></ScalarVariable>
+    <ScalarVariable name="v" valueReference="2" causality="output" initial="exact"><Real declaredType="Velocity" unit="km/h" start="0"/></ScalarVariable>
+    <ScalarVariable name="mode" valueReference="3" causality="parameter" variability="fixed"><Enumeration declaredType="Mode" start="1"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn units_come_from_type_definitions_unless_the_variable_gives_one() {
+        let md = ModelDescription::from_xml(TYPED).unwrap();
+        let h = md.variable("h").unwrap();
+        assert_eq!(h.unit(), Some("m"), "from the SimpleType Position");
+        let VariableKind::Real(r) = &h.kind else {
+            panic!("h is a Real")
+        };
+        assert_eq!(r.min, Some(0.0), "min also comes from the type");
+        // the variable's own unit wins over its type's (FMI 2.0, 2.2.3)
+        assert_eq!(md.variable("v").unwrap().unit(), Some("km/h"));
+        assert_eq!(md.variable("mode").unwrap().start_value(), Some(1.0));
+    }
+
+    #[test]
+    fn an_undefined_or_mistyped_declared_type_is_an_error() {
+        let undefined = TYPED.replace("declaredType=\"Position\"", "declaredType=\"Length\"");
+        let e = ModelDescription::from_xml(&undefined)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'h'") && e.contains("'Length' is not defined"),
+            "{e}"
+        );
+        let mistyped = TYPED.replace(
+            "<Enumeration declaredType=\"Mode\"",
+            "<Enumeration declaredType=\"Position\"",
+        );
+        let e = ModelDescription::from_xml(&mistyped)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'mode' is a Enumeration") || e.contains("'mode'"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn duplicate_names_and_aliases_with_two_start_values_are_errors() {
+        let twice = TYPED.replace("name=\"v\"", "name=\"h\"");
+        let e = ModelDescription::from_xml(&twice).unwrap_err().to_string();
+        assert!(e.contains("two variables are named 'h'"), "{e}");
+        assert!(e.contains("variables 1 and 2"), "{e}");
+        // same value reference and base type: aliases (FMI 2.0 allows
+        // them), but only one of them may give a start value
+        let alias = TYPED.replace("valueReference=\"2\"", "valueReference=\"1\"");
+        let e = ModelDescription::from_xml(&alias).unwrap_err().to_string();
+        assert!(
+            e.contains("'h' and 'v' have the same Real valueReference 1"),
+            "{e}"
+        );
+        let alias_ok = alias.replace("unit=\"km/h\" start=\"0\"", "unit=\"km/h\"");
+        ModelDescription::from_xml(&alias_ok).expect("an alias without its own start value");
+        // the same value reference on another base type is no alias
+        let other_type = TYPED.replace("valueReference=\"3\"", "valueReference=\"1\"");
+        ModelDescription::from_xml(&other_type).expect("Real 1 and Enumeration 1 differ");
     }
 }
