@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use crate::coupling::placement::{self, PlaceError, Placement};
 use crate::coupling::{StepError, System};
 use crate::layout::{Algorithm, Layout};
-use crate::observe::{HingeSummary, Observer, Progress, Summary};
+use crate::observe::{HingeSummary, Observer, Progress, StoppedBy, Summary};
 use crate::resolved::{Column, Resolved, Value};
 use crate::slave::{Slave, SlaveError};
 
@@ -48,6 +48,9 @@ pub enum RunCause {
     /// The user stopped it (Ctrl-C).
     #[error("interrupted")]
     Interrupted,
+    /// Initialization found no settled values through the connections.
+    #[error("{0}")]
+    AlgebraicLoop(String),
 }
 
 impl RunError {
@@ -212,9 +215,7 @@ impl Execution {
                 placement::place(&mut slaves, &self.resolved.elements, &self.resolved.hinges)
                     .map_err(|e| RunError::new(start, RunCause::Placement(e)))?;
         }
-        self.system.read_all().map_err(at_start)?;
-        self.system.couple_all(start).map_err(at_start)?;
-        self.system.write_all().map_err(at_start)?;
+        self.propagate_initial(start)?;
         for e in &mut self.system.elements {
             e.slave
                 .exit_initialization_mode()
@@ -224,6 +225,101 @@ impl Execution {
         self.init_wall = started.elapsed();
         self.initialized = true;
         Ok(())
+    }
+
+    /// In initialization mode: pass outputs to inputs until the connected
+    /// values settle, so a chain A -> B -> C carries A's initial output
+    /// to C (one pass per link, plus one that finds nothing changed). Values
+    /// that still change after one pass more than there are elements go
+    /// round a loop of connections whose outputs depend on their inputs
+    /// (an algebraic loop): an error naming the loop.
+    fn propagate_initial(&mut self, start: f64) -> Result<(), RunError> {
+        let at_start = |e: StepError| RunError::from_step(start, e);
+        let passes = self.system.elements.len() + 2;
+        let (mut before, mut now) = (Vec::new(), Vec::new());
+        for pass in 0..passes {
+            self.system.read_all().map_err(at_start)?;
+            self.system.couple_all(start).map_err(at_start)?;
+            self.system.connection_values(&mut now);
+            self.system.write_all().map_err(at_start)?;
+            let same = pass > 0
+                && before.len() == now.len()
+                && before
+                    .iter()
+                    .zip(&now)
+                    .all(|(a, b): (&f64, &f64)| a.to_bits() == b.to_bits());
+            if same || self.resolved.connections.is_empty() {
+                return Ok(());
+            }
+            std::mem::swap(&mut before, &mut now);
+        }
+        let changing: Vec<usize> = (0..now.len())
+            .filter(|&i| before[i].to_bits() != now[i].to_bits())
+            .collect();
+        Err(RunError::new(
+            start,
+            RunCause::AlgebraicLoop(self.loop_text(&changing, passes)),
+        ))
+    }
+
+    /// The connections of a loop through the still-changing ones, as text.
+    fn loop_text(&self, changing: &[usize], passes: usize) -> String {
+        let conns = &self.resolved.connections;
+        let name = |i: usize| {
+            let line = conns[i].line;
+            match self
+                .resolved
+                .layout
+                .connections
+                .iter()
+                .find(|c| c.line == line)
+            {
+                Some(c) => format!("{} -> {} (line {line})", c.from, c.to),
+                None => format!("the connection at line {line}"),
+            }
+        };
+        // a cycle of elements along connections, from a changing one
+        let cycle = changing.iter().find_map(|&first| {
+            let mut path = vec![first];
+            let target = conns[first].from.element;
+            let mut seen = vec![false; self.resolved.elements.len()];
+            fn walk(
+                conns: &[crate::resolved::ResolvedConnection],
+                at: usize,
+                target: usize,
+                path: &mut Vec<usize>,
+                seen: &mut [bool],
+            ) -> bool {
+                if at == target {
+                    return true;
+                }
+                if std::mem::replace(&mut seen[at], true) {
+                    return false;
+                }
+                for (i, c) in conns.iter().enumerate() {
+                    if c.from.element == at {
+                        path.push(i);
+                        if walk(conns, c.to.element, target, path, seen) {
+                            return true;
+                        }
+                        path.pop();
+                    }
+                }
+                false
+            }
+            walk(conns, conns[first].to.element, target, &mut path, &mut seen).then_some(path)
+        });
+        let list: Vec<String> = cycle
+            .as_deref()
+            .unwrap_or(changing)
+            .iter()
+            .map(|&i| name(i))
+            .collect();
+        format!(
+            "algebraic loop in initialization: the connected values still change after {passes} \
+             passes through the connections {}",
+            list.join(", ")
+        )
     }
 
     fn summary(
@@ -279,6 +375,11 @@ impl Execution {
             wall,
             init_wall: self.init_wall,
             step_phase,
+            exchange: self.system.exchange_time,
+            stopped_by: self.system.stop_request.map(|s| StoppedBy {
+                element: self.resolved.elements[s.element].name.clone(),
+                time: tidy_time(s.time),
+            }),
             per_element: self
                 .system
                 .elements
@@ -311,11 +412,21 @@ impl Execution {
     ) -> Result<Summary, RunFailure> {
         let run = self.resolved.layout.run.clone();
         let (t0, h) = (run.start, run.step);
-        let fail = |this: &Self, error: RunError, n: u64, wall, phase, rows| RunFailure {
-            summary: Box::new(this.summary(t0 + n as f64 * h, n, wall, phase, rows)),
+        // n_full steps of h, then maybe one shorter step that ends at stop
+        // (check refuses it unless every FMU can vary its step)
+        let (n_full, last) = run.step_plan();
+        let n_steps = n_full + u64::from(last.is_some());
+        let time_after = move |done: u64| {
+            if done > n_full {
+                run.stop
+            } else {
+                t0 + done as f64 * h
+            }
+        };
+        let fail = |this: &Self, error: RunError, end: f64, n: u64, wall, phase, rows| RunFailure {
+            summary: Box::new(this.summary(end, n, wall, phase, rows)),
             error,
         };
-        let n_steps = ((run.stop - run.start) / h).round().max(1.0) as u64;
         let decimation = run.record.every.decimation(h);
         let parallel = run.parallel && run.algorithm == Algorithm::Jacobi;
         let mut row = vec![0.0; self.names.len()];
@@ -361,18 +472,23 @@ impl Execution {
         let started = Instant::now();
         let mut phase = Duration::ZERO;
         let mut done = 0u64;
+        let mut end = t0;
         if error.is_none() {
             for n in 0..n_steps {
                 if let Some(flag) = &options.interrupt
                     && flag.load(Ordering::Relaxed)
                 {
-                    error = Some(RunError::new(t0 + n as f64 * h, RunCause::Interrupted));
+                    error = Some(RunError::new(end, RunCause::Interrupted));
                     break;
                 }
-                let t = t0 + n as f64 * h;
+                let t = end;
+                let hn = match last {
+                    Some(rest) if n == n_full => rest,
+                    _ => h,
+                };
                 let stepped = match run.algorithm {
-                    Algorithm::Jacobi => self.system.step_jacobi(t, h, parallel),
-                    Algorithm::GaussSeidel => self.system.step_gauss_seidel(t, h),
+                    Algorithm::Jacobi => self.system.step_jacobi(t, hn, parallel),
+                    Algorithm::GaussSeidel => self.system.step_gauss_seidel(t, hn),
                 };
                 match stepped {
                     Ok(p) => phase += p,
@@ -380,7 +496,7 @@ impl Execution {
                         // a slave failing in the step from t, or outputs at
                         // t + h not finite, or a gap at t
                         let when = match e {
-                            StepError::NonFinite { .. } => t + h,
+                            StepError::NonFinite { .. } => t + hn,
                             _ => t,
                         };
                         error = Some(RunError::from_step(when, e));
@@ -388,8 +504,19 @@ impl Execution {
                     }
                 }
                 done = n + 1;
+                end = time_after(done);
+                if let Some(stop) = self.system.stop_request {
+                    // an element ended the simulation: the last row is at
+                    // the time it reached
+                    end = stop.time.clamp(t, end);
+                    if let Err(e) = record(self, end, observers, &mut rows) {
+                        error = Some(e);
+                    }
+                    progress.update(done);
+                    break;
+                }
                 if (done.is_multiple_of(decimation) || done == n_steps)
-                    && let Err(e) = record(self, t0 + done as f64 * h, observers, &mut rows)
+                    && let Err(e) = record(self, end, observers, &mut rows)
                 {
                     error = Some(e);
                     break;
@@ -403,24 +530,30 @@ impl Execution {
             if let Err(e) = o.finish()
                 && error.is_none()
             {
-                error = Some(RunError::results(t0 + done as f64 * h, e));
+                error = Some(RunError::results(end, e));
             }
         }
         match error {
             None => {
+                // every element, also after a stop request (FMI 2.0: the
+                // master calls fmi2Terminate after fmi2Terminated); the
+                // first failure is reported after all were asked
+                let mut first = None;
                 for e in &mut self.system.elements {
                     if let Err(x) = e.slave.terminate() {
-                        let err = RunError::from_step(
-                            run.stop,
+                        first.get_or_insert(RunError::from_step(
+                            end,
                             StepError::Slave {
                                 element: e.name.clone(),
                                 error: x,
                             },
-                        );
-                        return Err(fail(self, err, done, wall, phase, rows));
+                        ));
                     }
                 }
-                Ok(self.summary(t0 + done as f64 * h, done, wall, phase, rows))
+                if let Some(err) = first {
+                    return Err(fail(self, err, end, done, wall, phase, rows));
+                }
+                Ok(self.summary(end, done, wall, phase, rows))
             }
             Some(err) => {
                 if err.interrupted() {
@@ -428,7 +561,7 @@ impl Execution {
                         let _ = e.slave.terminate();
                     }
                 }
-                Err(fail(self, err, done, wall, phase, rows))
+                Err(fail(self, err, end, done, wall, phase, rows))
             }
         }
     }

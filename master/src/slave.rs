@@ -84,4 +84,14 @@ pub trait Slave: Send {
     fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> SlaveResult<()>;
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> SlaveResult<()>;
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> SlaveResult<()>;
+
+    /// After a `do_step` that returned fmi2Discard: `Some(t)` when the
+    /// component asks to end the simulation (FMI 2.0
+    /// fmi2GetBooleanStatus(fmi2Terminated) is true), `t` the time it
+    /// reached (fmi2GetRealStatus(fmi2LastSuccessfulTime), else the
+    /// step's start); `None` when the discard is a failure. Components
+    /// that cannot say never ask.
+    fn stop_requested(&mut self) -> Option<f64> {
+        None
+    }
 }

@@ -351,7 +351,7 @@ fn unknown_element_and_variable() {
     expect_one(
         &with_line(4, r#"    <param name="x" value="1"/>"#),
         4,
-        &["variable 'x'", "not a parameter"],
+        &["variable 'x'", "cannot be set"],
     );
     expect_one(
         &with_line(11, r#"  <signal to="a.speed" value="1"/>"#),

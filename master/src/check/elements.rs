@@ -7,7 +7,7 @@ use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use fmi2_schema::{Causality, ModelDescription, VarType, Variability};
+use fmi2_schema::{Causality, Initial, ModelDescription, VarType, Variability};
 
 use super::{Checker, out_of_bounds, real_parameter};
 use crate::layout::{At, Diagnostics, ElementSpec, Layout, ParamSpec};
@@ -107,15 +107,24 @@ fn parameter(
         diags.error(at, format!("unknown variable of {}", e.fmu.display()));
         return None;
     };
-    let settable = match v.causality {
-        Causality::Parameter => v.variability != Variability::Constant,
-        // FMI 2.0 lets a master set the start value of an input too
-        Causality::Input => true,
-        _ => false,
-    };
+    // FMI 2.0 (2.2.7, the fmi2SetXXX of state "instantiated"): a master
+    // sets, before initialization, inputs and any non-constant variable
+    // with initial="exact" or "approx" (a parameter's default is exact,
+    // every other causality's calculated)
+    let initial = v.initial.unwrap_or(match v.causality {
+        Causality::Parameter => Initial::Exact,
+        _ => Initial::Calculated,
+    });
+    let settable = v.variability != Variability::Constant
+        && match v.causality {
+            Causality::Input => true,
+            Causality::Independent => false,
+            _ => matches!(initial, Initial::Exact | Initial::Approx),
+        };
     if !settable {
         let msg = format!(
-            "cannot be set: it is {} ({}), not a parameter",
+            "cannot be set: it is {} ({}, initial=\"{initial}\"); FMI 2.0 lets a master set \
+             inputs and non-constant variables with initial=\"exact\" or \"approx\"",
             v.causality, v.variability
         );
         diags.error(at, msg);

@@ -6,7 +6,7 @@
 //! often than a plan.
 
 use super::Checker;
-use crate::layout::{At, RunSpec};
+use crate::layout::{At, Every, RunSpec, whole};
 use crate::resolved::Estimate;
 
 /// More macro steps than this are refused unless forced.
@@ -27,7 +27,7 @@ pub fn estimate(run: &RunSpec, n_elements: usize, n_columns: usize) -> Option<Es
     if !run.problems().is_empty() {
         return None;
     }
-    let steps = ((run.stop - run.start) / run.step).ceil();
+    let steps = run.n_steps() as f64;
     let internal = (run.step / 1e-3).max(1.0);
     let rows = steps / run.record.every.decimation(run.step) as f64 + 1.0;
     Some(Estimate {
@@ -48,6 +48,9 @@ pub(super) fn check(ck: &mut Checker<'_>, n_elements: usize, n_columns: usize) -
     for problem in run.problems() {
         ck.diags.error(at, problem);
     }
+    if run.problems().is_empty() {
+        step_grid(ck, at);
+    }
     let e = estimate(&ck.layout.run, n_elements, n_columns)?;
     if !ck.layout.run.force && (e.steps > MAX_STEPS || e.csv_bytes > MAX_CSV_BYTES) {
         ck.diags.error(
@@ -64,6 +67,93 @@ pub(super) fn check(ck: &mut Checker<'_>, n_elements: usize, n_columns: usize) -
         );
     }
     Some(e)
+}
+
+/// A stop time that is no whole number of macro steps after the start
+/// needs a shorter last step: refused unless every element's FMU declares
+/// canHandleVariableCommunicationStepSize. A record interval that is no
+/// whole number of steps is refused when the file gives it, rounded with
+/// a warning when it is the default.
+fn step_grid(ck: &mut Checker<'_>, at: At<'_>) {
+    let run = &ck.layout.run;
+    if let (n, Some(last)) = run.step_plan() {
+        let span = run.stop - run.start;
+        let fixed: Vec<String> = ck
+            .layout
+            .elements
+            .iter()
+            .zip(&ck.models)
+            .filter(|(_, md)| {
+                md.as_ref().is_some_and(|md| {
+                    !md.co_simulation
+                        .as_ref()
+                        .is_some_and(|cs| cs.can_handle_variable_communication_step_size)
+                })
+            })
+            .map(|(e, _)| format!("'{}' ({})", e.name, e.fmu.display()))
+            .collect();
+        let (below, above) = (
+            run.start + n as f64 * run.step,
+            run.start + (n + 1) as f64 * run.step,
+        );
+        if fixed.is_empty() {
+            ck.diags.warn(
+                at,
+                format!(
+                    "stop - start = {span} s is not a whole number of macro steps of {} s: \
+                     the run ends with a shorter step of {:.6e} s to reach stop = {} s",
+                    run.step, last, run.stop
+                ),
+            );
+        } else {
+            ck.diags.error(
+                at,
+                format!(
+                    "stop - start = {span} s is not a whole number of macro steps of {} s, \
+                     and a shorter last step of {:.6e} s is not possible: element{} {} \
+                     do{} not declare canHandleVariableCommunicationStepSize; \
+                     choose stop = {} or {} s, or a step that divides {span} s",
+                    run.step,
+                    last,
+                    if fixed.len() == 1 { "" } else { "s" },
+                    fixed.join(", "),
+                    if fixed.len() == 1 { "es" } else { "" },
+                    crate::execution::tidy_time(below),
+                    crate::execution::tidy_time(above),
+                ),
+            );
+        }
+    }
+    if let Every::Interval(dt) = run.record.every
+        && whole(dt / run.step).is_none()
+    {
+        let n = run.record.every.decimation(run.step);
+        let used = crate::execution::tidy_time(n as f64 * run.step);
+        let at = At {
+            line: run.record.line.or(at.line),
+            ..At::default()
+        };
+        if run.record.given {
+            ck.diags.error(
+                at,
+                format!(
+                    "record interval {dt} s is not a whole number of macro steps of {} s \
+                     (rows are taken at communication points only): give interval=\"{used}\" \
+                     or every=\"{n}\"",
+                    run.step
+                ),
+            );
+        } else if run.step < dt {
+            ck.diags.warn(
+                at,
+                format!(
+                    "the default record interval {dt} s is not a whole number of macro steps \
+                     of {} s: recording every {n} steps ({used} s)",
+                    run.step
+                ),
+            );
+        }
+    }
 }
 
 /// `3.2 s`, `12 min`, `5.1 h`, `3.0e3 days`.

@@ -27,7 +27,27 @@ use super::hinge::{HingeLaw, HingeWrench, PortState};
 use super::worker::Worker;
 use crate::layout::{HingeKind, HingeSpec, Shape};
 use crate::resolved::{Column, HingeEnd, HingeQuantity, Resolved};
-use crate::slave::{Slave, SlaveError};
+use crate::slave::{Slave, SlaveError, Status};
+
+/// An element that ended the simulation: its fmi2DoStep returned
+/// fmi2Discard and fmi2Terminated said true (FMI 2.0, 4.2.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopRequest {
+    /// The element's index.
+    pub element: usize,
+    /// The time it reached (fmi2LastSuccessfulTime), s.
+    pub time: f64,
+}
+
+/// `Some(time reached)` when `error` is a step's fmi2Discard with which the
+/// element asks to end the simulation.
+fn stop_asked(e: &mut ElementRt, error: &SlaveError) -> Option<f64> {
+    if error.status() == Some(Status::Discard) {
+        e.slave.stop_requested()
+    } else {
+        None
+    }
+}
 
 /// Where a hinge port's values live.
 #[derive(Debug, Clone, Copy)]
@@ -116,6 +136,14 @@ pub struct System {
     max_gap: f64,
     /// The second thread of parallel Jacobi steps, started on first use.
     worker: Option<Worker>,
+    /// Set by a step in which an element ended the simulation (the
+    /// earliest time reached if several did); the other elements finished
+    /// that macro step.
+    pub stop_request: Option<StopRequest>,
+    /// Wall time inside the elements' fmi2Get* / fmi2Set* calls of the
+    /// steps (serial steps; a parallel step books its exchange in its
+    /// stepping phase).
+    pub exchange_time: Duration,
 }
 
 fn hinge_law(h: &HingeSpec) -> HingeLaw {
@@ -214,6 +242,8 @@ impl System {
             signals_into,
             max_gap: resolved.layout.run.max_gap,
             worker: None,
+            stop_request: None,
+            exchange_time: Duration::ZERO,
         }
     }
 
@@ -336,6 +366,17 @@ impl System {
         Ok(())
     }
 
+    /// The value each connection last put on its input, in connection
+    /// order (into `out`).
+    pub fn connection_values(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(
+            self.conns
+                .iter()
+                .map(|c| self.elements[c.to_elem].inputs.get(c.dst)),
+        );
+    }
+
     /// Read the coupling outputs of every element and check them.
     pub fn read_all(&mut self) -> Result<(), StepError> {
         for e in &mut self.elements {
@@ -368,29 +409,57 @@ impl System {
             let worker = self.worker.get_or_insert_with(Worker::start);
             let (phase, error) = worker.step(&mut self.elements, split, t, h);
             if let Some((i, error)) = error {
-                let element = self
+                let stop = self
                     .elements
-                    .get(i)
-                    .map_or("jacobi-worker".into(), |e| e.name.clone());
-                return Err(StepError::Slave { element, error });
+                    .get_mut(i)
+                    .and_then(|e| stop_asked(e, &error).map(|ts| (e, ts)));
+                let Some((e, ts)) = stop else {
+                    let element = self
+                        .elements
+                        .get(i)
+                        .map_or("jacobi-worker".into(), |e| e.name.clone());
+                    return Err(StepError::Slave { element, error });
+                };
+                // its outputs at the time it reached
+                e.read_outputs().map_err(|x| StepError::slave(e, x))?;
+                self.note_stop(i, ts);
             }
             self.check_finite()?;
             return Ok(phase);
         }
+        let set = Instant::now();
         self.write_all()?;
         let start = Instant::now();
         // one clock reading between consecutive steps (n + 1 per macro step
         // instead of 2 n)
         let mut last = start;
-        for e in &mut self.elements {
+        let mut stop = None;
+        for (i, e) in self.elements.iter_mut().enumerate() {
             let r = e.slave.do_step(t, h);
             let now = Instant::now();
             e.step_time += now - last;
             last = now;
-            r.map_err(|error| StepError::slave(e, error))?;
+            if let Err(error) = r {
+                match stop_asked(e, &error) {
+                    Some(ts) => stop = Some((i, ts)),
+                    None => return Err(StepError::slave(e, error)),
+                }
+            }
+        }
+        if let Some((i, ts)) = stop {
+            self.note_stop(i, ts);
         }
         self.read_all()?;
+        self.exchange_time += (start - set) + last.elapsed();
         Ok(last - start)
+    }
+
+    /// Element `i` ended the simulation at `time` (the earliest such time
+    /// is kept).
+    fn note_stop(&mut self, element: usize, time: f64) {
+        if self.stop_request.is_none_or(|s| time < s.time) {
+            self.stop_request = Some(StopRequest { element, time });
+        }
     }
 
     /// One Gauss-Seidel macro step from `t`, elements in layout order.
@@ -423,12 +492,22 @@ impl System {
             }
             self.check_gaps()?;
             let e = &mut self.elements[i];
+            let set = Instant::now();
             e.write_inputs().map_err(|x| StepError::slave(e, x))?;
             let before = e.step_time;
-            e.timed_step(t, h).map_err(|x| StepError::slave(e, x))?;
-            phase += e.step_time - before;
+            let stepped = e.timed_step(t, h);
+            let stop = match stepped {
+                Ok(()) => None,
+                Err(x) => Some(stop_asked(e, &x).ok_or_else(|| StepError::slave(e, x))?),
+            };
+            let stepping = e.step_time - before;
+            phase += stepping;
             e.read_outputs().map_err(|x| StepError::slave(e, x))?;
-            finite(e)?;
+            self.exchange_time += set.elapsed().saturating_sub(stepping);
+            finite(&self.elements[i])?;
+            if let Some(ts) = stop {
+                self.note_stop(i, ts);
+            }
         }
         Ok(phase)
     }

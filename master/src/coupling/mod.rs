@@ -11,6 +11,6 @@ pub mod placement;
 pub mod stability;
 mod worker;
 
-pub use algorithm::{StepError, System};
+pub use algorithm::{StepError, StopRequest, System};
 pub use element::ElementRt;
 pub use hinge::{HingeLaw, HingeWrench, PortState};

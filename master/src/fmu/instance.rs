@@ -623,6 +623,19 @@ impl Slave for FmuSlave {
         result
     }
 
+    fn stop_requested(&mut self) -> Option<f64> {
+        // an FMU that cannot answer (fmi2Discard for the status kind) does
+        // not ask to stop
+        if !self.terminated().unwrap_or(false) {
+            return None;
+        }
+        let reached = self
+            .last_successful_time()
+            .ok()
+            .filter(|t| t.is_finite() && *t >= self.time);
+        Some(reached.unwrap_or(self.time))
+    }
+
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> SlaveResult<()> {
         self.check_len("fmi2SetBoolean", vrs.len(), values.len())?;
         let mut scratch = std::mem::take(&mut self.bool_scratch);

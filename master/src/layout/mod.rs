@@ -189,6 +189,11 @@ pub struct RecordSpec {
     pub patterns: Option<Vec<String>>,
     pub every: Every,
     pub line: Option<usize>,
+    /// Whether the file gave `every` or `interval` (a default interval
+    /// that is no whole number of macro steps is rounded with a warning;
+    /// a given one is refused).
+    #[serde(default)]
+    pub given: bool,
 }
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -224,6 +229,7 @@ impl Default for RunSpec {
                 patterns: None,
                 every: Every::Interval(0.01),
                 line: None,
+                given: false,
             },
             line: None,
             force: false,
@@ -231,7 +237,36 @@ impl Default for RunSpec {
     }
 }
 
+/// Relative tolerance on "a whole number of steps": the decimal times of a
+/// layout (0.1 s at 1 ms) are not exact in binary.
+pub const WHOLE_STEPS_TOLERANCE: f64 = 1e-9;
+
+/// `x` as a whole number, if it is one within [`WHOLE_STEPS_TOLERANCE`].
+pub fn whole(x: f64) -> Option<f64> {
+    let n = x.round();
+    ((x - n).abs() <= WHOLE_STEPS_TOLERANCE * n.abs().max(1.0)).then_some(n)
+}
+
 impl RunSpec {
+    /// The macro steps from start to stop: `n` steps of `step`, then,
+    /// when stop - start is no whole number of steps, one shorter last
+    /// step (its size) that ends at the stop time exactly.
+    pub fn step_plan(&self) -> (u64, Option<f64>) {
+        let q = (self.stop - self.start) / self.step;
+        if let Some(n) = whole(q) {
+            return (n.max(1.0) as u64, None);
+        }
+        let n = q.floor().max(0.0);
+        let rest = self.stop - (self.start + n * self.step);
+        (n as u64, Some(rest))
+    }
+
+    /// How many macro steps the run takes (the shorter last one included).
+    pub fn n_steps(&self) -> u64 {
+        let (n, last) = self.step_plan();
+        n + u64::from(last.is_some())
+    }
+
     /// What is wrong with the times: not finite, a stop not after the
     /// start, a step or max_gap not positive.
     pub fn problems(&self) -> Vec<String> {

@@ -621,5 +621,6 @@ fn read_record(rec: RawRecord, tag: &mut Tag<'_>) -> super::RecordSpec {
         patterns,
         every,
         line: Some(tag.line),
+        given: rec.every.is_some() || rec.interval.is_some(),
     }
 }

@@ -16,7 +16,7 @@ pub use self::csv::CsvObserver;
 pub use chart::{PlotError, PlotFormat};
 pub use plot::PlotObserver;
 pub use progress::Progress;
-pub use summary::{HingeSummary, Summary};
+pub use summary::{HingeSummary, StoppedBy, Summary};
 
 /// An I/O failure on a named file or folder of results.
 #[derive(Debug, thiserror::Error)]

@@ -15,6 +15,16 @@ pub struct HingeSummary {
     pub initial_gap: f64,
 }
 
+/// The element that ended the simulation before the stop time (its
+/// fmi2DoStep returned fmi2Discard with fmi2Terminated true), and the time
+/// it reached.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StoppedBy {
+    pub element: String,
+    /// s
+    pub time: f64,
+}
+
 /// What a run did and what it cost.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
@@ -35,6 +45,13 @@ pub struct Summary {
     /// Wall time spent inside the elements' doStep (in parallel Jacobi: the
     /// wall time of the stepping phases).
     pub step_phase: Duration,
+    /// Wall time inside the elements' fmi2Get* / fmi2Set* calls of serial
+    /// steps (a parallel step's exchange is in `step_phase`).
+    #[serde(default)]
+    pub exchange: Duration,
+    /// Set when an element ended the simulation (the run is a success).
+    #[serde(default)]
+    pub stopped_by: Option<StoppedBy>,
     /// Time inside each element's doStep.
     pub per_element: Vec<(String, Duration)>,
     pub hinges: Vec<HingeSummary>,
@@ -54,9 +71,11 @@ impl Summary {
         self.simulated() / self.wall.as_secs_f64().max(1e-12)
     }
 
-    /// Wall time outside the elements' doStep.
+    /// Wall time outside the elements' calls (doStep, get, set).
     pub fn overhead(&self) -> Duration {
-        self.wall.saturating_sub(self.step_phase)
+        self.wall
+            .saturating_sub(self.step_phase)
+            .saturating_sub(self.exchange)
     }
 
     pub fn overhead_fraction(&self) -> f64 {
@@ -115,6 +134,14 @@ impl fmt::Display for Summary {
             100.0 * self.step_phase.as_secs_f64() / wall,
             per.join(", ")
         )?;
+        if !self.parallel || !self.exchange.is_zero() {
+            writeln!(
+                f,
+                "fmu get/set {} ({:.1}%): the elements' fmi2Get*/fmi2Set* calls",
+                ms(self.exchange),
+                100.0 * self.exchange.as_secs_f64() / wall
+            )?;
+        }
         writeln!(
             f,
             "master      {} ({:.1}%), {:.3} us per step",
@@ -123,6 +150,14 @@ impl fmt::Display for Summary {
             self.overhead_per_step().as_secs_f64() * 1e6
         )?;
         writeln!(f, "recorded    {} rows", self.rows)?;
+        if let Some(s) = &self.stopped_by {
+            writeln!(
+                f,
+                "stopped     at t = {} s by element '{}': it ended the simulation \
+                 (fmi2DoStep returned fmi2Discard, fmi2Terminated is true); every element terminated",
+                s.time, s.element
+            )?;
+        }
         for h in &self.hinges {
             writeln!(
                 f,
