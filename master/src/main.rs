@@ -53,6 +53,14 @@ enum Command {
     /// FMU call is named (element, call, simulated time) and exits 1. A
     /// summary (simulated and wall time, real-time factor, doStep time vs
     /// master overhead, largest hinge gaps) goes to stderr.
+    ///
+    /// FMI 2.0: start values go to parameters, inputs and variables with
+    /// initial="exact"/"approx"; in initialization mode values pass
+    /// through chains of connections until they settle (an algebraic loop
+    /// is an error naming its connections); an FMU that ends the
+    /// simulation (fmi2DoStep: fmi2Discard, fmi2Terminated true) ends the
+    /// run at the time it reached, with that row, every element
+    /// terminated, exit 0.
     Run(RunArgs),
     /// Check a layout without running it.
     ///
@@ -65,8 +73,13 @@ enum Command {
     /// declared min/max, macro steps beyond the stability limit of the
     /// explicit hinge coupling (from the effective masses at the ports),
     /// and runs beyond the estimate's limits (1e8 steps, a 20 GB CSV)
-    /// unless --force. Prints each hinge's limit and the estimate of steps,
-    /// wall time and CSV size.
+    /// unless --force; a stop time that is no whole number of macro steps
+    /// when an FMU does not declare canHandleVariableCommunicationStepSize
+    /// (else: a warning, the last step is shorter); a record interval that
+    /// is no whole number of steps; signal values not of the input's type
+    /// (true into a Real, 0.5 into a Boolean); FMUs whose modelDescription
+    /// has two variables of one name. Prints each hinge's limit and the
+    /// estimate of steps, wall time and CSV size.
     Check {
         /// The layout (connection) file.
         layout: PathBuf,
@@ -274,7 +287,10 @@ struct RunArgs {
     /// Image format of the plots.
     #[arg(long, value_enum, default_value = "svg")]
     plot_format: Format,
-    /// Stop time, s (overrides the layout's).
+    /// Stop time, s (overrides the layout's). One that is no whole
+    /// number of macro steps after the start is reached by a shorter last
+    /// step when every FMU declares canHandleVariableCommunicationStepSize,
+    /// and refused by the checks otherwise.
     #[arg(long)]
     stop: Option<f64>,
     /// Macro (communication) step, s (overrides the layout's; checked
@@ -290,7 +306,10 @@ struct RunArgs {
     /// No progress bar, no summary.
     #[arg(long, short)]
     quiet: bool,
-    /// Pass logging on to the FMUs (their log goes to stderr).
+    /// Turn the FMUs' logging on (fmi2Instantiate loggingOn) and write
+    /// each message to stderr as it comes ("log ELEMENT: [status]
+    /// [category] text"; at most 16 MiB per run, then a note of how many
+    /// were left out).
     #[arg(long)]
     log: bool,
     /// Also write the run's 3D playback page, one self-contained HTML file
@@ -438,6 +457,15 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         if let Some(stats) = page.as_ref().and_then(|p| p.written.as_ref()) {
             print_page(stats);
         }
+    } else if let Some(s) = &summary.stopped_by {
+        // the run ended before its stop time: said even when quiet
+        eprintln!(
+            "stopped at t = {} s by element '{}' (it ended the simulation)",
+            s.time, s.element
+        );
+    }
+    if let Some(note) = fmu::stream_note() {
+        eprintln!("note: {note}");
     }
     match failure {
         None => Ok(()),

@@ -24,6 +24,16 @@ pub enum SetError {
         first: String,
         first_len: usize,
     },
+    /// Two axes set one variable (`*` counts as every element): the
+    /// later would silently replace the earlier.
+    #[error(
+        "--set {second} repeats --set {first}: both set {what}; give one axis with all the values"
+    )]
+    Repeated {
+        first: String,
+        second: String,
+        what: String,
+    },
     #[error("--set {target}: unknown element '{}' (the layout has: {known})", .target.element)]
     UnknownElement { target: VarRef, known: String },
 }
@@ -167,6 +177,28 @@ impl Case {
 
 /// The cases of a sweep. No axes: one case without overrides.
 pub fn cases(axes: &[SetAxis], combine: Combine) -> Result<Vec<Case>, SetError> {
+    for (j, b) in axes.iter().enumerate() {
+        for a in &axes[..j] {
+            let (ta, tb) = (&a.target, &b.target);
+            let same_element = ta.element == tb.element || ta.element == "*" || tb.element == "*";
+            if ta.variable == tb.variable && same_element {
+                let element = if ta.element == "*" {
+                    &tb.element
+                } else {
+                    &ta.element
+                };
+                return Err(SetError::Repeated {
+                    first: a.name(),
+                    second: b.name(),
+                    what: if element == "*" {
+                        format!("'{}' of every element", ta.variable)
+                    } else {
+                        format!("{element}.{}", ta.variable)
+                    },
+                });
+            }
+        }
+    }
     if axes.is_empty() {
         return Ok(vec![Case {
             index: 0,
@@ -246,4 +278,30 @@ pub fn apply_sets(layout: &mut Layout, sets: &[(VarRef, String)]) -> Result<(), 
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn axis(s: &str) -> SetAxis {
+        SetAxis::parse(s).unwrap()
+    }
+
+    #[test]
+    fn a_repeated_axis_is_an_error_not_a_silent_replacement() {
+        // the same target twice: the first axis's values would be lost
+        let e = cases(&[axis("a.m=1,2"), axis("a.m=3")], Combine::Product).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("--set a.m repeats --set a.m"), "{msg}");
+        assert!(msg.contains("both set a.m"), "{msg}");
+        // `*` overlaps every element's variable of that name
+        let e = cases(&[axis("*.m=1"), axis("b.m=2")], Combine::Zip).unwrap_err();
+        assert!(e.to_string().contains("both set b.m"), "{e}");
+        // other variables or elements are independent axes: 2 x 2 cases
+        let ok = cases(&[axis("a.m=1,2"), axis("b.m=3,4")], Combine::Product).unwrap();
+        assert_eq!(ok.len(), 4);
+        let ok = cases(&[axis("a.m=1,2"), axis("a.k=3,4")], Combine::Product).unwrap();
+        assert_eq!(ok.len(), 4);
+    }
 }

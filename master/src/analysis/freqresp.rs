@@ -218,6 +218,7 @@ fn drive(layout: &mut Layout, input: &VarRef, amplitude: f64, omega: f64) {
             t0: layout.run.start,
         },
         unit: None,
+        booleans: Vec::new(),
         line,
     });
 }

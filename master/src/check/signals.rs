@@ -1,7 +1,7 @@
 //! Signals: each drives an input of a numeric type, in the unit the layout
 //! says (if it says one).
 
-use fmi2_schema::Causality;
+use fmi2_schema::{Causality, VarType};
 
 use super::{Checker, out_of_bounds};
 use crate::layout::{At, Shape};
@@ -35,6 +35,11 @@ pub(super) fn resolve(ck: &mut Checker<'_>) -> Vec<ResolvedSignal> {
             ck.diags.error(at, msg);
             continue;
         }
+        if let Some(msg) = type_problem(&s.shape, &s.booleans, ty) {
+            ck.diags
+                .error(at, format!("{msg}; the input is {}", tv.type_name()));
+            continue;
+        }
         let run = &layout.run;
         let (lo, hi) = range(&s.shape, run.start, run.stop);
         if let Some(msg) = out_of_bounds(&tv, lo, hi) {
@@ -55,6 +60,45 @@ pub(super) fn resolve(ck: &mut Checker<'_>) -> Vec<ResolvedSignal> {
         });
     }
     signals
+}
+
+/// Why the signal's values are not of the input's type `ty`: a Boolean
+/// literal (`true`) for a Real or Integer, a value other than 0 / 1 (or
+/// true / false) or a ramp or sine for a Boolean, a fractional value for
+/// an Integer (ramps and sines into an Integer are rounded at each step).
+fn type_problem(shape: &Shape, booleans: &[String], ty: VarType) -> Option<String> {
+    if ty != VarType::Boolean
+        && let Some(b) = booleans.first()
+    {
+        return Some(format!("{b} is a Boolean value"));
+    }
+    let values: Vec<f64> = match shape {
+        Shape::Constant { value } => vec![*value],
+        Shape::Step { v0, v1, .. } => vec![*v0, *v1],
+        Shape::Table { table, .. } => table.values.clone(),
+        Shape::Ramp { .. } | Shape::Sine { .. } if ty == VarType::Boolean => {
+            let kind = if matches!(shape, Shape::Ramp { .. }) {
+                "ramp"
+            } else {
+                "sine"
+            };
+            return Some(format!(
+                "a {kind} signal cannot drive a Boolean (use constant, step or a table of 0 / 1)"
+            ));
+        }
+        _ => Vec::new(),
+    };
+    match ty {
+        VarType::Real => None,
+        VarType::Boolean => values
+            .iter()
+            .find(|v| **v != 0.0 && **v != 1.0)
+            .map(|v| format!("the value {v} is not a Boolean (true / false, or 1 / 0)")),
+        VarType::Integer => values
+            .iter()
+            .find(|v| v.fract() != 0.0 || v.abs() > f64::from(i32::MAX))
+            .map(|v| format!("the value {v} is not an Integer")),
+    }
 }
 
 /// The smallest and largest value `shape` takes on `[start, stop]`.

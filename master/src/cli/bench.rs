@@ -186,7 +186,11 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
             "NOT met"
         }
     )?;
-    outln!("recorded          {} rows", s.rows)?;
+    if no_record {
+        outln!("recorded          nothing (--no-record)")?;
+    } else {
+        outln!("recorded          {} rows", s.rows)?;
+    }
     for h in &s.hinges {
         outln!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3)?;
     }

@@ -118,7 +118,7 @@ impl FmuSlave {
             ));
         }
 
-        let sink = LogSink::new(Arc::clone(&fmu));
+        let sink = LogSink::new(Arc::clone(&fmu), logging_on);
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(fmu_master_logger),
             allocate_memory: Some(calloc),
@@ -182,7 +182,9 @@ impl FmuSlave {
     }
 
     /// The messages the FMU logged since the last call (oldest first; at
-    /// most the last 10 000 are kept).
+    /// most the last 10 000 and 1 MiB are kept). With logging on
+    /// (`logging_on` at instantiation, `master run --log`) each message
+    /// also goes to stderr as it comes.
     pub fn take_log(&mut self) -> Vec<LogMessage> {
         self.sink.take()
     }

@@ -16,6 +16,59 @@ use super::binding::c_string;
 
 /// The most messages kept per instance; older ones are dropped first.
 const LOG_CAPACITY: usize = 10_000;
+/// The most bytes of message text kept per instance (the quotes in errors
+/// come from these); older messages are dropped first.
+const LOG_KEPT_BYTES: usize = 1 << 20;
+/// The longest message kept or shown, bytes; longer ones are cut.
+const MAX_MESSAGE_BYTES: usize = 4096;
+/// The most bytes `--log` writes to stderr in one process; past it the
+/// messages are counted, not shown ([`stream_note`]).
+pub const LOG_STREAM_BYTES: u64 = 16 << 20;
+
+/// Bytes `--log` has written to stderr, and messages it left out.
+static STREAMED_BYTES: AtomicU64 = AtomicU64::new(0);
+static NOT_STREAMED: AtomicU64 = AtomicU64::new(0);
+
+/// What `--log` left out past [`LOG_STREAM_BYTES`], if anything, as a
+/// note for the end of a run.
+pub fn stream_note() -> Option<String> {
+    let n = NOT_STREAMED.load(Ordering::Relaxed);
+    (n > 0).then(|| {
+        format!(
+            "{n} FMU log message{} not shown: --log writes at most {} MiB to stderr",
+            if n == 1 { "" } else { "s" },
+            LOG_STREAM_BYTES >> 20
+        )
+    })
+}
+
+/// Write one message to stderr as it comes (`--log`), within the
+/// process's byte budget.
+fn stream(message: &LogMessage) {
+    use std::io::Write;
+    let line = format!("log {}: {message}\n", message.instance);
+    let before = STREAMED_BYTES.fetch_add(line.len() as u64, Ordering::Relaxed);
+    if before + line.len() as u64 > LOG_STREAM_BYTES {
+        NOT_STREAMED.fetch_add(1, Ordering::Relaxed);
+        return;
+    }
+    // a closed stderr loses the message, nothing else
+    let _ = std::io::stderr().lock().write_all(line.as_bytes());
+}
+
+/// `text` cut to at most [`MAX_MESSAGE_BYTES`] (at a character boundary).
+fn cut(mut text: String) -> String {
+    if text.len() > MAX_MESSAGE_BYTES {
+        let mut end = MAX_MESSAGE_BYTES;
+        while !text.is_char_boundary(end) {
+            end -= 1;
+        }
+        let cut_bytes = text.len() - end;
+        text.truncate(end);
+        text.push_str(&format!(" ... ({cut_bytes} more bytes)"));
+    }
+    text
+}
 /// The most log messages quoted in one error.
 const MAX_QUOTED: usize = 8;
 
@@ -58,6 +111,10 @@ impl std::fmt::Display for LogMessage {
 /// `componentEnvironment` points here.
 pub(super) struct LogSink {
     fmu: Arc<Fmu>,
+    /// Write each message to stderr as it comes (`--log`).
+    stream: bool,
+    /// Bytes of the kept messages' text.
+    kept_bytes: std::sync::atomic::AtomicUsize,
     /// Messages ever logged; lets a call find the ones logged during it
     /// without taking the lock.
     total: AtomicU64,
@@ -65,9 +122,11 @@ pub(super) struct LogSink {
 }
 
 impl LogSink {
-    pub(super) fn new(fmu: Arc<Fmu>) -> Arc<LogSink> {
+    pub(super) fn new(fmu: Arc<Fmu>, stream: bool) -> Arc<LogSink> {
         Arc::new(LogSink {
             fmu,
+            stream,
+            kept_bytes: std::sync::atomic::AtomicUsize::new(0),
             total: AtomicU64::new(0),
             messages: Mutex::new(VecDeque::new()),
         })
@@ -79,10 +138,18 @@ impl LogSink {
     }
 
     fn push(&self, message: LogMessage) {
-        let mut q = self.messages.lock().unwrap_or_else(|e| e.into_inner());
-        if q.len() >= LOG_CAPACITY {
-            q.pop_front();
+        if self.stream {
+            stream(&message);
         }
+        let size = |m: &LogMessage| m.message.len() + m.category.len() + m.instance.len();
+        let mut q = self.messages.lock().unwrap_or_else(|e| e.into_inner());
+        let mut bytes = self.kept_bytes.load(Ordering::Relaxed) + size(&message);
+        while !q.is_empty() && (q.len() >= LOG_CAPACITY || bytes > LOG_KEPT_BYTES) {
+            if let Some(old) = q.pop_front() {
+                bytes -= size(&old);
+            }
+        }
+        self.kept_bytes.store(bytes, Ordering::Relaxed);
         q.push_back(message);
         self.total.fetch_add(1, Ordering::Release);
     }
@@ -103,6 +170,7 @@ impl LogSink {
     /// Every kept message, oldest first; the sink is empty afterwards.
     pub(super) fn take(&self) -> Vec<LogMessage> {
         let mut q = self.messages.lock().unwrap_or_else(|e| e.into_inner());
+        self.kept_bytes.store(0, Ordering::Relaxed);
         q.drain(..).collect()
     }
 
@@ -156,7 +224,7 @@ pub unsafe extern "C" fn fmu_master_log_message(
     let sink = unsafe { &*(env as *const LogSink) };
     // Never unwind into C.
     let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let message = expand_references(&text, sink.fmu.model_description());
+        let message = cut(expand_references(&text, sink.fmu.model_description()));
         sink.push(LogMessage {
             instance,
             status,

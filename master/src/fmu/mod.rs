@@ -43,7 +43,7 @@ pub use archive::{ExtractLimits, extract_fmu};
 pub use fmi2_sys::Status;
 pub use info::info_text;
 pub use instance::{DEFAULT_CALL_LIMIT, FmuSlave};
-pub use logging::LogMessage;
+pub use logging::{LOG_STREAM_BYTES, LogMessage, stream_note};
 pub use state::FmuState;
 
 /// Anything that can go wrong while opening or instantiating an FMU. Every

@@ -144,6 +144,10 @@ pub struct SignalSpec {
     pub shape: Shape,
     /// If given, must equal the input's declared unit.
     pub unit: Option<String>,
+    /// The value attributes written `true` / `false` (read as 1 / 0): a
+    /// Boolean literal on a Real or Integer input is an error.
+    #[serde(default)]
+    pub booleans: Vec<String>,
     pub line: usize,
 }
 

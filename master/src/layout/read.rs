@@ -544,10 +544,16 @@ fn read_signal(a: RawAttrs, base: &Path, mut tag: Tag<'_>) -> Option<SignalSpec>
             }
         }
     };
+    let booleans = given
+        .iter()
+        .filter(|(_, v)| matches!(v.as_deref().map(str::trim), Some("true" | "false")))
+        .map(|(n, v)| format!("{n}=\"{}\"", v.as_deref().unwrap_or_default()))
+        .collect();
     Some(SignalSpec {
         to: to?,
         shape,
         unit: a.unit,
+        booleans,
         line: tag.line,
     })
 }
