@@ -469,6 +469,8 @@ impl Execution {
             error = Some(e);
         }
 
+        // the summary's get/set time is that of the stepping loop
+        self.system.exchange_time = Duration::ZERO;
         let started = Instant::now();
         let mut phase = Duration::ZERO;
         let mut done = 0u64;

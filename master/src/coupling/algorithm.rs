@@ -141,8 +141,8 @@ pub struct System {
     /// that macro step.
     pub stop_request: Option<StopRequest>,
     /// Wall time inside the elements' fmi2Get* / fmi2Set* calls of the
-    /// steps (serial steps; a parallel step books its exchange in its
-    /// stepping phase).
+    /// steps and the recording (serial steps; a parallel step books its
+    /// exchange in its stepping phase).
     pub exchange_time: Duration,
 }
 
@@ -515,6 +515,7 @@ impl System {
     /// Fill `row` with the recorded columns at the current state (hinge
     /// quantities from the current outputs; `t` is the row's time).
     pub fn record(&mut self, t: f64, row: &mut [f64]) -> Result<(), StepError> {
+        let read = Instant::now();
         for e in &mut self.elements {
             e.read_recorded()
                 .map_err(|error| StepError::slave(e, error))?;
@@ -525,6 +526,7 @@ impl System {
                 });
             }
         }
+        self.exchange_time += read.elapsed();
         for k in 0..self.hinges.len() {
             self.compute_hinge(k, t);
         }
