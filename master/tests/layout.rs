@@ -486,7 +486,8 @@ fn every_problem_is_reported_at_once() {
 #[test]
 fn stability_limit_is_enforced() {
     // k = 1e5 N/m, c = 2e3 N s/m, mu = 333 kg: h_max = min(2c/k, 2mu/c) = min(0.04, 0.333) = 0.04 s
-    let warn = with_line(12, r#"  <run start="0" stop="1" step="0.03">"#);
+    // (stop 0.99: 33 whole steps; the mock FMU cannot shorten a last one)
+    let warn = with_line(12, r#"  <run start="0" stop="0.99" step="0.03">"#);
     let fx = Fixture::new(&warn, &["mass.fmu"]);
     let r = common::resolve(&fx.layout).unwrap();
     assert_eq!(r.warnings.len(), 1, "{:?}", r.warnings);

@@ -232,6 +232,9 @@ fn the_stability_estimate_is_conservative_for_every_shipped_layout() {
         let span = layout.run.stop - layout.run.start;
         let mut at = layout.clone();
         at.run.step = span / (span / quiet).ceil();
+        // rows on that step's grid, about every 10 ms
+        at.run.record.every =
+            master::layout::Every::Steps(((0.01 / at.run.step).round() as u32).max(1));
         let (resolved, slaves) =
             fmus::instantiate(&at).unwrap_or_else(|e| panic!("{rel} at {quiet} s: {e}"));
         assert!(
@@ -255,9 +258,15 @@ fn the_stability_estimate_is_conservative_for_every_shipped_layout() {
         }
         let mut edge = layout.clone();
         edge.run.step = quiet;
+        edge.run.record.every = master::layout::Every::Steps(1);
         let (resolved, _) = fmus::instantiate(&edge).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        // (that step does not divide the run: a warning says the last
+        // step is shorter; no other warning)
         assert!(
-            resolved.warnings.is_empty(),
+            resolved
+                .warnings
+                .iter()
+                .all(|w| w.to_string().contains("shorter step")),
             "{rel}: {:?}",
             resolved.warnings
         );
