@@ -101,8 +101,10 @@ fn step_grid(ck: &mut Checker<'_>, at: At<'_>) {
                 at,
                 format!(
                     "stop - start = {span} s is not a whole number of macro steps of {} s: \
-                     the run ends with a shorter step of {:.6e} s to reach stop = {} s",
-                    run.step, last, run.stop
+                     the run ends with a shorter step of {} s to reach stop = {} s",
+                    run.step,
+                    crate::execution::tidy_time(last),
+                    run.stop
                 ),
             );
         } else {
@@ -110,11 +112,11 @@ fn step_grid(ck: &mut Checker<'_>, at: At<'_>) {
                 at,
                 format!(
                     "stop - start = {span} s is not a whole number of macro steps of {} s, \
-                     and a shorter last step of {:.6e} s is not possible: element{} {} \
+                     and a shorter last step of {} s is not possible: element{} {} \
                      do{} not declare canHandleVariableCommunicationStepSize; \
                      choose stop = {} or {} s, or a step that divides {span} s",
                     run.step,
-                    last,
+                    crate::execution::tidy_time(last),
                     if fixed.len() == 1 { "" } else { "s" },
                     fixed.join(", "),
                     if fixed.len() == 1 { "es" } else { "" },
