@@ -316,6 +316,40 @@ fn initialization_passes_values_through_a_chain_of_connections() {
 }
 
 #[test]
+fn a_loop_of_connections_without_direct_feedthrough_is_no_algebraic_loop() {
+    // b.n_out depends on b.n only (ModelStructure), not on b.u: the loop
+    // a.y -> b.u, b.n_out -> a.n has no algebraic part; a chain has none
+    let dir = scratch("no-algebraic-loop");
+    let p = passthrough().display();
+    let l = layout(
+        &dir,
+        &format!(
+            r#"<element name="a" fmu="{p}"><param name="offset" value="1"/></element>
+<element name="b" fmu="{p}"/>
+<connect from="a.y" to="b.u"/>
+<connect from="b.n_out" to="a.n"/>
+<run stop="0.05" step="0.01"/>"#
+        ),
+    );
+    let o = master(&["check", l.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(
+        !text(&o.stderr).contains("algebraic loop"),
+        "{}",
+        text(&o.stderr)
+    );
+    let (code, stderr, _) = run(&dir, &l, &[]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let l = chain(&dir, "");
+    let o = master(&["check", l.to_str().unwrap()]);
+    assert!(
+        !text(&o.stderr).contains("algebraic loop"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
 fn an_algebraic_loop_in_initialization_is_named() {
     // a.y -> b.u and b.y -> a.u with offsets 1: y grows by 2 each pass,
     // the values never settle
@@ -330,6 +364,15 @@ fn an_algebraic_loop_in_initialization_is_named() {
 <connect from="b.y" to="a.u"/>
 <run stop="0.05" step="0.01"/>"#
         ),
+    );
+    // check names it beforehand, from the FMUs' ModelStructure (y
+    // depends on u)
+    let o = master(&["check", l.to_str().unwrap()]);
+    assert!(o.status.success());
+    let w = text(&o.stderr);
+    assert!(
+        w.contains("algebraic loop: the connections a.y -> b.u (line 4), b.y -> a.u (line 5)"),
+        "{w}"
     );
     let (code, stderr, _) = run(&dir, &l, &[]);
     assert_eq!(code, Some(1), "{stderr}");

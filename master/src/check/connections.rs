@@ -127,3 +127,108 @@ fn unit_mismatch(
         _ => Some(format!("'{fu}' is not '{tu}'")),
     }
 }
+
+/// Whether output `output` of `md` depends directly on input `input`
+/// (both value references of one type), by the FMU's
+/// `<ModelStructure><Outputs>`: an output without a `dependencies`
+/// attribute, or not listed, depends on every input (FMI 2.0, 2.2.8).
+fn feeds_through(md: &ModelDescription, input: &VarId, output: &VarId) -> bool {
+    let vars = &md.model_variables.variables;
+    let index = |id: &VarId| {
+        vars.iter()
+            .position(|v| v.value_reference == id.vr && v.var_type() == Some(id.ty))
+            .map(|i| i + 1)
+    };
+    let (Some(u), Some(y)) = (index(input), index(output)) else {
+        return true;
+    };
+    let listed = md
+        .model_structure
+        .outputs
+        .as_ref()
+        .and_then(|o| o.unknowns.iter().find(|k| k.index as usize == y));
+    match listed.and_then(|k| k.dependencies.as_deref()) {
+        None => true,
+        Some(deps) => deps
+            .split_whitespace()
+            .any(|d| d.parse::<usize>().ok() == Some(u)),
+    }
+}
+
+/// Warn about loops of connections through outputs that depend directly
+/// on their inputs (algebraic loops): initialization iterates them to a
+/// fixed point (and stops with an error naming the loop when they do not
+/// settle); a macro step breaks them with one step of delay.
+pub(super) fn warn_algebraic_loops(ck: &mut Checker<'_>, conns: &[ResolvedConnection]) {
+    // next[i]: the connections that leave the element connection i enters,
+    // from an output that depends on i's input
+    let next: Vec<Vec<usize>> = conns
+        .iter()
+        .map(|c| {
+            let md = ck.models[c.to.element].as_deref();
+            conns
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| d.from.element == c.to.element)
+                .filter(|(_, d)| md.is_none_or(|md| feeds_through(md, &c.to, &d.from)))
+                .map(|(j, _)| j)
+                .collect()
+        })
+        .collect();
+    // depth-first search for a cycle; each connection is reported once
+    let mut reported = vec![false; conns.len()];
+    for start in 0..conns.len() {
+        if reported[start] {
+            continue;
+        }
+        let mut path = vec![start];
+        let mut seen = vec![false; conns.len()];
+        if let Some(cycle) = find_cycle(&next, start, &mut path, &mut seen) {
+            let names: Vec<String> = cycle
+                .iter()
+                .map(|&i| {
+                    let line = conns[i].line;
+                    match ck.layout.connections.iter().find(|c| c.line == line) {
+                        Some(c) => format!("{} -> {} (line {line})", c.from, c.to),
+                        None => format!("line {line}"),
+                    }
+                })
+                .collect();
+            cycle.iter().for_each(|&i| reported[i] = true);
+            let at = At::line(conns[start].line);
+            ck.diags.warn(
+                at,
+                format!(
+                    "algebraic loop: the connections {} lead back to their start through \
+                     outputs that depend directly on the inputs before them (the FMUs' \
+                     ModelStructure); initialization iterates the loop until its values \
+                     settle (an error if they do not), each macro step breaks it with one \
+                     step of delay",
+                    names.join(", ")
+                ),
+            );
+        }
+    }
+}
+
+/// A path of connections from `path[0]` back to it, if there is one.
+fn find_cycle(
+    next: &[Vec<usize>],
+    at: usize,
+    path: &mut Vec<usize>,
+    seen: &mut [bool],
+) -> Option<Vec<usize>> {
+    for &j in &next[at] {
+        if j == path[0] {
+            return Some(path.clone());
+        }
+        if !std::mem::replace(&mut seen[j], true) {
+            path.push(j);
+            if let Some(c) = find_cycle(next, j, path, seen) {
+                return Some(c);
+            }
+            path.pop();
+        }
+    }
+    None
+}

@@ -59,6 +59,7 @@ pub fn resolve<E: Display>(
     let elements = elements::resolve(&mut ck);
     let hinges = hinges::resolve(&mut ck);
     let connections = connections::resolve(&mut ck);
+    connections::warn_algebraic_loops(&mut ck, &connections);
     let signals = signals::resolve(&mut ck);
     hinges::warn_unplaceable(&mut ck, &elements, &hinges);
     hinges::refuse_loops(&mut ck, &elements, &hinges);
