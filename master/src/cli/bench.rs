@@ -356,7 +356,11 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
             "NOT met"
         }
     )?;
-    outln!("recorded          {} rows", s.rows)?;
+    if no_record {
+        outln!("recorded          nothing (--no-record)")?;
+    } else {
+        outln!("recorded          {} rows", s.rows)?;
+    }
     if let Some(u) = &unrecorded {
         recording_cost(&s, writer, values, &u.summary, repeat.max(1))?;
     }
