@@ -143,29 +143,33 @@ fn fall(h0: f64, v0: f64, t: f64) -> f64 {
 
 #[test]
 fn a_stop_request_ends_the_run_at_the_time_reached_with_its_row() {
-    let dir = scratch("stop-request");
-    let l = layout(
-        &dir,
-        &format!(
-            r#"<element name="st" fmu="{}"/>
+    // in process and hosted in a child process (--isolate: the step's
+    // reply comes with the next getter, and the host asks the FMU)
+    for (mode, args) in [("in-process", &[][..]), ("isolated", &["--isolate"][..])] {
+        let dir = scratch(&format!("stop-request-{mode}"));
+        let l = layout(
+            &dir,
+            &format!(
+                r#"<element name="st" fmu="{}"/>
 <run stop="2" step="0.1"><record every="1"/></run>"#,
-            stair().display()
-        ),
-    );
-    let (code, stderr, csv) = run(&dir, &l, &[]);
-    // fmpy: exit 0, the last sample at fmi2LastSuccessfulTime
-    assert_eq!(code, Some(0), "{stderr}");
-    let t = csv.col("time");
-    // steps to 0.1 .. 1.2 complete; the one from 1.2 stops at t_end = 1.25
-    assert_eq!(t.len(), 14, "rows 0, 0.1, ..., 1.2 and 1.25: {t:?}");
-    assert_eq!(csv.last("time"), 1.25);
-    assert_eq!(csv.last("st.t"), 1.25, "the FMU's own time in that row");
-    assert_eq!(csv.last("st.counter"), 12.0, "12 whole steps");
-    assert!(
-        stderr.contains("stopped     at t = 1.25 s by element 'st'"),
-        "{stderr}"
-    );
-    assert!(!stderr.contains("failed"), "{stderr}");
+                stair().display()
+            ),
+        );
+        let (code, stderr, csv) = run(&dir, &l, args);
+        // fmpy: exit 0, the last sample at fmi2LastSuccessfulTime
+        assert_eq!(code, Some(0), "{mode}: {stderr}");
+        let t = csv.col("time");
+        // steps to 0.1 .. 1.2 complete; the one from 1.2 stops at t_end = 1.25
+        assert_eq!(t.len(), 14, "{mode}: rows 0, 0.1, ..., 1.2 and 1.25: {t:?}");
+        assert_eq!(csv.last("time"), 1.25, "{mode}");
+        assert_eq!(csv.last("st.t"), 1.25, "{mode}: the FMU's own time in that row");
+        assert_eq!(csv.last("st.counter"), 12.0, "{mode}: 12 whole steps");
+        assert!(
+            stderr.contains("stopped     at t = 1.25 s by element 'st'"),
+            "{mode}: {stderr}"
+        );
+        assert!(!stderr.contains("failed"), "{mode}: {stderr}");
+    }
 }
 
 #[test]

@@ -42,6 +42,8 @@ mod op {
     pub const EXIT_INIT: u8 = 3;
     pub const DO_STEP: u8 = 4;
     pub const TERMINATE: u8 = 5;
+    /// After a doStep's fmi2Discard: does the FMU ask to end the run?
+    pub const STOP_REQUESTED: u8 = 6;
     pub const GET_REAL: u8 = 10;
     pub const SET_REAL: u8 = 11;
     pub const GET_INTEGER: u8 = 12;
@@ -231,6 +233,12 @@ fn handle(
         op::DO_STEP => {
             let (t, h) = (get_f64(r)?, get_f64(r)?);
             done(out, s.do_step(t, h));
+        }
+        op::STOP_REQUESTED => {
+            let asked = s.stop_requested();
+            out.push(OK);
+            out.push(u8::from(asked.is_some()));
+            put_f64(out, asked.unwrap_or(0.0));
         }
         op::GET_REAL => {
             let n = get_vrs(r, vrs)?;
@@ -589,6 +597,20 @@ impl Slave for HostedSlave {
         put_f64(&mut self.out, h);
         // sent now: the child steps while the master goes on
         self.pipelined("fmi2DoStep", true)
+    }
+
+    fn stop_requested(&mut self) -> Option<f64> {
+        // asked after the getter that reported the step's fmi2Discard, so
+        // no pipelined reply is pending; a child that is gone does not ask
+        self.check_gone().ok()?;
+        self.out.push(op::STOP_REQUESTED);
+        self.sync("fmi2GetBooleanStatus", |r| {
+            let asked = get_bytes::<1>(r)?[0] != 0;
+            let time = get_f64(r)?;
+            Ok(asked.then_some(time))
+        })
+        .ok()
+        .flatten()
     }
 
     fn terminate(&mut self) -> SlaveResult<()> {
