@@ -356,17 +356,24 @@ impl Physics for Tractor {
         // the set point follows speed_ref at most at max_accel (the
         // transmission's acceleration setting)
         let dv = self.max_accel * step;
-        let arrived = (speed_ref - self.setpoint).abs() <= dv;
-        self.setpoint = if arrived {
+        let gap = speed_ref - self.setpoint;
+        self.setpoint = if gap.abs() <= dv {
             speed_ref
         } else {
-            self.setpoint + dv.copysign(speed_ref - self.setpoint)
+            self.setpoint + dv.copysign(gap)
         };
-        // the filter holds while the set point moves faster than the unit can
+        // The filter holds while the set point moves faster than the unit can
         // follow or the drive is at its limit: the large slip of a hard
-        // acceleration would otherwise linger and overshoot the speed
-        if arrived && !self.limited {
-            let filter = (self.ground_gain * step).min(1.0);
+        // acceleration would otherwise linger and overshoot the speed. How
+        // far the set point has arrived is phased in over the last
+        // `ARRIVAL_BAND` of a step's climb (full filter up to 99 % of it,
+        // none at a full climb), not decided by comparing the gap with the
+        // climb exactly: a ramp at max_accel or an arrival after a whole
+        // number of steps puts the gap on the climb to rounding, and the
+        // last bit of the step size would switch the filter (issue 11).
+        let arrival = ((1.0 - gap.abs() / dv) * (1.0 / ARRIVAL_BAND)).clamp(0.0, 1.0);
+        if arrival > 0.0 && !self.limited {
+            let filter = (self.ground_gain * step).min(1.0) * arrival;
             self.slip_correction += filter * ((rim_speed - speed) - self.slip_correction);
         }
         let error = self.setpoint + self.slip_correction - rim_speed;
@@ -393,6 +400,10 @@ impl Physics for Tractor {
         values[v.drive_power] = self.drive_power;
     }
 }
+
+/// The share of a step's climb of the speed set point over which the slip
+/// filter is phased in as the set point arrives (see `prepare`).
+const ARRIVAL_BAND: f64 = 0.01;
 
 /// The angles of the left and right front wheels for the bicycle-equivalent
 /// steer angle `steer` (rad): Ackermann steering, each wheel pointing at the
