@@ -337,11 +337,14 @@ impl<M: CoSimModel> Instance<M> {
             });
         }
         result.map_err(|source| CallError::Step { t, source })?;
-        if let Some(vr) = self
-            .def
-            .outputs
-            .iter()
-            .find(|vr| !self.values[**vr].is_finite())
+        // every value finite (a branch-free pass over the contiguous
+        // values) means every output is; only otherwise look for the output
+        if !self.values.all_finite()
+            && let Some(vr) = self
+                .def
+                .outputs
+                .iter()
+                .find(|vr| !self.values[**vr].is_finite())
         {
             return Err(CallError::NotFinite {
                 t,

@@ -308,6 +308,23 @@ impl Values {
     pub fn set_bool(&mut self, vr: Vr, value: bool) {
         self.0[vr.0 as usize] = f64::from(u8::from(value));
     }
+
+    /// Whether every value is finite. `v - v` is 0 for a finite value and
+    /// NaN for an infinite or NaN one, and NaN stays in a sum: four
+    /// independent sums without a branch, which the compiler vectorizes
+    /// (a few hundred instructions for the ~160 values of an element,
+    /// against about 1 000 for a search through the outputs by index).
+    pub fn all_finite(&self) -> bool {
+        let mut acc = [0.0f64; 4];
+        let chunks = self.0.chunks_exact(4);
+        let rest = chunks.remainder();
+        for c in chunks {
+            for (a, v) in acc.iter_mut().zip(c) {
+                *a += v - v;
+            }
+        }
+        acc.iter().all(|a| *a == 0.0) && rest.iter().all(|v| v.is_finite())
+    }
 }
 
 impl std::ops::Index<Vr> for Values {
@@ -375,6 +392,22 @@ pub fn base_unit(name: &str) -> Option<BaseUnit> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn all_finite_finds_an_infinite_or_nan_value_anywhere() {
+        // every position of a chunk and of the remainder (10 values: two
+        // chunks of 4 and 2 left), each kind of non-finite value
+        assert!(Values(vec![1.0; 10]).all_finite());
+        assert!(Values(vec![]).all_finite());
+        assert!(Values(vec![f64::MAX, -f64::MAX, f64::MIN_POSITIVE, 0.0, -0.0]).all_finite());
+        for i in 0..10 {
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                let mut v = vec![1.0; 10];
+                v[i] = bad;
+                assert!(!Values(v).all_finite(), "{bad} at {i}");
+            }
+        }
+    }
 
     #[test]
     fn value_reference_is_the_table_index() {
