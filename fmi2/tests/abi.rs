@@ -756,6 +756,20 @@ fn nan_and_infinite_inputs() {
 }
 
 #[test]
+fn a_step_to_an_output_that_is_not_finite_is_an_error_naming_it() {
+    // finite inputs whose product overflows: the force is infinite, and so
+    // are the velocity and the position after the step; the check after
+    // the step names the first such output in the table (x)
+    let f = Fmu::ready("overflow", None);
+    assert_eq!(f.set_reals(&[vr("force"), vr("gain")], &[1e308, 10.0]), OK);
+    assert_error_naming(&f, f.step(0.0, 0.01), "output x is not finite");
+    // and a finite step still passes the check
+    let f = Fmu::ready("finite", None);
+    assert_eq!(f.set_reals(&[vr("force")], &[1e3]), OK);
+    assert_eq!(f.step(0.0, 0.01), WARNING);
+}
+
+#[test]
 fn negative_mass_is_an_error_naming_the_variable() {
     let f = Fmu::new("negative");
     let s = f.set_real(vr("mass"), -5.0);
