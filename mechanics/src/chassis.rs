@@ -19,7 +19,7 @@ use crate::ground::Ground;
 use crate::integrator::{rk4_step, substeps};
 use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
 use crate::tire::{ContactKinematics, ExpMemo, Tire, TireForces, TireModel};
-use nalgebra::Quaternion;
+use nalgebra::{Quaternion, Rotation3};
 use serde::{Deserialize, Serialize};
 
 pub const WHEELS: usize = 4;
@@ -461,7 +461,11 @@ impl Chassis {
     }
 
     pub fn kinematics(&self) -> Kinematics {
-        kinematics(&self.y, self.params.com)
+        // the ground contact of the current state has them (between steps)
+        match &self.contact {
+            Some((contact, _)) => contact.kin,
+            None => kinematics(&self.y, self.params.com),
+        }
     }
 
     /// Roll, pitch (Z-Y-X) and continuous yaw, rad.
@@ -545,11 +549,20 @@ impl Chassis {
         if let Some(why) = self.absurd() {
             return Err(ChassisError::Absurd(why));
         }
-        let (roll, pitch, wrapped) = self.kinematics().rotation.euler_angles();
+        // the Euler angles of the rotation matrix the contact has built
+        // (the quaternion's own `euler_angles` builds it again)
+        let kin = self.kinematics();
+        let (roll, pitch, wrapped) = Rotation3::from_matrix_unchecked(kin.matrix).euler_angles();
         self.roll_pitch = (roll, pitch);
-        // unwrap: add the change of yaw, taken in (-pi, pi]
+        // unwrap: add the change of yaw, taken in (-pi, pi] (the remainder
+        // is the shifted change itself while that is in [0, 2 pi))
         let pi = std::f64::consts::PI;
-        self.yaw += (wrapped - self.yaw + pi).rem_euclid(2.0 * pi) - pi;
+        let shifted = wrapped - self.yaw + pi;
+        self.yaw += if (0.0..2.0 * pi).contains(&shifted) {
+            shifted
+        } else {
+            shifted.rem_euclid(2.0 * pi)
+        } - pi;
         Ok(())
     }
 
