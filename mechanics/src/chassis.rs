@@ -214,8 +214,8 @@ pub struct Chassis {
     /// sin and cos of the steer angles of the last step, and those angles.
     #[serde(skip)]
     steer_trig: Option<(SteerTrig, [f64; WHEELS])>,
-    /// The tire laws' exponentials of `contact`.
-    #[serde(skip)]
+    /// The points the tire laws' exponentials are expanded about (kept
+    /// with the state, so that a restored state steps as the original).
     tire_memo: [ExpMemo; WHEELS],
 }
 
@@ -514,27 +514,17 @@ impl Chassis {
         let mut stage = Contact::default();
         // the held drive torques' share of the spin accelerations
         let drive = self.spin_mass_inv * inputs.spin_torque;
-        // the tire exponentials of each step's first stage, which the
-        // others expand about
+        // the points the tire exponentials expand about
         let mut memo = self.tire_memo;
         for _ in 0..n {
-            let mut first = true;
             let next = rk4_step(&self.y, dt, |y| {
                 let contact = match &reuse {
                     Some((contact, _)) => contact,
                     None => {
-                        self.ground_contact::<false>(
-                            y,
-                            &steer,
-                            &mut stage,
-                            &mut [],
-                            &mut memo,
-                            first,
-                        );
+                        self.ground_contact::<false>(y, &steer, &mut stage, &mut [], &mut memo);
                         &stage
                     }
                 };
-                first = false;
                 let dy = self.assemble(y, contact, inputs, &drive, &extra);
                 reuse = None;
                 dy
@@ -542,6 +532,7 @@ impl Chassis {
             self.y = next;
             self.normalize();
         }
+        self.tire_memo = memo;
         if !self.y.as_slice().iter().all(|v| v.is_finite()) {
             return Err(ChassisError::Diverged);
         }
@@ -629,8 +620,8 @@ impl Chassis {
     fn refresh_outputs(&mut self, steer: &SteerTrig, angles: [f64; WHEELS]) {
         let mut contact = Contact::default();
         let mut wheels = [WheelOutput::default(); WHEELS];
-        let mut memo = [ExpMemo::default(); WHEELS];
-        self.ground_contact::<true>(&self.y, steer, &mut contact, &mut wheels, &mut memo, true);
+        let mut memo = self.tire_memo;
+        self.ground_contact::<true>(&self.y, steer, &mut contact, &mut wheels, &mut memo);
         self.wheels = wheels;
         self.contact = Some((contact, angles));
         self.tire_memo = memo;
@@ -639,8 +630,8 @@ impl Chassis {
     /// Gravity and tire forces, and the slip-state rates: everything that
     /// depends on the state and the steer angles only, into `c`. With
     /// `OUTPUTS` also what each wheel reports, into `wheels` (once per
-    /// step, not at every stage). `exact`: the tire laws' exponentials are
-    /// evaluated and kept in `memo`, else expanded about it.
+    /// step, not at every stage). `memo`: the points the tire laws'
+    /// exponentials are expanded about, moved where they are evaluated.
     fn ground_contact<const OUTPUTS: bool>(
         &self,
         y: &State,
@@ -648,7 +639,6 @@ impl Chassis {
         c: &mut Contact,
         wheels: &mut [WheelOutput],
         memo: &mut [ExpMemo; WHEELS],
-        exact: bool,
     ) {
         let p = &self.params;
         let kin = kinematics(y, p.com);
@@ -702,7 +692,7 @@ impl Chassis {
                 slip_state: y[SLIP + i],
                 lateral_state: y[LAT + i],
             };
-            let tf: TireForces = self.tires[i].stage_forces(&ck, &mut memo[i], exact);
+            let tf: TireForces = self.tires[i].stage_forces(&ck, &mut memo[i]);
             // The horizontal forces: traction and rolling resistance along
             // ex, the side force along ey.
             let along = tf.traction + tf.rolling;

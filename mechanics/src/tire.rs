@@ -242,7 +242,7 @@ impl TireModel {
     pub fn forces(&self, c: &ContactKinematics) -> TireForces {
         TireForces {
             slip: self.kinematic_slip(c),
-            ..self.stage_forces(c, &mut ExpMemo::default(), true)
+            ..self.stage_forces(c, &mut ExpMemo::default())
         }
     }
 
@@ -264,15 +264,13 @@ impl TireModel {
     }
 
     /// What an integrator stage needs: [`TireModel::forces`] without the
-    /// kinematic slip (left 0). `exact`: the exponentials are evaluated and
-    /// kept in `memo`; otherwise they are expanded about those in `memo`
-    /// (the step's first stage), see [`ExpNear`].
+    /// kinematic slip (left 0). The exponentials are expanded about the
+    /// points kept in `memo` where near, see [`ExpNear`].
     #[inline]
     pub fn stage_forces(
         &self,
         c: &ContactKinematics,
         memo: &mut ExpMemo,
-        exact: bool,
     ) -> TireForces {
         let t = &self.tire;
         let r_dyn = self.rolling_radius(c.deflection);
@@ -291,17 +289,17 @@ impl TireModel {
         }
         let bn = self.mobility * (1.0 + self.five_over_h * c.deflection) / normal.max(1.0);
         // 0.88 (1 - exp(-0.1 Bn)), as traction_limit
-        let mu = 0.88 * (1.0 - memo.limit.exp(-0.1 * bn, exact));
+        let mu = 0.88 * (1.0 - memo.limit.exp(-0.1 * bn));
         // Brixius slip is relative to the rim speed: s_b = s / (1 + s).
         let s = c.slip_state;
         let s_b = s.abs() / (1.0 + s.abs());
-        let mut traction = s.signum() * mu * (1.0 - memo.slip.exp(-7.5 * s_b, exact)) * normal;
+        let mut traction = s.signum() * mu * (1.0 - memo.slip.exp(-7.5 * s_b)) * normal;
         // Carcass damping of the transient, scaled to the spin inertia; zero
         // once the slip state is steady.
         traction += self.long_damping * (mu * normal).sqrt() / r_dyn * slip_state_rate;
 
         let mut lateral = if t.cornering_coefficient > 0.0 {
-            let f = self.mu_y * (self.cornering_over_mu * c.lateral_state).tanh() * normal;
+            let f = self.mu_y * tanh(self.cornering_over_mu * c.lateral_state) * normal;
             // lateral tread damping, scaled to the load carried by this wheel
             f + self.lat_damping * normal * lateral_state_rate
         } else {
@@ -336,13 +334,15 @@ impl TireModel {
     }
 }
 
-/// `exp` near a point where it is known. Within an RK4 step the arguments
-/// of the tire law's exponentials move little (the load and the slip state
-/// change by well under 1e-3 of their range in 1 ms at work), so stages 2-4
-/// take `exp(x0 + d) = exp(x0) (1 + d + d^2/2 + d^3/6 + d^4/24)` about the
-/// first stage's `x0`: for |d| <= 1e-3 the truncation d^5/120 < 1e-17 is
-/// below the rounding of `exp` itself. Farther away it calls `exp`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// `exp` near a point where it is known. From one RK4 stage to the next and
+/// from one step to the next, the arguments of the tire law's exponentials
+/// move little (the load and the slip state change by well under 1e-3 of
+/// their range in 1 ms at work), so `exp(x0 + d)` is taken as
+/// `exp(x0) (1 + d + d^2/2 + ... + d^8/8!)` about the last point where
+/// `exp` itself was evaluated: for |d| <= 0.03 the truncation d^9/9! < 6e-20
+/// is far below the rounding of `exp`. Farther away it calls `exp` and
+/// keeps the new point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ExpNear {
     x: f64,
     /// exp(x)
@@ -357,32 +357,59 @@ impl Default for ExpNear {
 
 impl ExpNear {
     /// Largest |d| the polynomial is used for.
-    const REACH: f64 = 1e-3;
+    const REACH: f64 = 0.03;
 
-    /// exp(x): evaluated and kept with `exact`, else from the kept point.
+    /// exp(x), from the kept point or evaluated (and then kept).
     #[inline]
-    pub fn exp(&mut self, x: f64, exact: bool) -> f64 {
+    pub fn exp(&mut self, x: f64) -> f64 {
         let d = x - self.x;
-        if !exact && d.abs() <= Self::REACH {
-            self.value * (1.0 + d * (1.0 + d * (0.5 + d * (1.0 / 6.0 + d * (1.0 / 24.0)))))
+        if d.abs() <= Self::REACH {
+            const C: [f64; 9] = [
+                1.0,
+                1.0,
+                1.0 / 2.0,
+                1.0 / 6.0,
+                1.0 / 24.0,
+                1.0 / 120.0,
+                1.0 / 720.0,
+                1.0 / 5040.0,
+                1.0 / 40320.0,
+            ];
+            let p = C.iter().rev().fold(0.0, |p, c| p * d + c);
+            self.value * p
         } else {
             let value = x.exp();
-            if exact {
-                *self = ExpNear { x, value };
-            }
+            *self = ExpNear { x, value };
             value
         }
     }
 }
 
-/// The exponentials of one tire's law at an RK4 step's first stage.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// The exponentials of one tire's law, about the points last evaluated.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ExpMemo {
     /// exp(-0.1 Bn) of the traction limit.
     limit: ExpNear,
     /// exp(-7.5 s_b) of the slip curve.
     slip: ExpNear,
 }
+
+/// `tanh(x)`; for |x| <= 0.02 (slip angles up to 3 mrad on the default
+/// tire: straight running) its Taylor polynomial
+/// `x (1 - x^2/3 + 2x^4/15 - 17x^6/315 + 62x^8/2835)`, whose truncation
+/// (1382/155925 x^11) is below 1e-19 of the value, under the rounding of
+/// `tanh` itself, at a fifth of its cost.
+#[inline]
+pub fn tanh(x: f64) -> f64 {
+    if x.abs() <= 0.02 {
+        let x2 = x * x;
+        x * (1.0
+            + x2 * (-1.0 / 3.0 + x2 * (2.0 / 15.0 + x2 * (-17.0 / 315.0 + x2 * (62.0 / 2835.0)))))
+    } else {
+        x.tanh()
+    }
+}
+
 
 #[cfg(test)]
 mod tests {
@@ -466,21 +493,39 @@ mod tests {
 
     #[test]
     fn exp_near_a_known_point_matches_exp_to_rounding() {
-        // the polynomial within REACH of the kept point, exp itself beyond;
-        // both to a few units in the last place (1e-15 relative)
-        for x0 in [-2.5, -0.7, 0.0, -6.0] {
+        // the polynomial within REACH (0.03) of the kept point, exp itself
+        // beyond, which moves the point; both to a few units in the last
+        // place (1e-15 relative)
+        for x0 in [-2.5, -0.7, 0.0, -6.0, -0.02] {
             let mut near = ExpNear::default();
-            assert_eq!(near.exp(x0, true), f64::exp(x0));
-            for d in [1e-3, -1e-3, 3e-4, -1e-7, 0.0, 0.01, -0.5] {
+            assert_eq!(near.exp(x0), f64::exp(x0));
+            for d in [1e-3, -1e-3, 3e-4, -1e-7, 0.0, 0.01, 0.03, -0.03, -0.029, 0.5, 0.52, -0.5] {
                 let x = x0 + d;
-                let got = near.exp(x, false);
+                let got = near.exp(x);
                 assert!(
                     ((got - x.exp()) / x.exp()).abs() < 1e-15,
                     "exp({x}) = {} from {x0}: {got}",
                     x.exp()
                 );
             }
+            // the last far call kept its point: exact there
+            assert_eq!(near.x, x0 - 0.5);
+            assert_eq!(near.value, (x0 - 0.5).exp());
         }
+    }
+
+    #[test]
+    fn tanh_matches_the_library_to_rounding() {
+        // the polynomial up to |x| = 0.02 and the library beyond: within 2
+        // units in the last place (4.4e-16 relative) of f64::tanh, odd
+        for i in -300..=300 {
+            let x = i as f64 * 1e-4 + 1e-9;
+            let (got, want) = (tanh(x), x.tanh());
+            assert!(((got - want) / want).abs() <= 4.5e-16, "tanh({x}) = {want}: {got}");
+            assert_eq!(tanh(-x), -got);
+        }
+        assert_eq!(tanh(0.0), 0.0);
+        assert_eq!(tanh(1e-300), 1e-300);
     }
 
     #[test]
