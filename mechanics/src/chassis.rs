@@ -207,10 +207,15 @@ pub struct Chassis {
     /// Roll and pitch (Z-Y-X) of the current state, rad.
     roll_pitch: (f64, f64),
     wheels: [WheelOutput; WHEELS],
-    /// Ground contact at the current state and the steer it was taken with
-    /// (the first RK4 stage of the next step while the steer holds).
+    /// Ground contact at the current state (the first RK4 stage of the
+    /// next step while the steer holds), kept in place: it is worked out
+    /// into this field and read from it, never moved.
     #[serde(skip)]
-    contact: Option<(Contact, [f64; WHEELS])>,
+    contact: Contact,
+    /// The steer angles `contact` was taken with; None when it is not the
+    /// current state's.
+    #[serde(skip)]
+    contact_steer: Option<[f64; WHEELS]>,
     /// sin and cos of the steer angles of the last step, and those angles.
     #[serde(skip)]
     steer_trig: Option<(SteerTrig, [f64; WHEELS])>,
@@ -314,7 +319,8 @@ impl Chassis {
             yaw: 0.0,
             roll_pitch: (0.0, 0.0),
             wheels: [WheelOutput::default(); WHEELS],
-            contact: None,
+            contact: Contact::default(),
+            contact_steer: None,
             steer_trig: None,
             tire_memo: [ExpMemo::default(); WHEELS],
         })
@@ -456,14 +462,14 @@ impl Chassis {
         self.params.com = com;
         (self.wheel_arms, self.port_arms) = arms(&self.params);
         self.inertia_inv = inertia_inv;
-        self.contact = None; // taken with the old mass and centre of mass
+        self.contact_steer = None; // taken with the old mass and centre of mass
         Ok(())
     }
 
     pub fn kinematics(&self) -> Kinematics {
         // the ground contact of the current state has them (between steps)
-        match &self.contact {
-            Some((contact, _)) => contact.kin,
+        match self.contact_steer {
+            Some(_) => self.contact.kin,
             None => kinematics(&self.y, self.params.com),
         }
     }
@@ -510,7 +516,7 @@ impl Chassis {
         let steer = self.steer_trig(inputs);
         // The ground contact at the end of the last step is this step's first
         // RK4 stage when the steer is unchanged (the held inputs do not enter it).
-        let mut reuse = self.contact.take().filter(|(_, s)| *s == inputs.steer);
+        let mut reuse = self.contact_steer.take() == Some(inputs.steer);
         let mut stage = Contact::default();
         // the held drive torques' share of the spin accelerations
         let drive = self.spin_mass_inv * inputs.spin_torque;
@@ -518,15 +524,23 @@ impl Chassis {
         let mut memo = self.tire_memo;
         for _ in 0..n {
             let next = rk4_step(&self.y, dt, |y| {
-                let contact = match &reuse {
-                    Some((contact, _)) => contact,
-                    None => {
-                        self.ground_contact::<false>(y, &steer, &mut stage, &mut [], &mut memo);
-                        &stage
-                    }
+                let contact = if reuse {
+                    &self.contact
+                } else {
+                    ground_contact::<false>(
+                        &self.params,
+                        &self.tires,
+                        &self.wheel_arms,
+                        y,
+                        &steer,
+                        &mut stage,
+                        &mut [],
+                        &mut memo,
+                    );
+                    &stage
                 };
                 let dy = self.assemble(y, contact, inputs, &drive, &extra);
-                reuse = None;
+                reuse = false;
                 dy
             });
             self.y = next;
@@ -542,8 +556,8 @@ impl Chassis {
         }
         // the Euler angles of the rotation matrix the contact has built
         // (the quaternion's own `euler_angles` builds it again)
-        let kin = self.kinematics();
-        let (roll, pitch, wrapped) = Rotation3::from_matrix_unchecked(kin.matrix).euler_angles();
+        let (roll, pitch, wrapped) =
+            Rotation3::from_matrix_unchecked(self.contact.kin.matrix).euler_angles();
         self.roll_pitch = (roll, pitch);
         // unwrap: add the change of yaw, taken in (-pi, pi] (the remainder
         // is the shifted change itself while that is in [0, 2 pi))
@@ -618,138 +632,17 @@ impl Chassis {
     /// Evaluate the ground contact at the current state: wheel outputs, and
     /// the first stage of the next step.
     fn refresh_outputs(&mut self, steer: &SteerTrig, angles: [f64; WHEELS]) {
-        let mut contact = Contact::default();
-        let mut wheels = [WheelOutput::default(); WHEELS];
-        let mut memo = self.tire_memo;
-        self.ground_contact::<true>(&self.y, steer, &mut contact, &mut wheels, &mut memo);
-        self.wheels = wheels;
-        self.contact = Some((contact, angles));
-        self.tire_memo = memo;
-    }
-
-    /// Gravity and tire forces, and the slip-state rates: everything that
-    /// depends on the state and the steer angles only, into `c`. With
-    /// `OUTPUTS` also what each wheel reports, into `wheels` (once per
-    /// step, not at every stage). `memo`: the points the tire laws'
-    /// exponentials are expanded about, moved where they are evaluated.
-    fn ground_contact<const OUTPUTS: bool>(
-        &self,
-        y: &State,
-        steer: &SteerTrig,
-        c: &mut Contact,
-        wheels: &mut [WheelOutput],
-        memo: &mut [ExpMemo; WHEELS],
-    ) {
-        let p = &self.params;
-        let kin = kinematics(y, p.com);
-        let rot = &kin.matrix;
-        let omega_wheels = p.spin.g * y.fixed_rows::<4>(SPIN);
-        let (mut fx, mut fy, mut fz) = (0.0, 0.0, -p.mass * GRAVITY);
-        let mut moment = Vec3::zeros();
-        for i in 0..WHEELS {
-            let wheel = &p.wheels[i];
-            if !wheel.present || !p.ground_contact {
-                // no wheel, or no ground under it: its states stay at rest
-                // (nothing drives them)
-                c.slip_rate[i] = -y[SLIP + i] / 0.1;
-                c.lateral_rate[i] = -y[LAT + i] / 0.1;
-                c.rim_torque[i] = 0.0;
-                c.axle[i] = Vec3::zeros();
-                if OUTPUTS && wheel.present {
-                    let hub = kin.position + rot * self.wheel_arms[i];
-                    wheels[i] = WheelOutput {
-                        omega: omega_wheels[i],
-                        r_dyn: wheel.tire.radius,
-                        hub_height: hub.z - p.ground.height(hub.x, hub.y).0,
-                        hub,
-                        ..WheelOutput::default()
-                    };
-                }
-                continue;
-            }
-            // r: centre of mass to hub (world)
-            let r = rot * self.wheel_arms[i];
-            let hub = kin.position + r;
-            let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
-            let hub_height = hub.z - ground_z;
-            let hub_vel = kin.velocity + kin.angular_velocity.cross(&r);
-            let deflection = wheel.tire.radius - hub_height;
-            let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
-            // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)), world
-            let (sin_s, cos_s) = steer[i];
-            let (col_x, col_y) = (rot.column(0), rot.column(1));
-            let heading = col_x * cos_s + col_y * sin_s;
-            // its direction on the ground ex, and ey = z x ex
-            let scale = 1.0 / heading.xy().norm();
-            let (ex_x, ex_y) = (heading.x * scale, heading.y * scale);
-            // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
-            let ck = ContactKinematics {
-                deflection,
-                deflection_rate,
-                vx: hub_vel.x * ex_x + hub_vel.y * ex_y,
-                vy: hub_vel.y * ex_x - hub_vel.x * ex_y,
-                omega: omega_wheels[i],
-                slip_state: y[SLIP + i],
-                lateral_state: y[LAT + i],
-            };
-            let tf: TireForces = self.tires[i].stage_forces(&ck, &mut memo[i]);
-            // The horizontal forces: traction and rolling resistance along
-            // ex, the side force along ey.
-            let along = tf.traction + tf.rolling;
-            let (hx, hy) = (
-                ex_x * along - ex_y * tf.lateral,
-                ex_y * along + ex_x * tf.lateral,
-            );
-            fx += hx;
-            fy += hy;
-            fz += tf.normal;
-            // Where each ground force reaches the body (the bearing carries
-            // the moments, except the one about the axle, which spins the
-            // wheel: see `assemble`), all on the vertical through the hub:
-            // - side and normal forces at the contact, hub_height below the hub;
-            // - traction on the line r_dyn below the hub, the lever it has on
-            //   the wheel (rim_torque): the slip is measured against r_dyn, so
-            //   with this lever the drive power omega tau splits exactly into
-            //   traction power Fx v and the slip loss Fx (omega r_dyn - v) >= 0.
-            //   Physically it is the force at the contact plus the forward
-            //   shift of the normal force a driven tire carries,
-            //   Fx (r_dyn - hub_height) / Fz (the same moment);
-            // - rolling resistance, the normal force's offset inside the tire
-            //   of a free-rolling wheel, as a force at the hub.
-            // A horizontal force (f_x, f_y) at height z over the centre of mass
-            // has the moment (-z f_y, z f_x, r_x f_y - r_y f_x), a vertical one
-            // f_z (r_y f_z, -r_x f_z, 0).
-            let contact_z = r.z - hub_height;
-            let traction_z = contact_z + hub_height * (1.0 - tf.r_dyn / hub_height.max(1e-6));
-            let (lx, ly) = (-ex_y * tf.lateral, ex_x * tf.lateral);
-            let (tx, ty) = (ex_x * tf.traction, ex_y * tf.traction);
-            let (rx, ry) = (ex_x * tf.rolling, ex_y * tf.rolling);
-            moment += Vec3::new(
-                r.y * tf.normal - contact_z * ly - traction_z * ty - r.z * ry,
-                contact_z * lx + traction_z * tx + r.z * rx - r.x * tf.normal,
-                r.x * hy - r.y * hx,
-            );
-            c.rim_torque[i] = -tf.traction * tf.r_dyn;
-            c.axle[i] = col_y * cos_s - col_x * sin_s;
-            c.slip_rate[i] = tf.slip_state_rate;
-            c.lateral_rate[i] = tf.lateral_state_rate;
-            if OUTPUTS {
-                wheels[i] = WheelOutput {
-                    omega: omega_wheels[i],
-                    deflection: deflection.max(0.0),
-                    r_dyn: tf.r_dyn,
-                    hub_height,
-                    hub,
-                    fx: along,
-                    fy: tf.lateral,
-                    fz: tf.normal,
-                    slip: self.tires[i].kinematic_slip(&ck),
-                };
-            }
-        }
-        c.kin = kin;
-        c.force = Vec3::new(fx, fy, fz);
-        c.moment = moment;
+        ground_contact::<true>(
+            &self.params,
+            &self.tires,
+            &self.wheel_arms,
+            &self.y,
+            steer,
+            &mut self.contact,
+            &mut self.wheels,
+            &mut self.tire_memo,
+        );
+        self.contact_steer = Some(angles);
     }
 
     /// The state derivative from the ground contact and the held inputs;
@@ -831,6 +724,133 @@ struct Contact {
 /// `x > 0`, false for NaN.
 fn is_positive(x: f64) -> bool {
     x > 0.0
+}
+
+/// Gravity and tire forces, and the slip-state rates: everything that
+/// depends on the state and the steer angles only, into `c`. With
+/// `OUTPUTS` also what each wheel reports, into `wheels` (once per
+/// step, not at every stage). `memo`: the points the tire laws'
+/// exponentials are expanded about, moved where they are evaluated.
+#[allow(clippy::too_many_arguments)]
+fn ground_contact<const OUTPUTS: bool>(
+    p: &ChassisParams,
+    tires: &[TireModel; WHEELS],
+    wheel_arms: &[Vec3; WHEELS],
+    y: &State,
+    steer: &SteerTrig,
+    c: &mut Contact,
+    wheels: &mut [WheelOutput],
+    memo: &mut [ExpMemo; WHEELS],
+) {
+    c.kin = kinematics(y, p.com);
+    let kin = &c.kin;
+    let rot = &kin.matrix;
+    let omega_wheels = p.spin.g * y.fixed_rows::<4>(SPIN);
+    let (mut fx, mut fy, mut fz) = (0.0, 0.0, -p.mass * GRAVITY);
+    let mut moment = Vec3::zeros();
+    for i in 0..WHEELS {
+        let wheel = &p.wheels[i];
+        if !wheel.present || !p.ground_contact {
+            // no wheel, or no ground under it: its states stay at rest
+            // (nothing drives them)
+            c.slip_rate[i] = -y[SLIP + i] / 0.1;
+            c.lateral_rate[i] = -y[LAT + i] / 0.1;
+            c.rim_torque[i] = 0.0;
+            c.axle[i] = Vec3::zeros();
+            if OUTPUTS && wheel.present {
+                let hub = kin.position + rot * wheel_arms[i];
+                wheels[i] = WheelOutput {
+                    omega: omega_wheels[i],
+                    r_dyn: wheel.tire.radius,
+                    hub_height: hub.z - p.ground.height(hub.x, hub.y).0,
+                    hub,
+                    ..WheelOutput::default()
+                };
+            }
+            continue;
+        }
+        // r: centre of mass to hub (world)
+        let r = rot * wheel_arms[i];
+        let hub = kin.position + r;
+        let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
+        let hub_height = hub.z - ground_z;
+        let hub_vel = kin.velocity + kin.angular_velocity.cross(&r);
+        let deflection = wheel.tire.radius - hub_height;
+        let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
+        // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)), world
+        let (sin_s, cos_s) = steer[i];
+        let (col_x, col_y) = (rot.column(0), rot.column(1));
+        let heading = col_x * cos_s + col_y * sin_s;
+        // its direction on the ground ex, and ey = z x ex
+        let scale = 1.0 / heading.xy().norm();
+        let (ex_x, ex_y) = (heading.x * scale, heading.y * scale);
+        // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
+        let ck = ContactKinematics {
+            deflection,
+            deflection_rate,
+            vx: hub_vel.x * ex_x + hub_vel.y * ex_y,
+            vy: hub_vel.y * ex_x - hub_vel.x * ex_y,
+            omega: omega_wheels[i],
+            slip_state: y[SLIP + i],
+            lateral_state: y[LAT + i],
+        };
+        let tf: TireForces = tires[i].stage_forces(&ck, &mut memo[i]);
+        // The horizontal forces: traction and rolling resistance along
+        // ex, the side force along ey.
+        let along = tf.traction + tf.rolling;
+        let (hx, hy) = (
+            ex_x * along - ex_y * tf.lateral,
+            ex_y * along + ex_x * tf.lateral,
+        );
+        fx += hx;
+        fy += hy;
+        fz += tf.normal;
+        // Where each ground force reaches the body (the bearing carries
+        // the moments, except the one about the axle, which spins the
+        // wheel: see `assemble`), all on the vertical through the hub:
+        // - side and normal forces at the contact, hub_height below the hub;
+        // - traction on the line r_dyn below the hub, the lever it has on
+        //   the wheel (rim_torque): the slip is measured against r_dyn, so
+        //   with this lever the drive power omega tau splits exactly into
+        //   traction power Fx v and the slip loss Fx (omega r_dyn - v) >= 0.
+        //   Physically it is the force at the contact plus the forward
+        //   shift of the normal force a driven tire carries,
+        //   Fx (r_dyn - hub_height) / Fz (the same moment);
+        // - rolling resistance, the normal force's offset inside the tire
+        //   of a free-rolling wheel, as a force at the hub.
+        // A horizontal force (f_x, f_y) at height z over the centre of mass
+        // has the moment (-z f_y, z f_x, r_x f_y - r_y f_x), a vertical one
+        // f_z (r_y f_z, -r_x f_z, 0).
+        let contact_z = r.z - hub_height;
+        let traction_z = contact_z + hub_height * (1.0 - tf.r_dyn / hub_height.max(1e-6));
+        let (lx, ly) = (-ex_y * tf.lateral, ex_x * tf.lateral);
+        let (tx, ty) = (ex_x * tf.traction, ex_y * tf.traction);
+        let (rx, ry) = (ex_x * tf.rolling, ex_y * tf.rolling);
+        moment += Vec3::new(
+            r.y * tf.normal - contact_z * ly - traction_z * ty - r.z * ry,
+            contact_z * lx + traction_z * tx + r.z * rx - r.x * tf.normal,
+            r.x * hy - r.y * hx,
+        );
+        c.rim_torque[i] = -tf.traction * tf.r_dyn;
+        c.axle[i] = col_y * cos_s - col_x * sin_s;
+        c.slip_rate[i] = tf.slip_state_rate;
+        c.lateral_rate[i] = tf.lateral_state_rate;
+        if OUTPUTS {
+            wheels[i] = WheelOutput {
+                omega: omega_wheels[i],
+                deflection: deflection.max(0.0),
+                r_dyn: tf.r_dyn,
+                hub_height,
+                hub,
+                fx: along,
+                fy: tf.lateral,
+                fz: tf.normal,
+                slip: tires[i].kinematic_slip(&ck),
+            };
+        }
+    }
+    c.force = Vec3::new(fx, fy, fz);
+    c.moment = moment;
 }
 
 fn kinematics(y: &State, com: Vec3) -> Kinematics {

@@ -267,11 +267,7 @@ impl TireModel {
     /// kinematic slip (left 0). The exponentials are expanded about the
     /// points kept in `memo` where near, see [`ExpNear`].
     #[inline]
-    pub fn stage_forces(
-        &self,
-        c: &ContactKinematics,
-        memo: &mut ExpMemo,
-    ) -> TireForces {
+    pub fn stage_forces(&self, c: &ContactKinematics, memo: &mut ExpMemo) -> TireForces {
         let t = &self.tire;
         let r_dyn = self.rolling_radius(c.deflection);
         let rim_speed = c.omega * r_dyn;
@@ -410,7 +406,6 @@ pub fn tanh(x: f64) -> f64 {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -499,7 +494,9 @@ mod tests {
         for x0 in [-2.5, -0.7, 0.0, -6.0, -0.02] {
             let mut near = ExpNear::default();
             assert_eq!(near.exp(x0), f64::exp(x0));
-            for d in [1e-3, -1e-3, 3e-4, -1e-7, 0.0, 0.01, 0.03, -0.03, -0.029, 0.5, 0.52, -0.5] {
+            for d in [
+                1e-3, -1e-3, 3e-4, -1e-7, 0.0, 0.01, 0.03, -0.03, -0.029, 0.5, 0.52, -0.5,
+            ] {
                 let x = x0 + d;
                 let got = near.exp(x);
                 assert!(
@@ -521,7 +518,10 @@ mod tests {
         for i in -300..=300 {
             let x = i as f64 * 1e-4 + 1e-9;
             let (got, want) = (tanh(x), x.tanh());
-            assert!(((got - want) / want).abs() <= 4.5e-16, "tanh({x}) = {want}: {got}");
+            assert!(
+                ((got - want) / want).abs() <= 4.5e-16,
+                "tanh({x}) = {want}: {got}"
+            );
             assert_eq!(tanh(-x), -got);
         }
         assert_eq!(tanh(0.0), 0.0);
