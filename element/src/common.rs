@@ -245,9 +245,44 @@ pub struct ChassisVars {
     ground: [Vr; 4],
     max_step: Vr,
     port_inputs: [[Vr; 6]; 2],
-    body: [Vr; BODY_OUTPUTS.len()],
-    port_outputs: [[Vr; PORT_OUTPUTS.len()]; 2],
-    wheel_outputs: [[Vr; WHEEL_OUTPUTS.len()]; WHEELS],
+    body: Outputs<{ BODY_OUTPUTS.len() }>,
+    port_outputs: [Outputs<{ PORT_OUTPUTS.len() }>; 2],
+    wheel_outputs: [Outputs<{ WHEEL_OUTPUTS.len() }>; WHEELS],
+}
+
+/// A group of outputs written together after every step, and where it
+/// starts in the values if its value references are consecutive (as
+/// declared): then one copy of the group, not a store per output with
+/// its own bounds check.
+#[derive(Debug, Clone, Copy)]
+struct Outputs<const N: usize> {
+    vrs: [Vr; N],
+    start: Option<usize>,
+}
+
+impl<const N: usize> Outputs<N> {
+    fn new(vrs: [Vr; N]) -> Self {
+        let first = vrs[0].0 as usize;
+        let consecutive = vrs
+            .iter()
+            .enumerate()
+            .all(|(i, vr)| vr.0 as usize == first + i);
+        Outputs {
+            vrs,
+            start: consecutive.then_some(first),
+        }
+    }
+
+    fn write(&self, v: &mut Values, values: [f64; N]) {
+        match self.start {
+            Some(start) => v.0[start..start + N].copy_from_slice(&values),
+            None => {
+                for (vr, value) in self.vrs.iter().zip(values) {
+                    v[*vr] = value;
+                }
+            }
+        }
+    }
 }
 
 fn vrs<const N: usize>(f: impl FnMut(usize) -> Vr) -> [Vr; N] {
@@ -455,29 +490,29 @@ impl ChassisVars {
                 ))
             })
         });
-        let body = vrs(|k| {
+        let body = Outputs::new(vrs(|k| {
             let (name, unit, desc) = BODY_OUTPUTS[k];
             t.add(Variable::output(name, unit, desc))
-        });
+        }));
         let port_outputs = std::array::from_fn(|p| {
-            vrs(|k| {
+            Outputs::new(vrs(|k| {
                 let (suffix, unit, desc) = PORT_OUTPUTS[k];
                 t.add(Variable::output(
                     &format!("{}.{suffix}", PORTS[p]),
                     unit,
                     &format!("hinge point {desc}"),
                 ))
-            })
+            }))
         });
         let wheel_outputs = std::array::from_fn(|w| {
-            vrs(|k| {
+            Outputs::new(vrs(|k| {
                 let (suffix, unit, desc) = WHEEL_OUTPUTS[k];
                 t.add(Variable::output(
                     &format!("wheel[{}].{suffix}", w + 1),
                     unit,
                     &format!("{} wheel: {desc}", WHEEL_NAMES[w]),
                 ))
-            })
+            }))
         });
         ChassisVars {
             x0,
@@ -581,8 +616,9 @@ impl ChassisVars {
     pub fn write_outputs(&self, chassis: &Chassis, steer: &[f64; WHEELS], v: &mut Values) {
         let kin = chassis.kinematics();
         let (roll, pitch, yaw) = chassis.euler();
-        let heading = Vec3::new(yaw.cos(), yaw.sin(), 0.0);
-        let left = Vec3::new(-yaw.sin(), yaw.cos(), 0.0);
+        let (sin, cos) = yaw.sin_cos();
+        let heading = Vec3::new(cos, sin, 0.0);
+        let left = Vec3::new(-sin, cos, 0.0);
         let body = [
             kin.position.x,
             kin.position.y,
@@ -597,22 +633,19 @@ impl ChassisVars {
             kin.velocity.dot(&heading),
             kin.velocity.dot(&left),
         ];
-        for (vr, value) in self.body.iter().zip(body) {
-            v[*vr] = value;
-        }
+        self.body.write(v, body);
         let q = kin.rotation;
-        for (p, vrs) in self.port_outputs.iter().enumerate() {
+        for (p, outputs) in self.port_outputs.iter().enumerate() {
             let r = &chassis.params().ports[p];
             let (pos, vel) = (kin.point(r), kin.point_velocity(r));
             let w = kin.angular_velocity;
             let values = [
                 pos.x, pos.y, pos.z, vel.x, vel.y, vel.z, q.w, q.i, q.j, q.k, w.x, w.y, w.z,
             ];
-            for (vr, value) in vrs.iter().zip(values) {
-                v[*vr] = value;
-            }
+            outputs.write(v, values);
         }
-        for ((wheel, vrs), steer) in chassis.wheels().iter().zip(&self.wheel_outputs).zip(steer) {
+        for ((wheel, outputs), steer) in chassis.wheels().iter().zip(&self.wheel_outputs).zip(steer)
+        {
             let values = [
                 wheel.omega,
                 wheel.deflection,
@@ -627,9 +660,29 @@ impl ChassisVars {
                 wheel.hub.y,
                 wheel.hub.z,
             ];
-            for (vr, value) in vrs.iter().zip(values) {
-                v[*vr] = value;
+            outputs.write(v, values);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_output_group_writes_each_value_at_its_reference() {
+        // consecutive references: one copy; others: one store each; both
+        // put value i at vrs[i] and touch nothing else
+        for vrs in [[2, 3, 4], [5, 1, 3]] {
+            let group = Outputs::new(vrs.map(Vr));
+            assert_eq!(group.start.is_some(), vrs == [2, 3, 4]);
+            let mut v = Values(vec![-1.0; 7]);
+            group.write(&mut v, [10.0, 11.0, 12.0]);
+            let mut want = vec![-1.0; 7];
+            for (i, vr) in vrs.iter().enumerate() {
+                want[*vr as usize] = 10.0 + i as f64;
             }
+            assert_eq!(v.0, want);
         }
     }
 }
