@@ -360,19 +360,12 @@ impl ExpNear {
     pub fn exp(&mut self, x: f64) -> f64 {
         let d = x - self.x;
         if d.abs() <= Self::REACH {
-            const C: [f64; 9] = [
-                1.0,
-                1.0,
-                1.0 / 2.0,
-                1.0 / 6.0,
-                1.0 / 24.0,
-                1.0 / 120.0,
-                1.0 / 720.0,
-                1.0 / 5040.0,
-                1.0 / 40320.0,
-            ];
-            let p = C.iter().rev().fold(0.0, |p, c| p * d + c);
-            self.value * p
+            // Estrin's scheme: the powers and the pairs of terms side by
+            // side, about 18 cycles of latency against Horner's 48
+            let (d2, d4) = (d * d, d * d * (d * d));
+            let low = (1.0 + d) + d2 * (0.5 + d * (1.0 / 6.0));
+            let high = (1.0 / 24.0 + d * (1.0 / 120.0)) + d2 * (1.0 / 720.0 + d * (1.0 / 5040.0));
+            self.value * (low + d4 * (high + d4 * (1.0 / 40320.0)))
         } else {
             let value = x.exp();
             *self = ExpNear { x, value };
@@ -395,12 +388,19 @@ pub struct ExpMemo {
 /// `x (1 - x^2/3 + 2x^4/15 - 17x^6/315 + 62x^8/2835)`, whose truncation
 /// (1382/155925 x^11) is below 1e-19 of the value, under the rounding of
 /// `tanh` itself, at a fifth of its cost.
+/// Below |x| = 1e-9 it is x itself (the next term, x^3/3, is under 4e-19
+/// of it).
 #[inline]
 pub fn tanh(x: f64) -> f64 {
-    if x.abs() <= 0.02 {
-        let x2 = x * x;
-        x * (1.0
-            + x2 * (-1.0 / 3.0 + x2 * (2.0 / 15.0 + x2 * (-17.0 / 315.0 + x2 * (62.0 / 2835.0)))))
+    let a = x.abs();
+    if a < 1e-9 {
+        x
+    } else if a <= 0.02 {
+        // Estrin's scheme, as in `ExpNear::exp`
+        let (t, t2) = (x * x, x * x * (x * x));
+        let low = 1.0 + t * (-1.0 / 3.0);
+        let high = 2.0 / 15.0 + t * (-17.0 / 315.0);
+        x * (low + t2 * (high + t2 * (62.0 / 2835.0)))
     } else {
         x.tanh()
     }
