@@ -244,32 +244,39 @@ pub struct ChassisVars {
     port_position: [[Vr; 3]; 2],
     ground: [Vr; 4],
     max_step: Vr,
-    port_inputs: [[Vr; 6]; 2],
-    body: Outputs<{ BODY_OUTPUTS.len() }>,
-    port_outputs: [Outputs<{ PORT_OUTPUTS.len() }>; 2],
-    wheel_outputs: [Outputs<{ WHEEL_OUTPUTS.len() }>; WHEELS],
+    port_inputs: [Group<6>; 2],
+    body: Group<{ BODY_OUTPUTS.len() }>,
+    port_outputs: [Group<{ PORT_OUTPUTS.len() }>; 2],
+    wheel_outputs: [Group<{ WHEEL_OUTPUTS.len() }>; WHEELS],
 }
 
-/// A group of outputs written together after every step, and where it
-/// starts in the values if its value references are consecutive (as
-/// declared): then one copy of the group, not a store per output with
-/// its own bounds check.
+/// A group of variables read (port inputs) or written (outputs) together
+/// at every step, and where it starts in the values if its value
+/// references are consecutive (as declared): then one copy of the group,
+/// not an access per variable with its own bounds check.
 #[derive(Debug, Clone, Copy)]
-struct Outputs<const N: usize> {
+struct Group<const N: usize> {
     vrs: [Vr; N],
     start: Option<usize>,
 }
 
-impl<const N: usize> Outputs<N> {
+impl<const N: usize> Group<N> {
     fn new(vrs: [Vr; N]) -> Self {
         let first = vrs[0].0 as usize;
         let consecutive = vrs
             .iter()
             .enumerate()
             .all(|(i, vr)| vr.0 as usize == first + i);
-        Outputs {
+        Group {
             vrs,
             start: consecutive.then_some(first),
+        }
+    }
+
+    fn read(&self, v: &Values) -> [f64; N] {
+        match self.start {
+            Some(start) => v.0[start..start + N].try_into().expect("N values"),
+            None => self.vrs.map(|vr| v[vr]),
         }
     }
 
@@ -479,7 +486,7 @@ impl ChassisVars {
                 .max(0.01),
         );
         let port_inputs = std::array::from_fn(|p| {
-            vrs(|k| {
+            Group::new(vrs(|k| {
                 let (suffix, unit) = PORT_INPUTS[k];
                 let what = if k < 3 { "force" } else { "moment" };
                 t.add(Variable::input(
@@ -488,14 +495,14 @@ impl ChassisVars {
                     unit,
                     &format!("{what} applied to this body at the hinge (world)"),
                 ))
-            })
+            }))
         });
-        let body = Outputs::new(vrs(|k| {
+        let body = Group::new(vrs(|k| {
             let (name, unit, desc) = BODY_OUTPUTS[k];
             t.add(Variable::output(name, unit, desc))
         }));
         let port_outputs = std::array::from_fn(|p| {
-            Outputs::new(vrs(|k| {
+            Group::new(vrs(|k| {
                 let (suffix, unit, desc) = PORT_OUTPUTS[k];
                 t.add(Variable::output(
                     &format!("{}.{suffix}", PORTS[p]),
@@ -505,7 +512,7 @@ impl ChassisVars {
             }))
         });
         let wheel_outputs = std::array::from_fn(|w| {
-            Outputs::new(vrs(|k| {
+            Group::new(vrs(|k| {
                 let (suffix, unit, desc) = WHEEL_OUTPUTS[k];
                 t.add(Variable::output(
                     &format!("wheel[{}].{suffix}", w + 1),
@@ -601,9 +608,12 @@ impl ChassisVars {
     }
 
     pub fn port_wrenches(&self, v: &Values) -> [Wrench; 2] {
-        self.port_inputs.map(|p| Wrench {
-            force: Vec3::new(v[p[0]], v[p[1]], v[p[2]]),
-            moment: Vec3::new(v[p[3]], v[p[4]], v[p[5]]),
+        self.port_inputs.each_ref().map(|group| {
+            let p = group.read(v);
+            Wrench {
+                force: Vec3::new(p[0], p[1], p[2]),
+                moment: Vec3::new(p[3], p[4], p[5]),
+            }
         })
     }
 
@@ -670,11 +680,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn an_output_group_writes_each_value_at_its_reference() {
+    fn a_group_reads_and_writes_each_value_at_its_reference() {
         // consecutive references: one copy; others: one store each; both
         // put value i at vrs[i] and touch nothing else
         for vrs in [[2, 3, 4], [5, 1, 3]] {
-            let group = Outputs::new(vrs.map(Vr));
+            let group = Group::new(vrs.map(Vr));
             assert_eq!(group.start.is_some(), vrs == [2, 3, 4]);
             let mut v = Values(vec![-1.0; 7]);
             group.write(&mut v, [10.0, 11.0, 12.0]);
@@ -683,6 +693,7 @@ mod tests {
                 want[*vr as usize] = 10.0 + i as f64;
             }
             assert_eq!(v.0, want);
+            assert_eq!(group.read(&v), [10.0, 11.0, 12.0]);
         }
     }
 }

@@ -337,9 +337,14 @@ impl<M: CoSimModel> Instance<M> {
             });
         }
         result.map_err(|source| CallError::Step { t, source })?;
-        // every value finite (a branch-free pass over the contiguous
-        // values) means every output is; only otherwise look for the output
-        if !self.values.all_finite()
+        // a branch-free pass over the outputs' runs of the values; only if
+        // that finds a value that is not finite, look for its output
+        let values = &self.values.0;
+        if !self
+            .def
+            .output_runs
+            .iter()
+            .all(|run| crate::table::all_finite(&values[run.clone()]))
             && let Some(vr) = self
                 .def
                 .outputs

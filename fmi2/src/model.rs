@@ -113,6 +113,9 @@ pub struct Definition<M: CoSimModel> {
     pub description: ModelDescription,
     /// Value references of the outputs, checked for finiteness after each step.
     pub outputs: Vec<crate::Vr>,
+    /// The outputs as runs of consecutive value references (the check
+    /// after each step scans these slices of the values).
+    pub output_runs: Vec<std::ops::Range<usize>>,
 }
 
 impl<M: CoSimModel> Definition<M> {
@@ -126,12 +129,14 @@ impl<M: CoSimModel> Definition<M> {
         let interface = description.to_xml().expect("model description serializes");
         let guid = uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, interface.as_bytes());
         description.guid = format!("{{{guid}}}");
-        let outputs = table
+        let outputs: Vec<crate::Vr> = table
             .iter()
             .filter(|(_, v)| v.causality == fmi2_schema::Causality::Output)
             .map(|(vr, _)| vr)
             .collect();
+        let output_runs = runs(&outputs);
         Definition {
+            output_runs,
             outputs,
             guid: description.guid.clone(),
             info,
@@ -225,5 +230,31 @@ fn model_description(info: &ModelInfo, table: &VariableTable) -> ModelDescriptio
             outputs: Some(Unknowns { unknowns: outputs }),
             derivatives: None,
         },
+    }
+}
+
+/// Runs of consecutive value references, in order.
+fn runs(vrs: &[crate::Vr]) -> Vec<std::ops::Range<usize>> {
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    for vr in vrs {
+        let i = vr.0 as usize;
+        match runs.last_mut() {
+            Some(run) if run.end == i => run.end += 1,
+            _ => runs.push(i..i + 1),
+        }
+    }
+    runs
+}
+
+#[cfg(test)]
+mod run_tests {
+    use super::*;
+    use crate::Vr;
+
+    #[test]
+    fn runs_join_consecutive_references_only() {
+        let vrs = [3, 4, 5, 9, 11, 12, 2].map(Vr);
+        assert_eq!(runs(&vrs), vec![3..6, 9..10, 11..13, 2..3]);
+        assert!(runs(&[]).is_empty());
     }
 }

@@ -309,22 +309,27 @@ impl Values {
         self.0[vr.0 as usize] = f64::from(u8::from(value));
     }
 
-    /// Whether every value is finite. `v - v` is 0 for a finite value and
-    /// NaN for an infinite or NaN one, and NaN stays in a sum: four
-    /// independent sums without a branch, which the compiler vectorizes
-    /// (a few hundred instructions for the ~160 values of an element,
-    /// against about 1 000 for a search through the outputs by index).
+    /// Whether every value is finite (see [`all_finite`]).
     pub fn all_finite(&self) -> bool {
-        let mut acc = [0.0f64; 4];
-        let chunks = self.0.chunks_exact(4);
-        let rest = chunks.remainder();
-        for c in chunks {
-            for (a, v) in acc.iter_mut().zip(c) {
-                *a += v - v;
-            }
-        }
-        acc.iter().all(|a| *a == 0.0) && rest.iter().all(|v| v.is_finite())
+        all_finite(&self.0)
     }
+}
+
+/// Whether every value is finite. `v - v` is 0 for a finite value and NaN
+/// for an infinite or NaN one, and NaN stays in a sum: four independent
+/// sums without a branch, which the compiler vectorizes (about 2
+/// instructions a value, against 10 for a search through the outputs by
+/// index).
+pub fn all_finite(values: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let chunks = values.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v - v;
+        }
+    }
+    acc.iter().all(|a| *a == 0.0) && rest.iter().all(|v| v.is_finite())
 }
 
 impl std::ops::Index<Vr> for Values {
