@@ -748,6 +748,8 @@ fn ground_contact<const OUTPUTS: bool>(
     let omega_wheels = p.spin.g * y.fixed_rows::<4>(SPIN);
     let (mut fx, mut fy, mut fz) = (0.0, 0.0, -p.mass * GRAVITY);
     let mut moment = Vec3::zeros();
+    // the last steer angle's (sin, cos), ex_x, ex_y and axle
+    let mut heading: Option<((f64, f64), f64, f64, Vec3)> = None;
     for i in 0..WHEELS {
         let wheel = &p.wheels[i];
         if !wheel.present || !p.ground_contact {
@@ -777,13 +779,23 @@ fn ground_contact<const OUTPUTS: bool>(
         let hub_vel = kin.velocity + kin.angular_velocity.cross(&r);
         let deflection = wheel.tire.radius - hub_height;
         let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
-        // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)), world
-        let (sin_s, cos_s) = steer[i];
-        let (col_x, col_y) = (rot.column(0), rot.column(1));
-        let heading = col_x * cos_s + col_y * sin_s;
-        // its direction on the ground ex, and ey = z x ex
-        let scale = 1.0 / heading.xy().norm();
-        let (ex_x, ex_y) = (heading.x * scale, heading.y * scale);
+        // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)),
+        // world, and the heading's direction on the ground ex (ey = z x ex):
+        // worked out for the first wheel of each steer angle (all four at
+        // zero steer, both rear wheels of a tractor)
+        let (ex_x, ex_y, axle) = match heading {
+            Some((trig, ex_x, ex_y, axle)) if trig == steer[i] => (ex_x, ex_y, axle),
+            _ => {
+                let (sin_s, cos_s) = steer[i];
+                let (col_x, col_y) = (rot.column(0), rot.column(1));
+                let along = col_x * cos_s + col_y * sin_s;
+                let scale = 1.0 / along.xy().norm();
+                let (ex_x, ex_y) = (along.x * scale, along.y * scale);
+                let axle = col_y * cos_s - col_x * sin_s;
+                heading = Some((steer[i], ex_x, ex_y, axle));
+                (ex_x, ex_y, axle)
+            }
+        };
         // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
         let ck = ContactKinematics {
             deflection,
@@ -832,7 +844,7 @@ fn ground_contact<const OUTPUTS: bool>(
             r.x * hy - r.y * hx,
         );
         c.rim_torque[i] = -tf.traction * tf.r_dyn;
-        c.axle[i] = col_y * cos_s - col_x * sin_s;
+        c.axle[i] = axle;
         c.slip_rate[i] = tf.slip_state_rate;
         c.lateral_rate[i] = tf.lateral_state_rate;
         if OUTPUTS {
