@@ -647,7 +647,7 @@ impl ChassisVars {
         let q = kin.rotation;
         for (p, outputs) in self.port_outputs.iter().enumerate() {
             let r = &chassis.params().ports[p];
-            let (pos, vel) = (kin.point(r), kin.point_velocity(r));
+            let (pos, vel) = kin.point_state(r);
             let w = kin.angular_velocity;
             let values = [
                 pos.x, pos.y, pos.z, vel.x, vel.y, vel.z, q.w, q.i, q.j, q.k, w.x, w.y, w.z,

@@ -155,6 +155,16 @@ impl Kinematics {
         self.velocity + self.angular_velocity.cross(&(self.matrix * (r - self.com)))
     }
 
+    /// World position and velocity of a body point given relative to the
+    /// reference point (`point` and `point_velocity`, the arm rotated once).
+    pub fn point_state(&self, r: &Vec3) -> (Vec3, Vec3) {
+        let arm = self.matrix * (r - self.com);
+        (
+            self.position + arm,
+            self.velocity + self.angular_velocity.cross(&arm),
+        )
+    }
+
     /// Speed along the body's heading (x axis projected on the ground), m/s.
     pub fn forward_speed(&self) -> f64 {
         let x = self.matrix.column(0);
@@ -492,7 +502,7 @@ impl Chassis {
     pub fn port(&self, i: usize) -> (Vec3, Vec3) {
         let kin = self.kinematics();
         let r = self.params.ports[i];
-        (kin.point(&r), kin.point_velocity(&r))
+        kin.point_state(&r)
     }
 
     /// Advance by `h` with inputs held; `extra` gives any further wrench at
