@@ -320,6 +320,8 @@ impl Values {
 /// sums without a branch, which the compiler vectorizes (about 2
 /// instructions a value, against 10 for a search through the outputs by
 /// index).
+// `v - v` is the point (0 or NaN), not a mistake
+#[allow(clippy::eq_op)]
 pub fn all_finite(values: &[f64]) -> bool {
     let mut acc = [0.0f64; 4];
     let chunks = values.chunks_exact(4);
