@@ -48,6 +48,7 @@
 use element::{AxleDefaults, Defaults, Element, Param, Physics, declare_outputs, declare_params};
 use fmi2::{Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr};
 use mechanics::math::Vec3;
+use mechanics::tire::tanh;
 use mechanics::{Chassis, ChassisParams, Ground, Inputs, Kinematics, Tire, Wrench};
 use serde::{Deserialize, Serialize};
 
@@ -186,13 +187,14 @@ impl Openers {
         if speed < 1e-12 {
             return SoilForces::default();
         }
-        let draft = self.d497(speed) * (speed / SOIL_FADE_SPEED).tanh();
-        let x = kin.rotation * Vec3::x();
+        let draft = self.d497(speed) * tanh(speed / SOIL_FADE_SPEED);
+        // the body x axis, world: the rotation matrix's first column
+        let x = kin.matrix().column(0);
         let ex = Vec3::new(x.x, x.y, 0.0).normalize();
         let ey = Vec3::new(-ex.y, ex.x, 0.0);
         let beta = horizontal.dot(&ey).atan2(horizontal.dot(&ex).abs());
         let r = self.lateral_ratio;
-        let lateral = -r * draft * (self.lateral_coefficient * beta / r).tanh();
+        let lateral = -r * draft * tanh(self.lateral_coefficient * beta / r);
         // the draft opposes the opener's motion, or (as seed 001's model has
         // its working resistances) the opener line's forward direction
         let against = if self.along_axis {

@@ -389,7 +389,8 @@ pub struct ExpMemo {
 /// (1382/155925 x^11) is below 1e-19 of the value, under the rounding of
 /// `tanh` itself, at a fifth of its cost.
 /// Below |x| = 1e-9 it is x itself (the next term, x^3/3, is under 4e-19
-/// of it).
+/// of it); beyond |x| = 19.1 it is +-1, as the library's is exactly in
+/// f64 (1 - tanh(19.1) = 5e-17 is under half a unit in the last place).
 #[inline]
 pub fn tanh(x: f64) -> f64 {
     let a = x.abs();
@@ -401,6 +402,8 @@ pub fn tanh(x: f64) -> f64 {
         let low = 1.0 + t * (-1.0 / 3.0);
         let high = 2.0 / 15.0 + t * (-17.0 / 315.0);
         x * (low + t2 * (high + t2 * (62.0 / 2835.0)))
+    } else if a > 19.1 {
+        x.signum()
     } else {
         x.tanh()
     }
@@ -526,6 +529,11 @@ mod tests {
         }
         assert_eq!(tanh(0.0), 0.0);
         assert_eq!(tanh(1e-300), 1e-300);
+        // +-1 beyond 19.1, exactly as the library (and continuous there)
+        for x in [19.1, 19.100001, 20.0, 25.0, 1e3, f64::INFINITY] {
+            assert_eq!(tanh(x), x.tanh(), "tanh({x})");
+            assert_eq!(tanh(-x), (-x).tanh(), "tanh(-{x})");
+        }
     }
 
     #[test]
