@@ -244,10 +244,52 @@ pub struct ChassisVars {
     port_position: [[Vr; 3]; 2],
     ground: [Vr; 4],
     max_step: Vr,
-    port_inputs: [[Vr; 6]; 2],
-    body: [Vr; BODY_OUTPUTS.len()],
-    port_outputs: [[Vr; PORT_OUTPUTS.len()]; 2],
-    wheel_outputs: [[Vr; WHEEL_OUTPUTS.len()]; WHEELS],
+    port_inputs: [Group<6>; 2],
+    body: Group<{ BODY_OUTPUTS.len() }>,
+    port_outputs: [Group<{ PORT_OUTPUTS.len() }>; 2],
+    wheel_outputs: [Group<{ WHEEL_OUTPUTS.len() }>; WHEELS],
+}
+
+/// A group of variables read (port inputs) or written (outputs) together
+/// at every step, and where it starts in the values if its value
+/// references are consecutive (as declared): then one copy of the group,
+/// not an access per variable with its own bounds check.
+#[derive(Debug, Clone, Copy)]
+struct Group<const N: usize> {
+    vrs: [Vr; N],
+    start: Option<usize>,
+}
+
+impl<const N: usize> Group<N> {
+    fn new(vrs: [Vr; N]) -> Self {
+        let first = vrs[0].0 as usize;
+        let consecutive = vrs
+            .iter()
+            .enumerate()
+            .all(|(i, vr)| vr.0 as usize == first + i);
+        Group {
+            vrs,
+            start: consecutive.then_some(first),
+        }
+    }
+
+    fn read(&self, v: &Values) -> [f64; N] {
+        match self.start {
+            Some(start) => v.0[start..start + N].try_into().expect("N values"),
+            None => self.vrs.map(|vr| v[vr]),
+        }
+    }
+
+    fn write(&self, v: &mut Values, values: [f64; N]) {
+        match self.start {
+            Some(start) => v.0[start..start + N].copy_from_slice(&values),
+            None => {
+                for (vr, value) in self.vrs.iter().zip(values) {
+                    v[*vr] = value;
+                }
+            }
+        }
+    }
 }
 
 fn vrs<const N: usize>(f: impl FnMut(usize) -> Vr) -> [Vr; N] {
@@ -444,7 +486,7 @@ impl ChassisVars {
                 .max(0.01),
         );
         let port_inputs = std::array::from_fn(|p| {
-            vrs(|k| {
+            Group::new(vrs(|k| {
                 let (suffix, unit) = PORT_INPUTS[k];
                 let what = if k < 3 { "force" } else { "moment" };
                 t.add(Variable::input(
@@ -453,31 +495,31 @@ impl ChassisVars {
                     unit,
                     &format!("{what} applied to this body at the hinge (world)"),
                 ))
-            })
+            }))
         });
-        let body = vrs(|k| {
+        let body = Group::new(vrs(|k| {
             let (name, unit, desc) = BODY_OUTPUTS[k];
             t.add(Variable::output(name, unit, desc))
-        });
+        }));
         let port_outputs = std::array::from_fn(|p| {
-            vrs(|k| {
+            Group::new(vrs(|k| {
                 let (suffix, unit, desc) = PORT_OUTPUTS[k];
                 t.add(Variable::output(
                     &format!("{}.{suffix}", PORTS[p]),
                     unit,
                     &format!("hinge point {desc}"),
                 ))
-            })
+            }))
         });
         let wheel_outputs = std::array::from_fn(|w| {
-            vrs(|k| {
+            Group::new(vrs(|k| {
                 let (suffix, unit, desc) = WHEEL_OUTPUTS[k];
                 t.add(Variable::output(
                     &format!("wheel[{}].{suffix}", w + 1),
                     unit,
                     &format!("{} wheel: {desc}", WHEEL_NAMES[w]),
                 ))
-            })
+            }))
         });
         ChassisVars {
             x0,
@@ -566,9 +608,12 @@ impl ChassisVars {
     }
 
     pub fn port_wrenches(&self, v: &Values) -> [Wrench; 2] {
-        self.port_inputs.map(|p| Wrench {
-            force: Vec3::new(v[p[0]], v[p[1]], v[p[2]]),
-            moment: Vec3::new(v[p[3]], v[p[4]], v[p[5]]),
+        self.port_inputs.each_ref().map(|group| {
+            let p = group.read(v);
+            Wrench {
+                force: Vec3::new(p[0], p[1], p[2]),
+                moment: Vec3::new(p[3], p[4], p[5]),
+            }
         })
     }
 
@@ -581,8 +626,9 @@ impl ChassisVars {
     pub fn write_outputs(&self, chassis: &Chassis, steer: &[f64; WHEELS], v: &mut Values) {
         let kin = chassis.kinematics();
         let (roll, pitch, yaw) = chassis.euler();
-        let heading = Vec3::new(yaw.cos(), yaw.sin(), 0.0);
-        let left = Vec3::new(-yaw.sin(), yaw.cos(), 0.0);
+        let (sin, cos) = yaw.sin_cos();
+        let heading = Vec3::new(cos, sin, 0.0);
+        let left = Vec3::new(-sin, cos, 0.0);
         let body = [
             kin.position.x,
             kin.position.y,
@@ -597,22 +643,19 @@ impl ChassisVars {
             kin.velocity.dot(&heading),
             kin.velocity.dot(&left),
         ];
-        for (vr, value) in self.body.iter().zip(body) {
-            v[*vr] = value;
-        }
+        self.body.write(v, body);
         let q = kin.rotation;
-        for (p, vrs) in self.port_outputs.iter().enumerate() {
+        for (p, outputs) in self.port_outputs.iter().enumerate() {
             let r = &chassis.params().ports[p];
-            let (pos, vel) = (kin.point(r), kin.point_velocity(r));
+            let (pos, vel) = kin.point_state(r);
             let w = kin.angular_velocity;
             let values = [
                 pos.x, pos.y, pos.z, vel.x, vel.y, vel.z, q.w, q.i, q.j, q.k, w.x, w.y, w.z,
             ];
-            for (vr, value) in vrs.iter().zip(values) {
-                v[*vr] = value;
-            }
+            outputs.write(v, values);
         }
-        for ((wheel, vrs), steer) in chassis.wheels().iter().zip(&self.wheel_outputs).zip(steer) {
+        for ((wheel, outputs), steer) in chassis.wheels().iter().zip(&self.wheel_outputs).zip(steer)
+        {
             let values = [
                 wheel.omega,
                 wheel.deflection,
@@ -627,9 +670,30 @@ impl ChassisVars {
                 wheel.hub.y,
                 wheel.hub.z,
             ];
-            for (vr, value) in vrs.iter().zip(values) {
-                v[*vr] = value;
+            outputs.write(v, values);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_group_reads_and_writes_each_value_at_its_reference() {
+        // consecutive references: one copy; others: one store each; both
+        // put value i at vrs[i] and touch nothing else
+        for vrs in [[2, 3, 4], [5, 1, 3]] {
+            let group = Group::new(vrs.map(Vr));
+            assert_eq!(group.start.is_some(), vrs == [2, 3, 4]);
+            let mut v = Values(vec![-1.0; 7]);
+            group.write(&mut v, [10.0, 11.0, 12.0]);
+            let mut want = vec![-1.0; 7];
+            for (i, vr) in vrs.iter().enumerate() {
+                want[*vr as usize] = 10.0 + i as f64;
             }
+            assert_eq!(v.0, want);
+            assert_eq!(group.read(&v), [10.0, 11.0, 12.0]);
         }
     }
 }

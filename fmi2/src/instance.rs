@@ -337,11 +337,19 @@ impl<M: CoSimModel> Instance<M> {
             });
         }
         result.map_err(|source| CallError::Step { t, source })?;
-        if let Some(vr) = self
+        // a branch-free pass over the outputs' runs of the values; only if
+        // that finds a value that is not finite, look for its output
+        let values = &self.values.0;
+        if !self
             .def
-            .outputs
+            .output_runs
             .iter()
-            .find(|vr| !self.values[**vr].is_finite())
+            .all(|run| crate::table::all_finite(&values[run.clone()]))
+            && let Some(vr) = self
+                .def
+                .outputs
+                .iter()
+                .find(|vr| !self.values[**vr].is_finite())
         {
             return Err(CallError::NotFinite {
                 t,
