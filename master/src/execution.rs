@@ -152,6 +152,12 @@ impl Execution {
         }
     }
 
+    /// How parallel Jacobi steps are chosen (`parallel="true"`; before
+    /// the run): measured and the faster used (the default), or always.
+    pub fn set_parallel_policy(&mut self, policy: crate::coupling::ParallelPolicy) {
+        self.system.set_parallel_policy(policy);
+    }
+
     pub fn layout(&self) -> &Layout {
         &self.resolved.layout
     }
@@ -272,6 +278,8 @@ impl Execution {
                 .unwrap_or_else(|| self.resolved.layout.path.display().to_string()),
             algorithm: run.algorithm.as_str().to_string(),
             parallel: run.parallel && run.algorithm == Algorithm::Jacobi,
+            threads: self.system.parallel_use().0,
+            parallel_steps: self.system.parallel_use().1,
             start: run.start,
             end: tidy_time(end),
             steps,

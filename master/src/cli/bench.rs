@@ -37,6 +37,8 @@ pub struct BenchArgs {
     /// process (`run --isolate`), and the cost of that against serial.
     #[arg(long, conflicts_with = "parallel")]
     isolated: bool,
+    #[command(flatten)]
+    chains: super::bench_chains::ChainsArgs,
 }
 
 /// How the elements are stepped.
@@ -48,6 +50,9 @@ enum Mode {
 }
 
 pub fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
+    if a.chains.chains {
+        return super::bench_chains::cmd_chains(&a.chains, a.repeat);
+    }
     let layout = a.layout.clone().unwrap_or_else(default_layout);
     let modes = match (a.parallel, a.serial, a.isolated) {
         (true, _, _) => vec![Mode::Parallel],
@@ -141,9 +146,9 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
         path.display(),
         s.algorithm,
         match mode {
-            Mode::Parallel => ", parallel: 2 threads",
-            Mode::Serial => ", serial",
-            Mode::Isolated => ", serial, every FMU in a child process",
+            Mode::Parallel => format!(", parallel: {}", s.parallel_use()),
+            Mode::Serial => ", serial".into(),
+            Mode::Isolated => ", serial, every FMU in a child process".into(),
         },
         s.simulated(),
         s.step,

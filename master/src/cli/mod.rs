@@ -15,6 +15,7 @@ macro_rules! outln {
 pub mod analysis;
 pub mod animate;
 pub mod bench;
+pub mod bench_chains;
 
 use std::io::Write;
 

@@ -11,8 +11,10 @@
 //!
 //! - **Jacobi**: all outputs are at `t`; every hinge wrench, connection and
 //!   signal is computed from them, all inputs are set, and all elements step
-//!   (optionally in parallel: half of them on a spinning worker thread, see
-//!   `worker.rs`).
+//!   (with `parallel`, on up to as many threads as the process has CPUs,
+//!   each a contiguous range of the elements balanced by their measured
+//!   cost, see `worker.rs`, when the governor finds that faster than one
+//!   thread, see `governor.rs`).
 //! - **Gauss-Seidel**: elements step one after the other in layout order;
 //!   each one's inputs are computed from the latest outputs, so later
 //!   elements see the earlier ones at `t + h`, and their own side of such a
@@ -23,8 +25,9 @@
 use std::time::{Duration, Instant};
 
 use super::element::{ElementRt, Slot};
+use super::governor::{Governor, ParallelPolicy};
 use super::hinge::{HingeLaw, HingeWrench, PortState};
-use super::worker::Worker;
+use super::worker::{Pool, threads_available};
 use crate::layout::{HingeKind, HingeSpec, Shape};
 use crate::resolved::{Column, HingeEnd, HingeQuantity, Resolved};
 use crate::slave::{Slave, SlaveError};
@@ -114,8 +117,76 @@ pub struct System {
     conns_into: Vec<Vec<usize>>,
     signals_into: Vec<Vec<usize>>,
     max_gap: f64,
-    /// The second thread of parallel Jacobi steps, started on first use.
-    worker: Option<Worker>,
+    /// Jacobi steps so far (every [`SAMPLE_EVERY`]-th is timed).
+    steps: u64,
+    policy: ParallelPolicy,
+    /// Parallel Jacobi steps: set up on the first step asked for in
+    /// parallel.
+    parallel: Option<Parallel>,
+}
+
+/// One Jacobi step in this many is timed, element by element, and counts
+/// for all of them in the elements' `step_time` and the stepping phase: a
+/// clock reading costs about as much as the master's own work for an
+/// element, so reading it around every call would double that work.
+pub const SAMPLE_EVERY: u32 = 8;
+
+/// The threads of parallel Jacobi steps and who chooses them.
+struct Parallel {
+    governor: Governor,
+    /// Threads a step may use (1: every step is serial).
+    threads: usize,
+    pool: Option<Pool>,
+    /// Where each thread's range of the elements ends (the main thread's
+    /// first).
+    bounds: Vec<usize>,
+}
+
+/// Split `n` elements of cost `cost(i)` into `bounds.len()` contiguous
+/// non-empty ranges (`bounds[k]` the end of range `k`) so the most costly
+/// range costs as little as it can: the least capacity a greedy fill fits
+/// in, by bisection. Equal counts when nothing is measured yet.
+fn split(n: usize, cost: impl Fn(usize) -> f64, bounds: &mut [usize]) {
+    let parts = bounds.len();
+    let total: f64 = (0..n).map(&cost).sum();
+    let fill = |cap: f64, bounds: &mut [usize]| -> bool {
+        let mut start = 0;
+        for (p, b) in bounds.iter_mut().enumerate() {
+            let left = parts - 1 - p;
+            if left == 0 {
+                *b = n;
+                return (start..n).map(&cost).sum::<f64>() <= cap;
+            }
+            let mut end = start + 1;
+            let mut sum = cost(start);
+            while end < n - left && sum + cost(end) <= cap {
+                sum += cost(end);
+                end += 1;
+            }
+            *b = end;
+            start = end;
+        }
+        true
+    };
+    if parts == 0 {
+        return;
+    }
+    if !(total > 0.0) {
+        for (p, b) in bounds.iter_mut().enumerate() {
+            *b = (p + 1) * n / parts;
+        }
+        return;
+    }
+    let (mut lo, mut hi) = ((0..n).map(&cost).fold(0.0, f64::max), total);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if fill(mid, bounds) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    fill(hi, bounds);
 }
 
 fn hinge_law(h: &HingeSpec) -> HingeLaw {
@@ -213,7 +284,9 @@ impl System {
             conns_into,
             signals_into,
             max_gap: resolved.layout.run.max_gap,
-            worker: None,
+            steps: 0,
+            policy: ParallelPolicy::Governed,
+            parallel: None,
         }
     }
 
@@ -358,39 +431,108 @@ impl System {
         Ok(())
     }
 
+    /// How parallel Jacobi steps are chosen (before the first step).
+    pub fn set_parallel_policy(&mut self, policy: ParallelPolicy) {
+        self.policy = policy;
+        self.parallel = None;
+    }
+
+    /// Threads the parallel steps used (1 when every step was serial), and
+    /// how many steps ran in parallel.
+    pub fn parallel_use(&self) -> (usize, u64) {
+        match &self.parallel {
+            Some(p) if p.governor.parallel_steps > 0 => (
+                p.pool.as_ref().map_or(1, Pool::threads),
+                p.governor.parallel_steps,
+            ),
+            _ => (1, 0),
+        }
+    }
+
     /// One Jacobi macro step from `t` (outputs at `t` already read).
-    /// Returns the wall time of the stepping phase.
+    /// Returns the wall time of the stepping phase (of sampled steps, each
+    /// counted [`SAMPLE_EVERY`] times; zero for the others).
     pub fn step_jacobi(&mut self, t: f64, h: f64, parallel: bool) -> Result<Duration, StepError> {
         self.couple_all(t)?;
+        let weight = if self.steps.is_multiple_of(u64::from(SAMPLE_EVERY)) {
+            SAMPLE_EVERY
+        } else {
+            0
+        };
+        self.steps += 1;
         if parallel && self.elements.len() > 1 {
-            // each thread sets, steps and reads its own share of the elements
-            let split = self.elements.len() / 2;
-            let worker = self.worker.get_or_insert_with(Worker::start);
-            let (phase, error) = worker.step(&mut self.elements, split, t, h);
-            if let Some((i, error)) = error {
-                let element = self
-                    .elements
-                    .get(i)
-                    .map_or("jacobi-worker".into(), |e| e.name.clone());
-                return Err(StepError::Slave { element, error });
-            }
-            self.check_finite()?;
-            return Ok(phase);
+            let mut par = self.parallel.take().unwrap_or_else(|| {
+                let threads = threads_available().min(self.elements.len());
+                Parallel {
+                    governor: Governor::new(self.policy),
+                    threads,
+                    pool: None,
+                    bounds: vec![0; threads],
+                }
+            });
+            let r = if par.threads > 1 {
+                let go = par.governor.next_parallel();
+                let r = if go {
+                    self.step_pool(&mut par, t, h, weight)
+                } else {
+                    self.step_serial(t, h, weight)
+                };
+                par.governor.step_done();
+                r
+            } else {
+                self.step_serial(t, h, weight)
+            };
+            self.parallel = Some(par);
+            return r;
         }
-        self.write_all()?;
-        let start = Instant::now();
-        // one clock reading between consecutive steps (n + 1 per macro step
-        // instead of 2 n)
-        let mut last = start;
+        self.step_serial(t, h, weight)
+    }
+
+    /// Set, step and read every element here, in order; the stepping phase
+    /// is the time inside doStep.
+    fn step_serial(&mut self, t: f64, h: f64, weight: u32) -> Result<Duration, StepError> {
+        let mut phase = Duration::ZERO;
         for e in &mut self.elements {
-            let r = e.slave.do_step(t, h);
-            let now = Instant::now();
-            e.step_time += now - last;
-            last = now;
-            r.map_err(|error| StepError::slave(e, error))?;
+            phase += e
+                .exchange_and_step(t, h, weight)
+                .map_err(|error| StepError::slave(e, error))?;
         }
-        self.read_all()?;
-        Ok(last - start)
+        self.check_finite()?;
+        Ok(phase)
+    }
+
+    /// Set, step and read the elements on the threads of `par`; the
+    /// stepping phase is the wall time of all of it.
+    fn step_pool(
+        &mut self,
+        par: &mut Parallel,
+        t: f64,
+        h: f64,
+        weight: u32,
+    ) -> Result<Duration, StepError> {
+        let pool = par.pool.get_or_insert_with(|| Pool::start(par.threads - 1));
+        let threads = pool.threads();
+        if par.bounds.len() != threads {
+            par.bounds.resize(threads, 0);
+        }
+        if par.governor.starts_parallel_probe()
+            || par.bounds.last() != Some(&self.elements.len())
+            || (par.governor.policy() == ParallelPolicy::Always && self.steps % 1024 == 1)
+        {
+            let elements = &self.elements;
+            split(elements.len(), |i| elements[i].cost, &mut par.bounds);
+        }
+        let start = (weight > 0).then(Instant::now);
+        let done = pool.step(&mut self.elements, &par.bounds, t, h, weight);
+        if let Some((i, error)) = done.error {
+            let element = self
+                .elements
+                .get(i)
+                .map_or("jacobi-worker".into(), |e| e.name.clone());
+            return Err(StepError::Slave { element, error });
+        }
+        self.check_finite()?;
+        Ok(start.map_or(Duration::ZERO, |s| s.elapsed() * weight))
     }
 
     /// One Gauss-Seidel macro step from `t`, elements in layout order.

@@ -9,6 +9,10 @@ use std::time::{Duration, Instant};
 use crate::resolved::VarType;
 use crate::slave::{Slave, SlaveError, SlaveResult};
 
+/// A sampled doStep this many times the element's average counts as the
+/// average (see [`ElementRt::exchange_and_step`]).
+pub(super) const OUTLIER: f64 = 8.0;
+
 /// A value's place in one of an element's typed buffers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum Slot {
@@ -23,6 +27,9 @@ pub(super) enum Slot {
 pub(super) struct Exchange<T> {
     pub(super) vrs: Vec<u32>,
     pub(super) values: Vec<T>,
+    /// The values last set on the slave, for the inputs that are set only
+    /// when they change (Integers, Booleans); `None` before the first set.
+    sent: Option<Vec<T>>,
 }
 
 impl<T: Copy + Default> Exchange<T> {
@@ -46,6 +53,30 @@ impl<T: Copy + Default> Exchange<T> {
 
     fn allocate(&mut self) {
         self.values = vec![T::default(); self.vrs.len()];
+        self.sent = None;
+    }
+}
+
+impl<T: Copy + PartialEq> Exchange<T> {
+    /// The values differ from those last set (or none were set yet); if so
+    /// they are remembered as set.
+    fn changed(&mut self) -> bool {
+        match &mut self.sent {
+            Some(sent) if *sent == self.values => false,
+            Some(sent) => {
+                sent.copy_from_slice(&self.values);
+                true
+            }
+            None => {
+                self.sent = Some(self.values.clone());
+                true
+            }
+        }
+    }
+
+    /// Forget what was set (it failed, or was set by other means).
+    fn forget(&mut self) {
+        self.sent = None;
     }
 }
 
@@ -117,22 +148,37 @@ impl Values {
         Ok(())
     }
 
-    /// Set every value on the slave.
-    fn write(&self, s: &mut dyn Slave) -> SlaveResult<()> {
+    /// Set every value on the slave: the Reals each time (one call), the
+    /// Integers and Booleans when they changed since they were last set
+    /// (an FMU keeps an input until it is set again; a signal like
+    /// `seeder.lowered` changes a few times a run, so this saves a call per
+    /// step).
+    fn write(&mut self, s: &mut dyn Slave) -> SlaveResult<()> {
         if !self.real.vrs.is_empty() {
             s.set_real(&self.real.vrs, &self.real.values)?;
         }
-        if !self.int.vrs.is_empty() {
-            s.set_integer(&self.int.vrs, &self.int.values)?;
+        if !self.int.vrs.is_empty() && self.int.changed() {
+            let r = s.set_integer(&self.int.vrs, &self.int.values);
+            if r.is_err() {
+                self.int.forget();
+            }
+            r?;
         }
-        if !self.boolean.vrs.is_empty() {
-            s.set_boolean(&self.boolean.vrs, &self.boolean.values)?;
+        if !self.boolean.vrs.is_empty() && self.boolean.changed() {
+            let r = s.set_boolean(&self.boolean.vrs, &self.boolean.values);
+            if r.is_err() {
+                self.boolean.forget();
+            }
+            r?;
         }
         Ok(())
     }
 
     /// Set only the value in `slot` on the slave, to `v`.
-    pub(super) fn write_one(&self, s: &mut dyn Slave, slot: Slot, v: f64) -> SlaveResult<()> {
+    pub(super) fn write_one(&mut self, s: &mut dyn Slave, slot: Slot, v: f64) -> SlaveResult<()> {
+        // the next write sets every Integer and Boolean again
+        self.int.forget();
+        self.boolean.forget();
         match slot {
             Slot::Real(i) => s.set_real(&[self.real.vrs[i]], &[v]),
             Slot::Integer(i) => s.set_integer(&[self.int.vrs[i]], &[v.round() as i32]),
@@ -155,8 +201,12 @@ pub struct ElementRt {
     pub(super) output_names: Vec<String>,
     /// The names of the recorded Real variables, likewise.
     pub(super) recorded_names: Vec<String>,
-    /// Time spent inside this element's `do_step`.
+    /// Time spent inside this element's `do_step` (sampled steps, each
+    /// counted for the steps it stands for; see `algorithm.rs`).
     pub step_time: Duration,
+    /// Recent cost of one sampled doStep, s, a moving average: how the
+    /// parallel steps split the elements.
+    pub(super) cost: f64,
 }
 
 impl ElementRt {
@@ -170,6 +220,7 @@ impl ElementRt {
             output_names: Vec::new(),
             recorded_names: Vec::new(),
             step_time: Duration::ZERO,
+            cost: 0.0,
         }
     }
 
@@ -211,18 +262,56 @@ impl ElementRt {
     }
 
     /// Set the inputs, step, read the outputs: one element's share of a
-    /// parallel Jacobi step.
-    pub(super) fn exchange_and_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
+    /// Jacobi step. `weight` > 0: time the doStep, a sampled step that
+    /// stands for `weight` steps, and return the time counted for it.
+    ///
+    /// A sampled doStep that took over [`OUTLIER`] times the element's
+    /// recent average was most likely preempted (a busy machine): it counts
+    /// as that average, since multiplied by `weight` it would stand for
+    /// far more time than was lost.
+    pub(super) fn exchange_and_step(
+        &mut self,
+        t: f64,
+        h: f64,
+        weight: u32,
+    ) -> Result<Duration, SlaveError> {
         self.write_inputs()?;
-        self.timed_step(t, h)?;
-        self.read_outputs()
+        if weight == 0 {
+            self.slave.do_step(t, h)?;
+            self.read_outputs()?;
+            return Ok(Duration::ZERO);
+        }
+        let t0 = Instant::now();
+        let r = self.slave.do_step(t, h);
+        let mut dt = t0.elapsed().as_secs_f64();
+        r?;
+        self.read_outputs()?;
+        if self.cost > 0.0 && dt > OUTLIER * self.cost {
+            dt = self.cost;
+        } else {
+            self.note_cost(dt);
+        }
+        let counted = Duration::from_secs_f64(dt) * weight;
+        self.step_time += counted;
+        Ok(counted)
     }
 
+    /// Step, timed (every step of Gauss-Seidel).
     pub(super) fn timed_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
         let t0 = Instant::now();
         let r = self.slave.do_step(t, h);
-        self.step_time += t0.elapsed();
+        let dt = t0.elapsed();
+        self.step_time += dt;
+        self.note_cost(dt.as_secs_f64());
         r
+    }
+
+    fn note_cost(&mut self, secs: f64) {
+        self.cost = if self.cost == 0.0 {
+            secs
+        } else {
+            0.9 * self.cost + 0.1 * secs
+        };
     }
 
     /// The first non-finite recorded Real value, by name (garbage from an
@@ -236,8 +325,20 @@ impl ElementRt {
             .map(|i| self.recorded_names[i].as_str())
     }
 
-    /// The first non-finite Real output, by name.
+    /// The first non-finite Real output, by name. Every step: a scan
+    /// without branches first (an exponent of all ones is an infinity or
+    /// a NaN), the search only when it finds one.
     pub(super) fn non_finite(&self) -> Option<&str> {
+        const EXP: u64 = 0x7ff0_0000_0000_0000;
+        let any = self
+            .outputs
+            .real
+            .values
+            .iter()
+            .fold(false, |any, v| any | (v.to_bits() & EXP == EXP));
+        if !any {
+            return None;
+        }
         self.outputs
             .real
             .values

@@ -2,15 +2,18 @@
 //! explicit coupling ([`stability`]), placing followers so every hinge
 //! closes ([`placement`]), and the Jacobi / Gauss-Seidel fixed-step
 //! algorithms ([`algorithm`]) on each element's resolved buffers
-//! ([`ElementRt`]).
+//! ([`ElementRt`]), Jacobi's steps on several threads ([`worker`]) when
+//! the [`governor`] finds them faster.
 
 pub mod algorithm;
 mod element;
+pub mod governor;
 pub mod hinge;
 pub mod placement;
 pub mod stability;
-mod worker;
+pub mod worker;
 
-pub use algorithm::{StepError, System};
+pub use algorithm::{SAMPLE_EVERY, StepError, System};
 pub use element::ElementRt;
+pub use governor::ParallelPolicy;
 pub use hinge::{HingeLaw, HingeWrench, PortState};

@@ -1,136 +1,347 @@
-//! A second thread for parallel Jacobi steps.
+//! The threads of parallel Jacobi steps: a pool of workers beside the
+//! thread that runs the system, and how many threads it may use.
 //!
-//! Each thread sets the inputs of its elements, steps them and reads their
-//! outputs, so the FMUs' data stay in one core's cache.
+//! Each step the main thread hands each worker a contiguous range of the
+//! elements (a move of their handles, no copy of any FMU state), sets,
+//! steps and reads its own range, then waits for the workers' ranges to
+//! come back. Each thread touches only its own elements' FMU data.
 //!
-//! The elements of one macro step take microseconds each, so waking a
-//! sleeping thread (a futex round trip, ~10-20 us) would cost more than it
-//! saves. The worker instead spins while a run is going: each step the
-//! main thread moves the worker's share of the elements over a channel
-//! (a move of their handles, no copy of any FMU state), steps its own
-//! share, and spins until they come back. The worker exits when the
-//! system that owns it is dropped.
+//! Waiting is a short spin, then a block:
+//!
+//! - a worker spins for [`SPIN`] after each step for the next one (an
+//!   element steps in microseconds, and waking a blocked thread costs
+//!   ~10-50 us), then blocks on a condition variable: when the governor
+//!   (`governor.rs`) has chosen serial steps, or the run is recording or
+//!   has ended, the worker costs nothing;
+//! - the main thread, once its own range is done, takes back any range a
+//!   worker has not started yet (a worker that is not running because its
+//!   CPU is taken costs that step nothing), spins for [`SPIN`] for the
+//!   others, then blocks, so a worker that shares the main thread's CPU
+//!   gets it.
+//!
+//! A worker exits when the system that owns the pool is dropped; a worker
+//! that panicked hands its range back with an error.
 
-use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicUsize, Ordering};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::element::ElementRt;
 use crate::slave::SlaveError;
 
-type StepResults = Vec<Result<(), SlaveError>>;
+/// How long a waiting thread spins before it blocks.
+pub const SPIN: Duration = Duration::from_micros(50);
 
-/// One step's work: elements and the step, and on return each result.
+/// The most threads parallel steps may use in this process (0: no limit
+/// beyond the CPUs). Set by the analyses, whose cases already fill the
+/// cores ([`set_thread_limit`]).
+static THREAD_LIMIT: AtomicUsize = AtomicUsize::new(0);
+
+/// Limit the threads of parallel steps in this process (`None`: only the
+/// CPUs this process may use). Returns the previous limit.
+pub fn set_thread_limit(limit: Option<usize>) -> Option<usize> {
+    let old = THREAD_LIMIT.swap(limit.map_or(0, |n| n.max(1)), Ordering::Relaxed);
+    (old != 0).then_some(old)
+}
+
+/// The CPUs this process may run on: its affinity mask and cgroup quota
+/// (`taskset -c 1` gives 1), as `std::thread::available_parallelism` reads
+/// them.
+pub fn cpus() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The threads a parallel step may use here: the CPUs, within the
+/// process's limit.
+pub fn threads_available() -> usize {
+    match THREAD_LIMIT.load(Ordering::Relaxed) {
+        0 => cpus(),
+        limit => cpus().min(limit),
+    }
+}
+
+const IDLE: u32 = 0;
+const POSTED: u32 = 1;
+const CLAIMED: u32 = 2;
+const DONE: u32 = 3;
+const DEAD: u32 = 4;
+
+/// One step's work for a worker: its elements and, on return, each
+/// element's result.
+#[derive(Default)]
 struct Job {
     elements: Vec<ElementRt>,
     t: f64,
     h: f64,
-    results: StepResults,
+    /// > 0: time each element's step, a sampled step that stands for
+    /// `weight` steps (see `algorithm.rs`).
+    weight: u32,
+    results: Vec<Result<std::time::Duration, SlaveError>>,
 }
 
-pub struct Worker {
-    to_worker: Option<Sender<Job>>,
-    from_worker: Receiver<Job>,
-    thread: Option<JoinHandle<()>>,
-    /// Reused buffers, so a step allocates nothing.
-    spare: Option<(Vec<ElementRt>, StepResults)>,
+impl Job {
+    fn run(&mut self) {
+        self.results.clear();
+        for e in &mut self.elements {
+            self.results
+                .push(e.exchange_and_step(self.t, self.h, self.weight));
+        }
+    }
 }
 
-/// Wait for a message, spinning (see the module comment).
-fn spin_recv(rx: &Receiver<Job>) -> Option<Job> {
+/// What a worker and the main thread share.
+struct Shared {
+    state: AtomicU32,
+    job: Mutex<Job>,
+    /// Blocking: the worker waits on `wake_worker` for a job, the main
+    /// thread on `wake_main` for the result; the flags say who is blocked,
+    /// so a step notifies only a thread that is (no system call otherwise).
+    lock: Mutex<()>,
+    wake_worker: Condvar,
+    wake_main: Condvar,
+    worker_blocked: AtomicBool,
+    main_blocked: AtomicBool,
+    exit: AtomicBool,
+}
+
+fn relock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl Shared {
+    /// Spin for [`SPIN`], then block, until `done(state)`; `blocked` and
+    /// `cv` are the waiting side's.
+    fn wait(&self, done: impl Fn(u32) -> bool, blocked: &AtomicBool, cv: &Condvar) -> u32 {
+        let start = Instant::now();
+        let mut spins = 0u32;
+        loop {
+            let s = self.state.load(Ordering::Acquire);
+            if done(s) {
+                return s;
+            }
+            spins += 1;
+            if spins.is_multiple_of(64) && start.elapsed() > SPIN {
+                break;
+            }
+            std::hint::spin_loop();
+        }
+        let mut guard = relock(&self.lock);
+        blocked.store(true, Ordering::SeqCst);
+        loop {
+            let s = self.state.load(Ordering::SeqCst);
+            if done(s) {
+                blocked.store(false, Ordering::Relaxed);
+                return s;
+            }
+            guard = cv.wait(guard).unwrap_or_else(|e| e.into_inner());
+        }
+    }
+
+    /// Set the state and wake the other side if it is blocked.
+    fn signal(&self, state: u32, blocked: &AtomicBool, cv: &Condvar) {
+        self.state.store(state, Ordering::SeqCst);
+        if blocked.load(Ordering::SeqCst) {
+            let _guard = relock(&self.lock);
+            cv.notify_one();
+        }
+    }
+}
+
+/// Marks the worker dead if it unwinds (so the main thread does not wait
+/// for it forever).
+struct DeathNotice<'a>(&'a Shared);
+
+impl Drop for DeathNotice<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.signal(DEAD, &self.0.main_blocked, &self.0.wake_main);
+        }
+    }
+}
+
+fn work(shared: &Shared) {
+    let _notice = DeathNotice(shared);
     loop {
-        match rx.try_recv() {
-            Ok(job) => return Some(job),
-            Err(TryRecvError::Empty) => std::hint::spin_loop(),
-            Err(TryRecvError::Disconnected) => return None,
+        shared.wait(
+            |s| s == POSTED || shared.exit.load(Ordering::Relaxed),
+            &shared.worker_blocked,
+            &shared.wake_worker,
+        );
+        if shared.exit.load(Ordering::Acquire) {
+            return;
         }
+        // the main thread may take the job back first
+        if shared
+            .state
+            .compare_exchange(POSTED, CLAIMED, Ordering::AcqRel, Ordering::Acquire)
+            .is_err()
+        {
+            continue;
+        }
+        relock(&shared.job).run();
+        shared.signal(DONE, &shared.main_blocked, &shared.wake_main);
     }
 }
 
-impl Worker {
-    pub fn start() -> Worker {
-        let (to_worker, jobs) = channel::<Job>();
-        let (done, from_worker) = channel::<Job>();
-        let thread = std::thread::Builder::new()
-            .name("jacobi-worker".into())
-            .spawn(move || {
-                while let Some(mut job) = spin_recv(&jobs) {
-                    job.results.clear();
-                    for e in &mut job.elements {
-                        job.results.push(e.exchange_and_step(job.t, job.h));
-                    }
-                    if done.send(job).is_err() {
-                        return;
-                    }
-                }
-            })
-            .expect("spawning the Jacobi worker thread");
-        Worker {
-            to_worker: Some(to_worker),
-            from_worker,
-            thread: Some(thread),
-            spare: Some((Vec::new(), Vec::new())),
+struct WorkerThread {
+    shared: Arc<Shared>,
+    thread: Option<JoinHandle<()>>,
+    /// Where this step's range starts, and whether the main thread took
+    /// it back (this step).
+    start: usize,
+    taken_back: bool,
+}
+
+/// The worker threads of one system.
+pub struct Pool {
+    workers: Vec<WorkerThread>,
+}
+
+/// What one parallel step gave.
+pub struct PoolStep {
+    /// The first error, with its element's index.
+    pub error: Option<(usize, SlaveError)>,
+    /// Ranges the main thread stepped itself because their worker had not
+    /// started them.
+    pub taken_back: usize,
+}
+
+impl Pool {
+    /// Start up to `workers` threads (fewer if the system will not start
+    /// more).
+    pub fn start(workers: usize) -> Pool {
+        let mut started = Vec::with_capacity(workers);
+        for k in 0..workers {
+            let shared = Arc::new(Shared {
+                state: AtomicU32::new(IDLE),
+                job: Mutex::new(Job::default()),
+                lock: Mutex::new(()),
+                wake_worker: Condvar::new(),
+                wake_main: Condvar::new(),
+                worker_blocked: AtomicBool::new(false),
+                main_blocked: AtomicBool::new(false),
+                exit: AtomicBool::new(false),
+            });
+            let s = Arc::clone(&shared);
+            let Ok(thread) = std::thread::Builder::new()
+                .name(format!("jacobi-worker-{}", k + 1))
+                .spawn(move || work(&s))
+            else {
+                break;
+            };
+            started.push(WorkerThread {
+                shared,
+                thread: Some(thread),
+                start: 0,
+                taken_back: false,
+            });
         }
+        Pool { workers: started }
     }
 
-    /// Set the inputs, step from `t` by `h` and read the outputs of
-    /// `elements[split..]` on the worker and of `elements[..split]` here
-    /// (each thread touches only its own elements' FMU data). Returns the
-    /// phase's wall time and the first error with its element's index.
+    /// The threads of a step: the workers and the main thread.
+    pub fn threads(&self) -> usize {
+        self.workers.len() + 1
+    }
+
+    /// Set the inputs, step from `t` by `h` and read the outputs of every
+    /// element: `elements[bounds[k]..bounds[k + 1]]` on worker `k` (the
+    /// main thread has `..bounds[0]`); `bounds` has one entry per worker
+    /// and one more, ascending, the last `elements.len()`. `weight`: as
+    /// [`ElementRt::exchange_and_step`]'s. Allocates nothing once the first steps have sized the
+    /// workers' buffers.
     pub fn step(
         &mut self,
         elements: &mut Vec<ElementRt>,
-        split: usize,
+        bounds: &[usize],
         t: f64,
         h: f64,
-    ) -> (Duration, Option<(usize, SlaveError)>) {
-        let start = Instant::now();
-        let (mut moved, results) = self.spare.take().unwrap_or_default();
-        moved.extend(elements.drain(split..));
-        let sent = self.to_worker.as_ref().map(|tx| {
-            tx.send(Job {
-                elements: moved,
-                t,
-                h,
-                results,
-            })
-        });
+        weight: u32,
+    ) -> PoolStep {
+        debug_assert_eq!(bounds.len(), self.workers.len() + 1);
+        debug_assert_eq!(bounds.last(), Some(&elements.len()));
+        // hand out the ranges from the tail, so each is a drain of the end
+        for (k, w) in self.workers.iter_mut().enumerate().rev() {
+            w.start = bounds[k];
+            w.taken_back = false;
+            let mut job = relock(&w.shared.job);
+            job.elements.extend(elements.drain(bounds[k]..));
+            job.t = t;
+            job.h = h;
+            job.weight = weight;
+            drop(job);
+            w.shared
+                .signal(POSTED, &w.shared.worker_blocked, &w.shared.wake_worker);
+        }
         let mut first_error = None;
         for (i, e) in elements.iter_mut().enumerate() {
-            if let Err(error) = e.exchange_and_step(t, h) {
+            if let Err(error) = e.exchange_and_step(t, h, weight) {
                 first_error.get_or_insert((i, error));
             }
         }
-        let job = match sent {
-            Some(Ok(())) => spin_recv(&self.from_worker),
-            // the worker is gone (it panicked): its elements are lost with it
-            _ => None,
-        };
-        let Some(mut job) = job else {
-            // the worker thread is gone (it panicked): its elements with it
-            let error = SlaveError::refused(
-                "jacobi-worker",
-                "fmi2DoStep",
-                "the parallel stepping thread died",
-            );
-            return (start.elapsed(), Some((split, error)));
-        };
-        for (k, r) in job.results.drain(..).enumerate() {
-            if let Err(error) = r {
-                first_error.get_or_insert((split + k, error));
+        // step here what no worker has started
+        let mut taken_back = 0;
+        for w in &mut self.workers {
+            let s = &w.shared;
+            if s.state
+                .compare_exchange(POSTED, IDLE, Ordering::AcqRel, Ordering::Acquire)
+                .is_ok()
+            {
+                relock(&s.job).run();
+                w.taken_back = true;
+                taken_back += 1;
             }
         }
-        elements.append(&mut job.elements);
-        self.spare = Some((job.elements, job.results));
-        (start.elapsed(), first_error)
+        // collect every range, in order: the elements go back where they
+        // were
+        for w in &self.workers {
+            let s = &w.shared;
+            let end = if w.taken_back {
+                DONE
+            } else {
+                s.wait(|x| x == DONE || x == DEAD, &s.main_blocked, &s.wake_main)
+            };
+            let mut job = relock(&s.job);
+            if end == DEAD {
+                // its elements are still in the job: they come back, and
+                // the step fails
+                first_error.get_or_insert((
+                    w.start,
+                    SlaveError::refused(
+                        "jacobi-worker",
+                        "fmi2DoStep",
+                        "a parallel stepping thread died",
+                    ),
+                ));
+            } else {
+                s.state.store(IDLE, Ordering::Release);
+            }
+            for (k, r) in job.results.drain(..).enumerate() {
+                if let Err(error) = r {
+                    first_error.get_or_insert((w.start + k, error));
+                }
+            }
+            elements.append(&mut job.elements);
+        }
+        PoolStep {
+            error: first_error,
+            taken_back,
+        }
     }
 }
 
-impl Drop for Worker {
+impl Drop for Pool {
     fn drop(&mut self) {
-        self.to_worker = None; // disconnects: the worker's loop ends
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
+        for w in &self.workers {
+            w.shared.exit.store(true, Ordering::SeqCst);
+            w.shared
+                .signal(IDLE, &w.shared.worker_blocked, &w.shared.wake_worker);
+        }
+        for w in &mut self.workers {
+            if let Some(t) = w.thread.take() {
+                let _ = t.join();
+            }
         }
     }
 }

@@ -21,6 +21,11 @@ pub struct Summary {
     pub layout: String,
     pub algorithm: String,
     pub parallel: bool,
+    /// Threads the parallel Jacobi steps used (1 when every step ran on
+    /// one: serial, one CPU, or the governor found one faster).
+    pub threads: usize,
+    /// Macro steps that ran on `threads` threads.
+    pub parallel_steps: u64,
     pub start: f64,
     /// Time reached (the stop time, or where the run ended early).
     pub end: f64,
@@ -63,6 +68,19 @@ impl Summary {
         self.overhead().as_secs_f64() / self.wall.as_secs_f64().max(1e-12)
     }
 
+    /// How parallel steps went: the threads and the share of the steps
+    /// that used them.
+    pub fn parallel_use(&self) -> String {
+        if self.parallel_steps == 0 {
+            return "every step on 1 thread".into();
+        }
+        format!(
+            "{} threads for {:.0}% of the steps",
+            self.threads,
+            100.0 * self.parallel_steps as f64 / self.steps.max(1) as f64
+        )
+    }
+
     pub fn overhead_per_step(&self) -> Duration {
         self.overhead() / u32::try_from(self.steps.max(1)).unwrap_or(u32::MAX)
     }
@@ -85,7 +103,11 @@ impl fmt::Display for Summary {
             "layout      {} ({}{})",
             self.layout,
             self.algorithm,
-            if self.parallel { ", parallel" } else { "" }
+            if self.parallel {
+                format!(", parallel: {}", self.parallel_use())
+            } else {
+                String::new()
+            }
         )?;
         writeln!(
             f,

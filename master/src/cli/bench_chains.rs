@@ -1,0 +1,256 @@
+//! `master bench --chains`: serial against parallel Jacobi steps on chains
+//! of 2, 4, 8 and 16 elements of the tractor's cost, with the CPUs free,
+//! pinned to one CPU (`taskset -c 1`, the bench runs itself under it) and
+//! beside a competing CPU-bound process it starts itself (a shell busy
+//! loop), each condition in its own table with the ratios.
+//!
+//! A chain of N elements is N / 2 tractors each towing a hopper (the two
+//! cost about the same per step, ~1.4 us; one hinge per pair), side by side
+//! 10 m apart. Every configuration runs `--chain-steps` macro steps of 1 ms
+//! with nothing recorded, `--repeat` times (the fastest counts), in turn:
+//! serial, parallel as `parallel="true"` runs it (the governor chooses),
+//! and every step parallel (what the governor saves).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use clap::{Args, ValueEnum};
+
+use master::coupling::ParallelPolicy;
+use master::execution::{Execution, RunOptions};
+use master::observe::Summary;
+
+use crate::{Failure, instantiate, load};
+
+#[derive(Args, Clone)]
+pub struct ChainsArgs {
+    /// Serial against parallel steps on chains of 2, 4, 8, 16 tractor-cost
+    /// elements: free, pinned to one CPU and beside a competing process.
+    #[arg(long)]
+    pub chains: bool,
+    /// Macro steps of each chains run.
+    #[arg(long, default_value_t = 10_000)]
+    pub chain_steps: u64,
+    /// Only these conditions of `--chains` [default: all three].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub only: Vec<Condition>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum, Debug)]
+pub enum Condition {
+    /// Nothing else started by the bench.
+    Free,
+    /// `taskset -c 1`: one CPU for the whole process.
+    Pinned,
+    /// Beside one CPU-bound process (a shell busy loop) the bench starts.
+    Load,
+    /// The pinned table, inside `taskset` (how the bench runs it).
+    #[value(hide = true)]
+    PinnedChild,
+}
+
+const SIZES: [usize; 4] = [2, 4, 8, 16];
+
+fn fmu(name: &str) -> PathBuf {
+    let rel = PathBuf::from("target/fmu").join(format!("{name}.fmu"));
+    let path = if rel.exists() {
+        rel
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+    };
+    std::fs::canonicalize(&path).unwrap_or(path)
+}
+
+/// The layout of a chain of `n` elements (n / 2 tractor-hopper pairs).
+fn chain_layout(n: usize) -> String {
+    let (tractor, hopper) = (fmu("tractor"), fmu("hopper"));
+    let mut x = String::from("<layout name=\"chain\">\n");
+    for p in 0..n / 2 {
+        let _ = writeln!(
+            x,
+            "  <element name=\"t{p}\" fmu=\"{}\"><param name=\"y0\" value=\"{}\"/></element>\n  \
+             <element name=\"h{p}\" fmu=\"{}\"/>\n  \
+             <hinge name=\"bar{p}\" kind=\"ball\" from=\"t{p}.D_hr\" to=\"h{p}.D_hf\" stiffness=\"1e7\" damping=\"2e5\"/>\n  \
+             <signal to=\"t{p}.speed_ref\" kind=\"ramp\" t0=\"0\" t1=\"4\" v0=\"0\" v1=\"2.8\"/>",
+            tractor.display(),
+            10 * p,
+            hopper.display()
+        );
+    }
+    x.push_str("  <run start=\"0\" stop=\"1\" step=\"0.001\" algorithm=\"jacobi\"><record variables=\"t0.x\"/></run>\n</layout>\n");
+    x
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Mode {
+    Serial,
+    Governed,
+    Always,
+}
+
+/// The fastest of `repeat` runs of the chain in `path`.
+fn run(path: &Path, steps: u64, repeat: u32, mode: Mode) -> Result<Summary, Failure> {
+    let mut best: Option<Summary> = None;
+    for _ in 0..repeat.max(1) {
+        let (mut resolved, fmus) = load(path, |l| {
+            l.run.stop = steps as f64 * l.run.step;
+            l.run.parallel = mode != Mode::Serial;
+        })?;
+        resolved.columns.clear();
+        let slaves = instantiate(&resolved, &fmus, false)?;
+        let mut exec = Execution::new(resolved, slaves, &[]);
+        if mode == Mode::Always {
+            exec.set_parallel_policy(ParallelPolicy::Always);
+        }
+        let s = exec
+            .run(&mut [], &RunOptions::default())
+            .map_err(|f| Failure::new(f.to_string()))?;
+        if best.as_ref().is_none_or(|b| s.wall < b.wall) {
+            best = Some(s);
+        }
+    }
+    best.ok_or_else(|| Failure::new("no run".into()))
+}
+
+fn us_per_step(s: &Summary) -> f64 {
+    s.wall.as_secs_f64() * 1e6 / s.steps.max(1) as f64
+}
+
+/// A CPU-bound process beside the bench, ended when dropped.
+struct Competitor(Child);
+
+impl Competitor {
+    fn start() -> Result<Competitor, Failure> {
+        Command::new("sh")
+            .args(["-c", "while :; do :; done"])
+            .stdin(Stdio::null())
+            .spawn()
+            .map(Competitor)
+            .map_err(|e| Failure::new(format!("cannot start the competing process (sh): {e}")))
+    }
+}
+
+impl Drop for Competitor {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// The table of one condition, measured here.
+fn table(a: &ChainsArgs, repeat: u32, label: &str) -> Result<(), Failure> {
+    let dir = tempfile::tempdir().map_err(|e| Failure::new(e.to_string()))?;
+    outln!(
+        "chains, {label}: {} CPU(s) for this process, {} macro steps of 1 ms per run, best of {}",
+        master::coupling::worker::cpus(),
+        a.chain_steps,
+        repeat.max(1)
+    )?;
+    outln!(
+        "{:>3}  {:>10}  {:>10}  {:>6}  {:>22}  {:>13}  {:>6}",
+        "N",
+        "serial",
+        "parallel",
+        "ratio",
+        "(governor: threads,",
+        "every step ||",
+        "ratio"
+    )?;
+    outln!(
+        "{:>3}  {:>10}  {:>10}  {:>6}  {:>22}  {:>13}  {:>6}",
+        "",
+        "us/step",
+        "us/step",
+        "s/p",
+        "steps in parallel)",
+        "us/step",
+        "s/p"
+    )?;
+    for n in SIZES {
+        let path = dir.path().join(format!("chain{n}.xml"));
+        std::fs::write(&path, chain_layout(n)).map_err(|e| Failure::new(e.to_string()))?;
+        let serial = run(&path, a.chain_steps, repeat, Mode::Serial)?;
+        let governed = run(&path, a.chain_steps, repeat, Mode::Governed)?;
+        let always = run(&path, a.chain_steps, repeat, Mode::Always)?;
+        let (s, g, w) = (
+            us_per_step(&serial),
+            us_per_step(&governed),
+            us_per_step(&always),
+        );
+        outln!(
+            "{n:>3}  {s:>10.2}  {g:>10.2}  {:>6.2}  {:>22}  {w:>13.2}  {:>6.2}",
+            s / g,
+            format!(
+                "{}, {:.0}%",
+                governed.threads,
+                100.0 * governed.parallel_steps as f64 / governed.steps.max(1) as f64
+            ),
+            s / w
+        )?;
+    }
+    outln!()
+}
+
+/// `master bench --chains`.
+pub fn cmd_chains(a: &ChainsArgs, repeat: u32) -> Result<(), Failure> {
+    if a.only == [Condition::PinnedChild] {
+        return table(a, repeat, "pinned to one CPU (taskset)");
+    }
+    let all = [Condition::Free, Condition::Pinned, Condition::Load];
+    let conditions: Vec<Condition> = if a.only.is_empty() {
+        all.to_vec()
+    } else {
+        all.into_iter().filter(|c| a.only.contains(c)).collect()
+    };
+    outln!(
+        "ratio s/p: serial wall time over parallel (> 1: parallel is faster); the machine's load \
+         average before: {}",
+        loadavg()
+    )?;
+    outln!()?;
+    for c in conditions {
+        match c {
+            Condition::Free => table(a, repeat, "CPUs free")?,
+            Condition::PinnedChild => {}
+            Condition::Load => {
+                let _competitor = Competitor::start()?;
+                std::thread::sleep(Duration::from_millis(100));
+                table(a, repeat, "beside one CPU-bound process")?;
+            }
+            Condition::Pinned => {
+                // this bench again, under taskset: the affinity covers every
+                // thread of the process from its start
+                let exe = std::env::current_exe().map_err(|e| Failure::new(e.to_string()))?;
+                let cpu = if master::coupling::worker::cpus() > 1 {
+                    "1"
+                } else {
+                    "0"
+                };
+                let status = Command::new("taskset")
+                    .args(["-c", cpu])
+                    .arg(exe)
+                    .args(["bench", "--chains", "--only", "pinned-child"])
+                    .args(["--chain-steps", &a.chain_steps.to_string()])
+                    .args(["--repeat", &repeat.to_string()])
+                    .status();
+                match status {
+                    Ok(s) if s.success() => {}
+                    Ok(s) => return Err(Failure::new(format!("taskset -c {cpu}: {s}"))),
+                    Err(e) => {
+                        outln!("chains, pinned: not measured (taskset: {e})")?;
+                        outln!()?;
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn loadavg() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|_| "unknown".into())
+}
