@@ -190,11 +190,110 @@ fn jacobi_conserves_momentum_gauss_seidel_converges_too() {
     );
 }
 
+/// A chain of `n` point masses, each hinged to the next, the first pushed;
+/// element `fail` (if any) fails its doStep at t = 0.5 s.
+fn mass_chain(n: usize, parallel: bool, fail: Option<usize>) -> String {
+    let mut x = String::from("<layout name=\"chain\">\n");
+    for i in 0..n {
+        let fail_at = if fail == Some(i) { "0.5" } else { "1e300" };
+        x += &format!(
+            r#"  <element name="m{i}" fmu="mass.fmu"><param name="mass" value="{}"/><param name="vx0" value="{}"/><param name="fail_at" value="{fail_at}"/></element>
+"#,
+            500.0 + 100.0 * i as f64,
+            if i == 0 { V } else { 0.0 }
+        );
+        if i > 0 {
+            x += &format!(
+                r#"  <hinge name="l{i}" from="m{}.D_hr" to="m{i}.D_hf" stiffness="{K}" damping="{}"/>
+"#,
+                i - 1,
+                damping()
+            );
+        }
+    }
+    x += &format!(
+        r#"  <run stop="1" step="0.001" algorithm="jacobi" parallel="{parallel}"><record variables="*.x *.vx l*.*" every="1"/></run>
+</layout>"#
+    );
+    x
+}
+
+/// Run `text` with parallel steps chosen by `policy`.
+fn simulate_with(
+    text: &str,
+    policy: master::coupling::ParallelPolicy,
+) -> (
+    Result<master::observe::Summary, master::execution::RunFailure>,
+    Collect,
+) {
+    let fx = Fixture::new(text, &["mass.fmu"]);
+    let resolved = common::resolve(&fx.layout).unwrap();
+    let slaves = common::slaves(&resolved);
+    let mut exec = Execution::new(resolved, slaves, &[]);
+    exec.set_parallel_policy(policy);
+    let mut obs = Collect::default();
+    let r = {
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut obs];
+        exec.run(&mut observers, &RunOptions::default())
+    };
+    (r, obs)
+}
+
+/// Parallel Jacobi steps compute exactly what serial ones do: each element
+/// steps from the same inputs on whichever thread. Compared bit for bit:
+/// every step in parallel, and as the governor runs it (its probes switch
+/// between serial and parallel blocks within the run), on two masses and
+/// on chains of 3 and 5 (split over the threads by measured cost, the main
+/// thread taking back ranges a worker has not started).
 #[test]
 fn parallel_jacobi_gives_the_same_numbers() {
+    use master::coupling::ParallelPolicy::{Always, Governed};
+    let cpus = master::coupling::worker::cpus();
     let seq = simulate(&two_masses(1e-3, 1.0, "jacobi", ""));
     let par = simulate(&two_masses(1e-3, 1.0, "jacobi", r#"parallel="true""#));
     assert_eq!(seq.rows, par.rows);
+    for n in [2, 3, 5] {
+        let (s, serial) = simulate_with(&mass_chain(n, false, None), Governed);
+        let s = s.unwrap();
+        assert_eq!((s.threads, s.parallel_steps), (1, 0), "serial run of {n}");
+        for policy in [Always, Governed] {
+            let (p, parallel) = simulate_with(&mass_chain(n, true, None), policy);
+            let p = p.unwrap();
+            assert_eq!(serial.rows, parallel.rows, "{n} masses, {policy:?}");
+            if cpus > 1 {
+                // the threads are those of the CPUs, at most one per element
+                assert_eq!(p.threads, cpus.min(n), "{n} masses, {policy:?}");
+                match policy {
+                    Always => assert_eq!(p.parallel_steps, p.steps),
+                    // at least the first probe's parallel blocks (3 x 16
+                    // steps, unless one ended early as lost)
+                    Governed => assert!(p.parallel_steps >= 3, "{}", p.parallel_steps),
+                }
+            } else {
+                eprintln!("one CPU: parallel steps are serial");
+                assert_eq!(p.threads, 1);
+            }
+        }
+    }
+}
+
+/// An element that fails on a worker thread ends the run with its own
+/// name, at the step where it failed, and the rows before it are kept;
+/// the same as serially.
+#[test]
+fn a_failure_on_a_worker_thread_names_its_element() {
+    use master::coupling::ParallelPolicy::Always;
+    for fail in [0, 3] {
+        let (serial, rows_serial) = simulate_with(&mass_chain(4, false, Some(fail)), Always);
+        let (parallel, rows_parallel) = simulate_with(&mass_chain(4, true, Some(fail)), Always);
+        let (serial, parallel) = (serial.unwrap_err(), parallel.unwrap_err());
+        assert_eq!(serial.to_string(), parallel.to_string());
+        assert!(
+            parallel.to_string().contains(&format!("m{fail}")),
+            "{parallel}"
+        );
+        assert_eq!(rows_serial.rows, rows_parallel.rows);
+    }
 }
 
 #[test]

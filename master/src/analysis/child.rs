@@ -35,6 +35,9 @@ struct Request {
     keep: Vec<String>,
     call_limit: Option<Duration>,
     isolate_all: bool,
+    /// Threads the case's parallel steps may use (the cases running beside
+    /// it have the other CPUs).
+    step_threads: usize,
 }
 
 /// The running children's stdins, by case.
@@ -53,6 +56,7 @@ impl Children {
         plan: &RunPlan,
         fmus: &FmuSet,
         program: &Path,
+        step_threads: usize,
     ) -> RunOutcome {
         let started = Instant::now();
         let failed = |error: String| RunOutcome {
@@ -66,6 +70,7 @@ impl Children {
             keep: plan.keep.clone(),
             call_limit: fmus.call_limit,
             isolate_all: fmus.isolate_all,
+            step_threads,
         };
         let json = match postcard::to_stdvec(&request) {
             Ok(j) => j,
@@ -176,6 +181,7 @@ pub fn serve() -> i32 {
         }
     };
     crate::fmu::guard::install();
+    crate::coupling::worker::set_thread_limit(Some(request.step_threads));
     let stop = Stop::never();
     {
         let stop = stop.clone();

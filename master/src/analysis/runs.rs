@@ -206,7 +206,10 @@ pub struct CaseHost {
 
 /// Run every plan, in parallel on `jobs` threads (`None`: rayon's global
 /// pool, one thread per core; `Some(1)`: one after the other), here or in
-/// child processes (`host`). Outcomes come back in plan order.
+/// child processes (`host`). Outcomes come back in plan order. A case with
+/// `parallel="true"` steps on the CPUs the running cases leave (CPUs /
+/// cases running, at least 1: with the cores full, every step is serial
+/// and no case starts a worker thread).
 pub fn run_plans(
     plans: &[RunPlan],
     fmus: &FmuSet,
@@ -225,6 +228,13 @@ pub fn run_plans(
     } else {
         indicatif::ProgressBar::hidden()
     };
+    // the cases fill the cores: parallel steps inside a case get what is
+    // left (with as many cases running as cores, none: no case starts a
+    // worker thread)
+    let running = jobs
+        .unwrap_or_else(rayon::current_num_threads)
+        .clamp(1, plans.len().max(1));
+    let step_threads = (crate::coupling::worker::threads_available() / running).max(1);
     let children = super::child::Children::default();
     let stop_flag = host.stop.as_ref().map(|s| s.flag());
     let work = || -> Vec<RunOutcome> {
@@ -238,7 +248,7 @@ pub fn run_plans(
                         ..RunOutcome::default()
                     }
                 } else if let Some(program) = &host.program {
-                    children.run(k, p, fmus, program)
+                    children.run(k, p, fmus, program, step_threads)
                 } else {
                     run_one(p, fmus, stop_flag.clone(), false)
                 };
@@ -247,6 +257,7 @@ pub fn run_plans(
             })
             .collect()
     };
+    let limit = crate::coupling::worker::set_thread_limit(Some(step_threads));
     let out = std::thread::scope(|scope| {
         if let Some(stop) = &host.stop {
             scope.spawn(|| children.stop_when(stop));
@@ -260,7 +271,9 @@ pub fn run_plans(
         };
         children.finished();
         out
-    })?;
+    });
+    crate::coupling::worker::set_thread_limit(limit);
+    let out = out?;
     bar.finish_and_clear();
     Ok(out)
 }

@@ -90,28 +90,39 @@ enum Mode {
     Always,
 }
 
-/// The fastest of `repeat` runs of the chain in `path`.
-fn run(path: &Path, steps: u64, repeat: u32, mode: Mode) -> Result<Summary, Failure> {
-    let mut best: Option<Summary> = None;
+/// One run of the chain in `path`.
+fn run(path: &Path, steps: u64, mode: Mode) -> Result<Summary, Failure> {
+    let (mut resolved, fmus) = load(path, |l| {
+        l.run.stop = steps as f64 * l.run.step;
+        l.run.parallel = mode != Mode::Serial;
+    })?;
+    resolved.columns.clear();
+    let slaves = instantiate(&resolved, &fmus, false)?;
+    let mut exec = Execution::new(resolved, slaves, &[]);
+    if mode == Mode::Always {
+        exec.set_parallel_policy(ParallelPolicy::Always);
+    }
+    exec.run(&mut [], &RunOptions::default())
+        .map_err(|f| Failure::new(f.to_string()))
+}
+
+/// The fastest of `repeat` runs of each mode, the modes taking turns (so a
+/// change of the machine's load meets all three alike).
+fn fastest(path: &Path, steps: u64, repeat: u32) -> Result<[Summary; 3], Failure> {
+    let modes = [Mode::Serial, Mode::Governed, Mode::Always];
+    let mut best: [Option<Summary>; 3] = [None, None, None];
     for _ in 0..repeat.max(1) {
-        let (mut resolved, fmus) = load(path, |l| {
-            l.run.stop = steps as f64 * l.run.step;
-            l.run.parallel = mode != Mode::Serial;
-        })?;
-        resolved.columns.clear();
-        let slaves = instantiate(&resolved, &fmus, false)?;
-        let mut exec = Execution::new(resolved, slaves, &[]);
-        if mode == Mode::Always {
-            exec.set_parallel_policy(ParallelPolicy::Always);
-        }
-        let s = exec
-            .run(&mut [], &RunOptions::default())
-            .map_err(|f| Failure::new(f.to_string()))?;
-        if best.as_ref().is_none_or(|b| s.wall < b.wall) {
-            best = Some(s);
+        for (m, b) in modes.iter().zip(best.iter_mut()) {
+            let s = run(path, steps, *m)?;
+            if b.as_ref().is_none_or(|x| s.wall < x.wall) {
+                *b = Some(s);
+            }
         }
     }
-    best.ok_or_else(|| Failure::new("no run".into()))
+    let [Some(s), Some(g), Some(a)] = best else {
+        return Err(Failure::new("no run".into()));
+    };
+    Ok([s, g, a])
 }
 
 fn us_per_step(s: &Summary) -> f64 {
@@ -171,9 +182,7 @@ fn table(a: &ChainsArgs, repeat: u32, label: &str) -> Result<(), Failure> {
     for n in SIZES {
         let path = dir.path().join(format!("chain{n}.xml"));
         std::fs::write(&path, chain_layout(n)).map_err(|e| Failure::new(e.to_string()))?;
-        let serial = run(&path, a.chain_steps, repeat, Mode::Serial)?;
-        let governed = run(&path, a.chain_steps, repeat, Mode::Governed)?;
-        let always = run(&path, a.chain_steps, repeat, Mode::Always)?;
+        let [serial, governed, always] = fastest(&path, a.chain_steps, repeat)?;
         let (s, g, w) = (
             us_per_step(&serial),
             us_per_step(&governed),

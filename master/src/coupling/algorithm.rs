@@ -311,14 +311,19 @@ impl System {
         predict: Option<(bool, f64)>,
     ) -> HingeWrench {
         let h = &self.hinges[k];
-        let rot = h.law.kind == HingeKind::Rigid;
-        let (mut from, mut to) = (self.port_state(h.from, rot), self.port_state(h.to, rot));
-        match predict {
-            Some((true, dt)) => from = from.predicted(dt),
-            Some((false, dt)) => to = to.predicted(dt),
-            None => {}
-        }
-        let w = h.law.wrench(&from, &to);
+        let w = if h.law.kind == HingeKind::Ball && predict.is_none() {
+            let at = |p: PortSlot| &self.elements[p.elem].outputs.real.values[p.out..];
+            h.law.ball_wrench(at(h.from), at(h.to))
+        } else {
+            let rot = h.law.kind == HingeKind::Rigid;
+            let (mut from, mut to) = (self.port_state(h.from, rot), self.port_state(h.to, rot));
+            match predict {
+                Some((true, dt)) => from = from.predicted(dt),
+                Some((false, dt)) => to = to.predicted(dt),
+                None => {}
+            }
+            h.law.wrench(&from, &to)
+        };
         let h = &mut self.hinges[k];
         h.last = w;
         if w.gap > h.max_gap || w.gap.is_nan() {

@@ -326,17 +326,17 @@ impl ElementRt {
     }
 
     /// The first non-finite Real output, by name. Every step: a scan
-    /// without branches first (an exponent of all ones is an infinity or
-    /// a NaN), the search only when it finds one.
+    /// without branches first (an exponent of all ones, 0x7ff, is an
+    /// infinity or a NaN; plus one it carries into bit 11), the search only
+    /// when it finds one.
     pub(super) fn non_finite(&self) -> Option<&str> {
-        const EXP: u64 = 0x7ff0_0000_0000_0000;
-        let any = self
+        let carry = self
             .outputs
             .real
             .values
             .iter()
-            .fold(false, |any, v| any | (v.to_bits() & EXP == EXP));
-        if !any {
+            .fold(0u64, |acc, v| acc | (((v.to_bits() >> 52) & 0x7ff) + 1));
+        if carry >> 11 == 0 {
             return None;
         }
         self.outputs

@@ -124,6 +124,28 @@ impl HingeLaw {
     }
 }
 
+impl HingeLaw {
+    /// [`HingeLaw::wrench`] of a ball hinge, from the ports' first 6
+    /// outputs (`x y z vx vy vz`) as they are: the same arithmetic in the
+    /// same order, so the same bits, without building the port states
+    /// (every Jacobi step, every ball hinge).
+    #[inline]
+    pub fn ball_wrench(&self, from: &[f64], to: &[f64]) -> HingeWrench {
+        let (from, to) = (&from[..6], &to[..6]);
+        let dp = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
+        let dv = [to[3] - from[3], to[4] - from[4], to[5] - from[5]];
+        HingeWrench {
+            f: [
+                dp[0] * self.k + dv[0] * self.c,
+                dp[1] * self.k + dv[1] * self.c,
+                dp[2] * self.k + dv[2] * self.c,
+            ],
+            m: [0.0; 3],
+            gap: (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,6 +175,38 @@ mod tests {
         assert_relative_eq!(w.m[2], 50.0 * 0.1 + 5.0, epsilon = 1e-12);
         assert_relative_eq!(w.gap, (0.01f64.powi(2) + 0.02f64.powi(2)).sqrt());
         assert_relative_eq!(yaw_of(to.q), 0.1, epsilon = 1e-12);
+    }
+
+    /// The fast path of ball hinges gives the bits of the general law
+    /// (results must not change with it): compared exactly on ports
+    /// spread over 12 orders of magnitude.
+    #[test]
+    fn ball_wrench_is_the_general_law_bit_for_bit() {
+        let law = HingeLaw {
+            kind: HingeKind::Ball,
+            k: 1e7,
+            c: 2e5,
+            k_rot: 0.0,
+            c_rot: 0.0,
+        };
+        let mut x = 0.1234567_f64;
+        let mut next = || {
+            // a fixed sequence of awkward values (logistic map)
+            x = 3.99 * x * (1.0 - x);
+            (x - 0.5) * 10f64.powi((x * 12.0) as i32 - 6)
+        };
+        for _ in 0..1000 {
+            let a: Vec<f64> = (0..13).map(|_| next()).collect();
+            let b: Vec<f64> = (0..13).map(|_| next()).collect();
+            let general = law.wrench(
+                &PortState::from_slice(&a, false),
+                &PortState::from_slice(&b, false),
+            );
+            let fast = law.ball_wrench(&a, &b);
+            assert_eq!(general.f.map(f64::to_bits), fast.f.map(f64::to_bits));
+            assert_eq!(general.m.map(f64::to_bits), fast.m.map(f64::to_bits));
+            assert_eq!(general.gap.to_bits(), fast.gap.to_bits());
+        }
     }
 
     #[test]
