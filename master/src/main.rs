@@ -85,8 +85,11 @@ enum Command {
     ///
     /// Prints the wall time, the real-time factor and the master's overhead
     /// (wall time outside the FMUs' calls) per step and as a share of the
-    /// total, for serial Jacobi steps and for parallel ones (two threads,
-    /// each setting, stepping and reading its share of the elements).
+    /// total, for serial Jacobi steps and for parallel ones (`--parallel`:
+    /// the threads used and the share of the steps that used them).
+    /// `--chains`: serial against parallel steps on chains of 2-16
+    /// tractor-cost elements, CPUs free, pinned to one CPU and beside a
+    /// competing process.
     /// Targets: at least 200x real time, overhead under 10%. The layout's
     /// recorded columns are written to a temporary CSV, as a real run would.
     Bench(BenchArgs),
@@ -284,7 +287,12 @@ struct RunArgs {
     /// Coupling algorithm (overrides the layout's).
     #[arg(long, value_enum)]
     algorithm: Option<Alg>,
-    /// Step the elements of a Jacobi step in parallel.
+    /// Step the elements of a Jacobi step in parallel: on up to as many
+    /// threads as the process may use CPUs (its affinity: `taskset -c 1`
+    /// gives one, so every step serial), each a range of the elements
+    /// balanced by their measured cost, whenever the run measures that
+    /// faster than one thread (it probes both as it goes and switches).
+    /// Results are the same bits either way.
     #[arg(long)]
     parallel: bool,
     /// No progress bar, no summary.

@@ -171,7 +171,7 @@ fn split(n: usize, cost: impl Fn(usize) -> f64, bounds: &mut [usize]) {
     if parts == 0 {
         return;
     }
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         for (p, b) in bounds.iter_mut().enumerate() {
             *b = (p + 1) * n / parts;
         }
@@ -633,5 +633,61 @@ fn finite(e: &ElementRt) -> Result<(), StepError> {
             element: e.name.clone(),
             variable: v.to_string(),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::split;
+
+    /// The ranges of the parallel steps: contiguous, non-empty, covering
+    /// every element, the costliest as cheap as a contiguous split allows
+    /// (checked against every split by brute force).
+    #[test]
+    fn split_balances_the_measured_costs() {
+        let cases: [&[f64]; 5] = [
+            &[1.0, 1.0],
+            &[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+            &[3.0, 1.0, 1.0, 1.0],
+            &[1.4, 1.3, 1.5, 5.0, 0.2, 0.2, 0.9],
+            &[0.0, 0.0, 0.0],
+        ];
+        for costs in cases {
+            let n = costs.len();
+            for parts in 1..=n.min(3) {
+                let mut bounds = vec![0; parts];
+                split(n, |i| costs[i], &mut bounds);
+                assert_eq!(bounds[parts - 1], n);
+                let mut start = 0;
+                let mut worst = 0.0f64;
+                for &b in &bounds {
+                    assert!(b > start, "{costs:?} into {parts}: {bounds:?}");
+                    worst = worst.max(costs[start..b].iter().sum());
+                    start = b;
+                }
+                // the best contiguous split, by brute force (parts <= 3)
+                let mut best = f64::INFINITY;
+                let sum = |a: usize, b: usize| costs[a..b].iter().sum::<f64>();
+                match parts {
+                    1 => best = sum(0, n),
+                    2 => {
+                        for a in 1..n {
+                            best = best.min(sum(0, a).max(sum(a, n)));
+                        }
+                    }
+                    _ => {
+                        for a in 1..n - 1 {
+                            for b in a + 1..n {
+                                best = best.min(sum(0, a).max(sum(a, b)).max(sum(b, n)));
+                            }
+                        }
+                    }
+                }
+                assert!(
+                    worst <= best * (1.0 + 1e-9) + 1e-12,
+                    "{costs:?} into {parts}: {bounds:?} costs {worst}, best {best}"
+                );
+            }
+        }
     }
 }

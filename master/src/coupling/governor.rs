@@ -5,12 +5,13 @@
 //! cheap for the hand-over, they lose. The governor measures both, in the
 //! run itself, and uses the faster:
 //!
-//! - **probe**: blocks of [`PROBE_BLOCK`] steps, serial and parallel in
-//!   turn, [`PROBE_PAIRS`] of each; a block's cost is its wall time per
-//!   step (everything between steps included: coupling, recording). A
-//!   parallel block that already took [`ABORT`] times the serial block
-//!   before it ends at once (it has lost), so a probe where parallel is
-//!   hopeless costs little.
+//! - **probe**: blocks of at least [`PROBE_BLOCK`] steps and
+//!   [`PROBE_MIN`] s, serial and parallel in turn, [`PROBE_PAIRS`] of
+//!   each; a block's cost is its wall time per step (everything between
+//!   steps included: coupling, recording). A parallel block whose steps
+//!   already cost [`ABORT`] times those of the serial block before it ends
+//!   at once (it has lost), so a probe where parallel is hopeless costs
+//!   little.
 //! - **run** the faster (the median of its blocks; parallel only when it
 //!   is at least [`MARGIN`] faster, since it also takes a core from
 //!   everyone else), timing blocks of [`WATCH_BLOCK`] steps with one clock
@@ -26,8 +27,11 @@
 
 use std::time::{Duration, Instant};
 
-/// Steps of one probe block.
+/// Steps of one probe block, at least, and its wall time, at least, s
+/// (blocks of cheap elements are longer, so a timer tick or a preemption
+/// weighs less).
 pub const PROBE_BLOCK: u32 = 16;
+pub const PROBE_MIN: f64 = 250e-6;
 /// Serial and parallel blocks of one probe, each.
 pub const PROBE_PAIRS: usize = 3;
 /// A parallel probe block ends when it took this much more than the
@@ -161,9 +165,10 @@ impl Governor {
                 };
                 let elapsed = (now - start).as_secs_f64();
                 let per_step = elapsed / f64::from(self.block_steps);
-                let full = self.block_steps >= PROBE_BLOCK;
+                let full = self.block_steps >= PROBE_BLOCK && elapsed >= PROBE_MIN;
                 let lost = k % 2 == 1
-                    && elapsed > ABORT * self.serial_costs[k / 2] * f64::from(PROBE_BLOCK);
+                    && self.block_steps >= 2
+                    && per_step > ABORT * self.serial_costs[k / 2];
                 if !(full || lost) {
                     return;
                 }

@@ -6,7 +6,10 @@
 //! steps and reads its own range, then waits for the workers' ranges to
 //! come back. Each thread touches only its own elements' FMU data.
 //!
-//! Waiting is a short spin, then a block:
+//! Waiting is a short spin ([`SPIN_ONLY`]), then spinning with the CPU
+//! yielded between looks up to [`SPIN`] (a thread the scheduler put on the
+//! same CPU, as it places a woken thread beside its waker, runs at once),
+//! then a block:
 //!
 //! - a worker spins for [`SPIN`] after each step for the next one (an
 //!   element steps in microseconds, and waking a blocked thread costs
@@ -32,6 +35,9 @@ use crate::slave::SlaveError;
 
 /// How long a waiting thread spins before it blocks.
 pub const SPIN: Duration = Duration::from_micros(50);
+/// Within [`SPIN`], how long it only spins; then it yields its CPU
+/// between looks.
+pub const SPIN_ONLY: Duration = Duration::from_micros(10);
 
 /// The most threads parallel steps may use in this process (0: no limit
 /// beyond the CPUs). Set by the analyses, whose cases already fill the
@@ -74,7 +80,7 @@ struct Job {
     elements: Vec<ElementRt>,
     t: f64,
     h: f64,
-    /// > 0: time each element's step, a sampled step that stands for
+    /// Not 0: time each element's step, a sampled step that stands for
     /// `weight` steps (see `algorithm.rs`).
     weight: u32,
     results: Vec<Result<std::time::Duration, SlaveError>>,
@@ -115,16 +121,26 @@ impl Shared {
     fn wait(&self, done: impl Fn(u32) -> bool, blocked: &AtomicBool, cv: &Condvar) -> u32 {
         let start = Instant::now();
         let mut spins = 0u32;
+        let mut yielding = false;
         loop {
             let s = self.state.load(Ordering::Acquire);
             if done(s) {
                 return s;
             }
             spins += 1;
-            if spins.is_multiple_of(64) && start.elapsed() > SPIN {
-                break;
+            if yielding {
+                // the other thread may be waiting for this CPU (both on
+                // one, as the scheduler places a woken thread beside its
+                // waker): let it run
+                std::thread::yield_now();
+                if spins.is_multiple_of(8) && start.elapsed() > SPIN {
+                    break;
+                }
+            } else if spins.is_multiple_of(64) && start.elapsed() > SPIN_ONLY {
+                yielding = true;
+            } else {
+                std::hint::spin_loop();
             }
-            std::hint::spin_loop();
         }
         let mut guard = relock(&self.lock);
         blocked.store(true, Ordering::SeqCst);

@@ -198,8 +198,9 @@ pub struct RunSpec {
     /// Macro (communication) step, s.
     pub step: f64,
     pub algorithm: Algorithm,
-    /// Step the elements of a Jacobi step on two threads (the main one and
-    /// a spinning worker, see `coupling/worker.rs`).
+    /// Step the elements of a Jacobi step on as many threads as the
+    /// process has CPUs, when measured faster than one (see
+    /// `coupling/governor.rs`).
     pub parallel: bool,
     /// A hinge gap beyond this (m) means the run diverged.
     pub max_gap: f64,
