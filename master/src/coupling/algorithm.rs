@@ -468,10 +468,13 @@ impl System {
         if parallel && self.elements.len() > 1 {
             let mut par = self.parallel.take().unwrap_or_else(|| {
                 let threads = threads_available().min(self.elements.len());
+                // started now, so the first parallel block does not pay
+                // for starting the threads
+                let pool = (threads > 1).then(|| Pool::start(threads - 1));
                 Parallel {
                     governor: Governor::new(self.policy),
                     threads,
-                    pool: None,
+                    pool,
                     bounds: vec![0; threads],
                 }
             });

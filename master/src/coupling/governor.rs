@@ -12,14 +12,18 @@
 //!   already cost [`ABORT`] times those of the serial block before it ends
 //!   at once (it has lost), so a probe where parallel is hopeless costs
 //!   little.
-//! - **run** the faster (the median of its blocks; parallel only when it
-//!   is at least [`MARGIN`] faster, since it also takes a core from
-//!   everyone else), timing blocks of [`WATCH_BLOCK`] steps with one clock
-//!   reading each. The next probe comes after [`FIRST_INTERVAL`], doubling
+//! - **run** the faster (the mean of its blocks, so a stall counts;
+//!   parallel only when it is at least [`MARGIN`] faster, since it also
+//!   takes a core from everyone else), timing blocks of [`WATCH_BLOCK`]
+//!   steps with one clock reading each; parallel steps that have cost more
+//!   since the choice than serial ones did at the probe (rare stalls the
+//!   probe missed) give way to serial ones at once. The next probe comes after [`FIRST_INTERVAL`], doubling
 //!   while the choice stays the same up to [`MAX_INTERVAL`] (back to the
-//!   first after a change), and at once when [`WATCH_STREAK`] blocks in a
-//!   row cost [`DRIFT`] times more (or less) than when the choice was
-//!   made: a competing process has started or stopped.
+//!   first after a change), and, when parallel was chosen, at once when
+//!   [`WATCH_STREAK`] blocks in a row cost [`DRIFT`] times more than when
+//!   the choice was made (a competing process has started). A parallel
+//!   block that lost ends the probe: each may hold a stall of a worker
+//!   preempted in its range.
 //!
 //! Serial and parallel Jacobi steps compute the same numbers (each element
 //! steps from the same inputs either way), so switching changes only the
@@ -78,8 +82,13 @@ pub struct Governor {
     block_start: Option<Instant>,
     serial_costs: [f64; PROBE_PAIRS],
     parallel_costs: [f64; PROBE_PAIRS],
-    /// Cost per step of the choice when it was made, s.
+    /// Cost per step of the choice when it was made, and of serial steps
+    /// at the last probe, s.
     chosen_cost: f64,
+    serial_cost: f64,
+    /// Since the choice: time and steps (parallel chosen).
+    run_time: f64,
+    run_steps: u64,
     streak: u32,
     interval: Duration,
     until: Option<Instant>,
@@ -91,10 +100,11 @@ pub struct Governor {
     pub switches: u64,
 }
 
-fn median(x: &[f64; PROBE_PAIRS]) -> f64 {
-    let mut v = *x;
-    v.sort_by(f64::total_cmp);
-    v[PROBE_PAIRS / 2]
+/// The mean cost per step of a probe's blocks: a stall of a preempted
+/// worker is a real cost of parallel steps, so it counts (a median would
+/// hide the rare ones).
+fn mean(x: &[f64; PROBE_PAIRS]) -> f64 {
+    x.iter().sum::<f64>() / PROBE_PAIRS as f64
 }
 
 impl Governor {
@@ -109,6 +119,9 @@ impl Governor {
             serial_costs: [0.0; PROBE_PAIRS],
             parallel_costs: [0.0; PROBE_PAIRS],
             chosen_cost: 0.0,
+            serial_cost: 0.0,
+            run_time: 0.0,
+            run_steps: 0,
             streak: 0,
             interval: FIRST_INTERVAL,
             until: None,
@@ -125,11 +138,21 @@ impl Governor {
 
     /// Whether the next step runs in parallel.
     pub fn next_parallel(&mut self) -> bool {
+        self.next_parallel_at(Instant::now)
+    }
+
+    /// A step is done (run as [`Self::next_parallel`] said).
+    pub fn step_done(&mut self) {
+        self.step_done_at(Instant::now);
+    }
+
+    /// [`Self::next_parallel`] with the clock given (the tests' own).
+    fn next_parallel_at(&mut self, clock: impl Fn() -> Instant) -> bool {
         if self.policy == ParallelPolicy::Always {
             return true;
         }
         if self.block_start.is_none() {
-            self.block_start = Some(Instant::now());
+            self.block_start = Some(clock());
             self.block_steps = 0;
         }
         self.parallel = match self.phase {
@@ -144,8 +167,7 @@ impl Governor {
         matches!(self.phase, Phase::Probe(k) if k % 2 == 1) && self.block_steps == 0
     }
 
-    /// A step is done (run as [`Self::next_parallel`] said).
-    pub fn step_done(&mut self) {
+    fn step_done_at(&mut self, clock: impl Fn() -> Instant) {
         if self.parallel || self.policy == ParallelPolicy::Always {
             self.parallel_steps += 1;
         } else {
@@ -159,7 +181,7 @@ impl Governor {
             Phase::Probe(k) => {
                 // every step of a probe is timed, so a losing parallel
                 // block ends early
-                let now = Instant::now();
+                let now = clock();
                 let Some(start) = self.block_start else {
                     return;
                 };
@@ -179,7 +201,14 @@ impl Governor {
                 }
                 self.block_start = Some(now);
                 self.block_steps = 0;
-                if k + 1 < 2 * PROBE_PAIRS {
+                if lost {
+                    // parallel has lost this probe: no more blocks of it
+                    // (each may hold a stall of a preempted worker)
+                    let serial = self.serial_costs[k / 2];
+                    self.parallel_costs[k / 2..].fill(per_step);
+                    self.serial_costs[k / 2..].fill(serial);
+                    self.decide(now);
+                } else if k + 1 < 2 * PROBE_PAIRS {
                     self.phase = Phase::Probe(k + 1);
                 } else {
                     self.decide(now);
@@ -189,15 +218,34 @@ impl Governor {
                 if self.block_steps < WATCH_BLOCK {
                     return;
                 }
-                let now = Instant::now();
+                let now = clock();
                 let Some(start) = self.block_start else {
                     return;
                 };
-                let per_step = (now - start).as_secs_f64() / f64::from(self.block_steps);
+                let elapsed = (now - start).as_secs_f64();
+                let per_step = elapsed / f64::from(self.block_steps);
+                self.run_time += elapsed;
+                self.run_steps += u64::from(self.block_steps);
                 self.block_start = Some(now);
                 self.block_steps = 0;
-                let off =
-                    per_step > DRIFT * self.chosen_cost || per_step * DRIFT < self.chosen_cost;
+                if self.chosen_parallel
+                    && self.run_steps >= u64::from(4 * WATCH_BLOCK)
+                    && self.run_time > self.serial_cost * self.run_steps as f64
+                {
+                    // parallel steps have cost more than serial ones would
+                    // since the choice (stalls the probe did not see): serial
+                    // until the next probe
+                    self.chosen_parallel = false;
+                    self.chosen_cost = self.serial_cost;
+                    self.switches += 1;
+                    self.streak = 0;
+                    return;
+                }
+                // parallel steps that got dearer: a competing process has
+                // started (serial steps that change cost do not tell that
+                // parallel ones would be better: the periodic probe finds
+                // CPUs that came free)
+                let off = self.chosen_parallel && per_step > DRIFT * self.chosen_cost;
                 self.streak = if off { self.streak + 1 } else { 0 };
                 if self.streak >= WATCH_STREAK || self.until.is_some_and(|u| now >= u) {
                     self.phase = Phase::Probe(0);
@@ -209,8 +257,8 @@ impl Governor {
 
     fn decide(&mut self, now: Instant) {
         self.probes += 1;
-        let serial = median(&self.serial_costs);
-        let parallel = median(&self.parallel_costs);
+        let serial = mean(&self.serial_costs);
+        let parallel = mean(&self.parallel_costs);
         let choose_parallel = parallel < MARGIN * serial;
         if self.probes > 1 && choose_parallel != self.chosen_parallel {
             self.switches += 1;
@@ -220,6 +268,9 @@ impl Governor {
         }
         self.chosen_parallel = choose_parallel;
         self.chosen_cost = if choose_parallel { parallel } else { serial };
+        self.serial_cost = serial;
+        self.run_time = 0.0;
+        self.run_steps = 0;
         self.phase = Phase::Run;
         self.until = Some(now + self.interval);
         self.streak = 0;
@@ -227,6 +278,111 @@ impl Governor {
 
     /// The costs per step measured by the last probe (serial, parallel), s.
     pub fn last_probe(&self) -> (f64, f64) {
-        (median(&self.serial_costs), median(&self.parallel_costs))
+        (mean(&self.serial_costs), mean(&self.parallel_costs))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run of `steps` steps on a made-up clock: a serial step costs
+    /// `serial` us, a parallel one `parallel(k)` us (k the step). Returns
+    /// the run's time, us, and the share of the steps run in parallel.
+    fn simulate(steps: u64, serial: f64, parallel: impl Fn(u64) -> f64) -> (f64, f64) {
+        let start = Instant::now();
+        let mut t = 0.0f64;
+        let mut g = Governor::new(ParallelPolicy::Governed);
+        for k in 0..steps {
+            let now = || start + Duration::from_secs_f64(t * 1e-6);
+            let p = g.next_parallel_at(now);
+            t += if p { parallel(k) } else { serial };
+            let now = || start + Duration::from_secs_f64(t * 1e-6);
+            g.step_done_at(now);
+        }
+        (t, g.parallel_steps as f64 / steps as f64)
+    }
+
+    /// A deterministic "random" number in [0, 1) for step `k`.
+    fn noise(k: u64) -> f64 {
+        let x = k
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The governor's choices, on a made-up clock (no timing of this
+    /// machine: these are its rules against cost models). The bound asked
+    /// of parallel runs: never more than 10 % slower than the better of
+    /// serial and every-step-parallel, in each model (for a load that
+    /// leaves: than serial, the free cores being found at a later probe);
+    /// and with parallel faster, most steps parallel.
+    #[test]
+    fn the_governor_runs_the_faster_and_loses_little() {
+        let steps = 400_000; // 4 us a step: 1.6 s, several probe intervals
+        let serial = 4.0;
+        let best = |p: &dyn Fn(u64) -> f64| {
+            let all: f64 = (0..steps).map(p).sum();
+            all.min(serial * steps as f64)
+        };
+        type Model = Box<dyn Fn(u64) -> f64>;
+        let models: Vec<(&str, Model)> = vec![
+            // two free cores: parallel 1.8x faster
+            ("free", Box::new(|_| 2.2)),
+            // a competitor on the other core: parallel 3x slower
+            ("beside a competitor", Box::new(|_| 12.0)),
+            // the worker is preempted now and then: 1 step in 300 stalls
+            // 3 ms (the scheduler's slice), else fast
+            (
+                "stalls",
+                Box::new(|k| if noise(k) < 1.0 / 300.0 { 3000.0 } else { 2.2 }),
+            ),
+            // free for the first half, a competitor in the second
+            (
+                "load arrives",
+                Box::new(move |k| if k < steps / 2 { 2.2 } else { 12.0 }),
+            ),
+            // the other way round
+            (
+                "load leaves",
+                Box::new(move |k| if k < steps / 2 { 12.0 } else { 2.2 }),
+            ),
+            // noisy: each parallel step 1.5-6.5 us (no better on average)
+            ("noisy", Box::new(|k| 1.5 + 5.0 * noise(k))),
+        ];
+        for (name, cost) in &models {
+            let (t, share) = simulate(steps, serial, cost);
+            let b = best(cost.as_ref());
+            let b = match *name {
+                // the better way in each half: parallel gives way at once
+                "load arrives" => (2.2 + serial) * (steps / 2) as f64,
+                // free cores are found at the next probe, up to
+                // MAX_INTERVAL later: against serial
+                "load leaves" => {
+                    assert!(share > 0.2, "load leaves: {:.0} % parallel", 100.0 * share);
+                    serial * steps as f64 / 1.1
+                }
+                _ => b,
+            };
+            let serial_total = serial * steps as f64;
+            eprintln!(
+                "{name}: {:.3} of serial, {:.3} of the best, {:.0} % of the steps parallel",
+                t / serial_total,
+                t / b,
+                100.0 * share
+            );
+            assert!(
+                t <= 1.10 * b,
+                "{name}: {t:.0} us against {b:.0} us at best ({:.1} % more), {:.0} % parallel",
+                100.0 * (t / b - 1.0),
+                100.0 * share
+            );
+            if *name == "free" {
+                assert!(share > 0.9, "free: only {:.0} % parallel", 100.0 * share);
+            }
+            if *name == "beside a competitor" {
+                assert!(share < 0.05, "competitor: {:.0} % parallel", 100.0 * share);
+            }
+        }
     }
 }
