@@ -107,7 +107,10 @@ impl StepError {
 
 /// The coupled system: elements, hinges, connections, signals, columns.
 pub struct System {
-    pub elements: Vec<ElementRt>,
+    /// Boxed: a parallel step moves a worker's range to it as pointers,
+    /// not as the elements' buffers' headers (~0.5 kB each, which would
+    /// cross between the cores every step).
+    pub elements: Vec<Box<ElementRt>>,
     pub hinges: Vec<HingeRt>,
     conns: Vec<ConnRt>,
     signals: Vec<SignalRt>,
@@ -204,11 +207,11 @@ impl System {
     /// `columns` are the recorded columns (the layout's, plus any a plot
     /// needs).
     pub fn new(resolved: &Resolved, slaves: Vec<Box<dyn Slave>>, columns: &[Column]) -> System {
-        let mut elements: Vec<ElementRt> = resolved
+        let mut elements: Vec<Box<ElementRt>> = resolved
             .elements
             .iter()
             .zip(slaves)
-            .map(|(e, s)| ElementRt::new(e.name.clone(), s))
+            .map(|(e, s)| Box::new(ElementRt::new(e.name.clone(), s)))
             .collect();
         let n = elements.len();
         let mut hinges = Vec::new();
@@ -424,7 +427,7 @@ impl System {
     }
 
     fn check_finite(&self) -> Result<(), StepError> {
-        self.elements.iter().try_for_each(finite)
+        self.elements.iter().try_for_each(|e| finite(e))
     }
 
     /// Set every element's inputs.

@@ -77,7 +77,7 @@ const DEAD: u32 = 4;
 /// element's result.
 #[derive(Default)]
 struct Job {
-    elements: Vec<ElementRt>,
+    elements: Vec<Box<ElementRt>>,
     t: f64,
     h: f64,
     /// Not 0: time each element's step, a sampled step that stands for
@@ -269,7 +269,7 @@ impl Pool {
     /// workers' buffers.
     pub fn step(
         &mut self,
-        elements: &mut Vec<ElementRt>,
+        elements: &mut Vec<Box<ElementRt>>,
         bounds: &[usize],
         t: f64,
         h: f64,
