@@ -199,6 +199,7 @@ fn table(a: &ChainsArgs, repeat: u32, label: &str) -> Result<(), Failure> {
             s / w
         )?;
     }
+    outln!("(load average after: {})", loadavg())?;
     outln!()
 }
 
@@ -215,7 +216,8 @@ pub fn cmd_chains(a: &ChainsArgs, repeat: u32) -> Result<(), Failure> {
     };
     outln!(
         "ratio s/p: serial wall time over parallel (> 1: parallel is faster); the machine's load \
-         average before: {}",
+         average before: {}. Pinned, all three columns run one thread: their ratios show the \
+         run-to-run noise.",
         loadavg()
     )?;
     outln!()?;
