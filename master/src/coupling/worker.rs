@@ -77,6 +77,9 @@ const DEAD: u32 = 4;
 /// element's result.
 #[derive(Default)]
 struct Job {
+    // boxed on purpose: the range moves between the threads as pointers
+    // (see `System::elements`)
+    #[allow(clippy::vec_box)]
     elements: Vec<Box<ElementRt>>,
     t: f64,
     h: f64,
