@@ -6,7 +6,8 @@
 //! run itself, and uses the faster:
 //!
 //! - **probe**: blocks of at least [`PROBE_BLOCK`] steps and
-//!   [`PROBE_MIN`] s, serial and parallel in turn, [`PROBE_PAIRS`] of
+//!   [`PROBE_MIN`] s (after one uncounted step that wakes the workers),
+//!   serial and parallel in turn, [`PROBE_PAIRS`] of
 //!   each; a block's cost is its wall time per step (everything between
 //!   steps included: coupling, recording). A parallel block whose steps
 //!   already cost [`ABORT`] times those of the serial block before it ends
@@ -77,7 +78,9 @@ pub struct Governor {
     parallel: bool,
     /// The choice of the last probe.
     chosen_parallel: bool,
-    /// Steps done in the current block, and when it started.
+    /// Steps done in the current block, and when it started; whether its
+    /// first (uncounted) step is done, in a probe.
+    warmed: bool,
     block_steps: u32,
     block_start: Option<Instant>,
     serial_costs: [f64; PROBE_PAIRS],
@@ -90,6 +93,8 @@ pub struct Governor {
     run_time: f64,
     run_steps: u64,
     streak: u32,
+    /// Parallel steps gave way to serial ones since the last probe.
+    gave_way: bool,
     interval: Duration,
     until: Option<Instant>,
     /// Steps run in parallel, and serially, so far.
@@ -100,11 +105,14 @@ pub struct Governor {
     pub switches: u64,
 }
 
-/// The mean cost per step of a probe's blocks: a stall of a preempted
-/// worker is a real cost of parallel steps, so it counts (a median would
-/// hide the rare ones).
-fn mean(x: &[f64; PROBE_PAIRS]) -> f64 {
-    x.iter().sum::<f64>() / PROBE_PAIRS as f64
+/// The median cost per step of a probe's blocks: one block with a stall
+/// (a worker preempted by another process) or a preemption of the main
+/// thread does not decide; stalls frequent enough to matter show in the
+/// mean of the run that follows, which then gives way to serial steps.
+fn median(x: &[f64; PROBE_PAIRS]) -> f64 {
+    let mut v = *x;
+    v.sort_by(f64::total_cmp);
+    v[PROBE_PAIRS / 2]
 }
 
 impl Governor {
@@ -114,6 +122,7 @@ impl Governor {
             phase: Phase::Probe(0),
             parallel: false,
             chosen_parallel: false,
+            warmed: false,
             block_steps: 0,
             block_start: None,
             serial_costs: [0.0; PROBE_PAIRS],
@@ -123,6 +132,7 @@ impl Governor {
             run_time: 0.0,
             run_steps: 0,
             streak: 0,
+            gave_way: false,
             interval: FIRST_INTERVAL,
             until: None,
             parallel_steps: 0,
@@ -182,6 +192,15 @@ impl Governor {
                 // every step of a probe is timed, so a losing parallel
                 // block ends early
                 let now = clock();
+                if !self.warmed {
+                    // a block's first step is not counted: it wakes the
+                    // workers (blocked during a serial block), a cost paid
+                    // once per switch, not per step
+                    self.warmed = true;
+                    self.block_start = Some(now);
+                    self.block_steps = 0;
+                    return;
+                }
                 let Some(start) = self.block_start else {
                     return;
                 };
@@ -201,14 +220,8 @@ impl Governor {
                 }
                 self.block_start = Some(now);
                 self.block_steps = 0;
-                if lost {
-                    // parallel has lost this probe: no more blocks of it
-                    // (each may hold a stall of a preempted worker)
-                    let serial = self.serial_costs[k / 2];
-                    self.parallel_costs[k / 2..].fill(per_step);
-                    self.serial_costs[k / 2..].fill(serial);
-                    self.decide(now);
-                } else if k + 1 < 2 * PROBE_PAIRS {
+                self.warmed = false;
+                if k + 1 < 2 * PROBE_PAIRS {
                     self.phase = Phase::Probe(k + 1);
                 } else {
                     self.decide(now);
@@ -239,6 +252,9 @@ impl Governor {
                     self.chosen_cost = self.serial_cost;
                     self.switches += 1;
                     self.streak = 0;
+                    // and the probes that would choose parallel again come
+                    // less often, as when serial won
+                    self.gave_way = true;
                     return;
                 }
                 // parallel steps that got dearer: a competing process has
@@ -249,6 +265,7 @@ impl Governor {
                 self.streak = if off { self.streak + 1 } else { 0 };
                 if self.streak >= WATCH_STREAK || self.until.is_some_and(|u| now >= u) {
                     self.phase = Phase::Probe(0);
+                    self.warmed = false;
                     self.streak = 0;
                 }
             }
@@ -257,15 +274,17 @@ impl Governor {
 
     fn decide(&mut self, now: Instant) {
         self.probes += 1;
-        let serial = mean(&self.serial_costs);
-        let parallel = mean(&self.parallel_costs);
+        let serial = median(&self.serial_costs);
+        let parallel = median(&self.parallel_costs);
         let choose_parallel = parallel < MARGIN * serial;
-        if self.probes > 1 && choose_parallel != self.chosen_parallel {
+        let changed = self.probes > 1 && choose_parallel != self.chosen_parallel;
+        if changed && !(self.gave_way && choose_parallel) {
             self.switches += 1;
             self.interval = FIRST_INTERVAL;
         } else if self.probes > 1 {
             self.interval = (self.interval * 2).min(MAX_INTERVAL);
         }
+        self.gave_way = false;
         self.chosen_parallel = choose_parallel;
         self.chosen_cost = if choose_parallel { parallel } else { serial };
         self.serial_cost = serial;
@@ -278,7 +297,7 @@ impl Governor {
 
     /// The costs per step measured by the last probe (serial, parallel), s.
     pub fn last_probe(&self) -> (f64, f64) {
-        (mean(&self.serial_costs), mean(&self.parallel_costs))
+        (median(&self.serial_costs), median(&self.parallel_costs))
     }
 }
 

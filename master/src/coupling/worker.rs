@@ -6,10 +6,11 @@
 //! steps and reads its own range, then waits for the workers' ranges to
 //! come back. Each thread touches only its own elements' FMU data.
 //!
-//! Waiting is a short spin ([`SPIN_ONLY`]), then spinning with the CPU
-//! yielded between looks up to [`SPIN`] (a thread the scheduler put on the
-//! same CPU, as it places a woken thread beside its waker, runs at once),
-//! then a block:
+//! Waiting is a short spin ([`SPIN_ONLY`]; a worker waiting for its next
+//! job: twice its last job's time, up to [`SPIN`]), then spinning with the
+//! CPU yielded between looks up to [`SPIN`] (a thread the scheduler put on
+//! the same CPU, as it places a woken thread beside its waker, runs at
+//! once), then a block:
 //!
 //! - a worker spins for [`SPIN`] after each step for the next one (an
 //!   element steps in microseconds, and waking a blocked thread costs
@@ -119,9 +120,17 @@ fn relock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 }
 
 impl Shared {
-    /// Spin for [`SPIN`], then block, until `done(state)`; `blocked` and
-    /// `cv` are the waiting side's.
-    fn wait(&self, done: impl Fn(u32) -> bool, blocked: &AtomicBool, cv: &Condvar) -> u32 {
+    /// Spin for `spin_only`, then yielding up to [`SPIN`] (at least
+    /// `spin_only`), then block, until `done(state)`; `blocked` and `cv`
+    /// are the waiting side's.
+    fn wait(
+        &self,
+        done: impl Fn(u32) -> bool,
+        spin_only: Duration,
+        blocked: &AtomicBool,
+        cv: &Condvar,
+    ) -> u32 {
+        let spin = SPIN.max(spin_only);
         let start = Instant::now();
         let mut spins = 0u32;
         let mut yielding = false;
@@ -136,10 +145,10 @@ impl Shared {
                 // one, as the scheduler places a woken thread beside its
                 // waker): let it run
                 std::thread::yield_now();
-                if spins.is_multiple_of(8) && start.elapsed() > SPIN {
+                if spins.is_multiple_of(8) && start.elapsed() > spin {
                     break;
                 }
-            } else if spins.is_multiple_of(64) && start.elapsed() > SPIN_ONLY {
+            } else if spins.is_multiple_of(64) && start.elapsed() > spin_only {
                 yielding = true;
             } else {
                 std::hint::spin_loop();
@@ -181,9 +190,14 @@ impl Drop for DeathNotice<'_> {
 
 fn work(shared: &Shared) {
     let _notice = DeathNotice(shared);
+    // the next job comes about as long after the last as that one took
+    // (the main thread steps a balanced share meanwhile): spin that long,
+    // twice over, before yielding the CPU
+    let mut spin_only = SPIN_ONLY;
     loop {
         shared.wait(
             |s| s == POSTED || shared.exit.load(Ordering::Relaxed),
+            spin_only,
             &shared.worker_blocked,
             &shared.wake_worker,
         );
@@ -198,7 +212,9 @@ fn work(shared: &Shared) {
         {
             continue;
         }
+        let started = Instant::now();
         relock(&shared.job).run();
+        spin_only = (started.elapsed() * 2).clamp(SPIN_ONLY, SPIN);
         shared.signal(DONE, &shared.main_blocked, &shared.wake_main);
     }
 }
@@ -319,7 +335,12 @@ impl Pool {
             let end = if w.taken_back {
                 DONE
             } else {
-                s.wait(|x| x == DONE || x == DEAD, &s.main_blocked, &s.wake_main)
+                s.wait(
+                    |x| x == DONE || x == DEAD,
+                    SPIN_ONLY,
+                    &s.main_blocked,
+                    &s.wake_main,
+                )
             };
             let mut job = relock(&s.job);
             if end == DEAD {
