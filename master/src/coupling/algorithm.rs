@@ -11,8 +11,10 @@
 //!
 //! - **Jacobi**: all outputs are at `t`; every hinge wrench, connection and
 //!   signal is computed from them, all inputs are set, and all elements step
-//!   (optionally in parallel: half of them on a spinning worker thread, see
-//!   `worker.rs`).
+//!   (with `parallel`, on up to as many threads as the process has CPUs,
+//!   each a contiguous range of the elements balanced by their measured
+//!   cost, see `worker.rs`, when the governor finds that faster than one
+//!   thread, see `governor.rs`).
 //! - **Gauss-Seidel**: elements step one after the other in layout order;
 //!   each one's inputs are computed from the latest outputs, so later
 //!   elements see the earlier ones at `t + h`, and their own side of such a
@@ -23,11 +25,12 @@
 use std::time::{Duration, Instant};
 
 use super::element::{ElementRt, Slot};
+use super::governor::{Governor, ParallelPolicy};
 use super::hinge::{HingeLaw, HingeWrench, PortState};
-use super::worker::Worker;
+use super::worker::{Pool, threads_available};
 use crate::layout::{HingeKind, HingeSpec, Shape};
 use crate::resolved::{Column, HingeEnd, HingeQuantity, Resolved};
-use crate::slave::{Slave, SlaveError, Status};
+use crate::slave::{Slave, SlaveError};
 
 /// An element that ended the simulation: its fmi2DoStep returned
 /// fmi2Discard and fmi2Terminated said true (FMI 2.0, 4.2.3).
@@ -37,16 +40,6 @@ pub struct StopRequest {
     pub element: usize,
     /// The time it reached (fmi2LastSuccessfulTime), s.
     pub time: f64,
-}
-
-/// `Some(time reached)` when `error` is a step's fmi2Discard with which the
-/// element asks to end the simulation.
-fn stop_asked(e: &mut ElementRt, error: &SlaveError) -> Option<f64> {
-    if error.status() == Some(Status::Discard) {
-        e.slave.stop_requested()
-    } else {
-        None
-    }
 }
 
 /// Where a hinge port's values live.
@@ -124,7 +117,10 @@ impl StepError {
 
 /// The coupled system: elements, hinges, connections, signals, columns.
 pub struct System {
-    pub elements: Vec<ElementRt>,
+    /// Boxed: a parallel step moves a worker's range to it as pointers,
+    /// not as the elements' buffers' headers (~0.5 kB each, which would
+    /// cross between the cores every step).
+    pub elements: Vec<Box<ElementRt>>,
     pub hinges: Vec<HingeRt>,
     conns: Vec<ConnRt>,
     signals: Vec<SignalRt>,
@@ -134,16 +130,84 @@ pub struct System {
     conns_into: Vec<Vec<usize>>,
     signals_into: Vec<Vec<usize>>,
     max_gap: f64,
-    /// The second thread of parallel Jacobi steps, started on first use.
-    worker: Option<Worker>,
     /// Set by a step in which an element ended the simulation (the
     /// earliest time reached if several did); the other elements finished
     /// that macro step.
     pub stop_request: Option<StopRequest>,
     /// Wall time inside the elements' fmi2Get* / fmi2Set* calls of the
-    /// steps and the recording (serial steps; a parallel step books its
-    /// exchange in its stepping phase).
+    /// steps and the recording (serial steps, sampled as the doStep times
+    /// are; a parallel step books its exchange in its stepping phase).
     pub exchange_time: Duration,
+    /// Jacobi steps so far (every [`SAMPLE_EVERY`]-th is timed).
+    steps: u64,
+    policy: ParallelPolicy,
+    /// Parallel Jacobi steps: set up on the first step asked for in
+    /// parallel.
+    parallel: Option<Parallel>,
+}
+
+/// One Jacobi step in this many is timed, element by element, and counts
+/// for all of them in the elements' `step_time` and the stepping phase: a
+/// clock reading costs about as much as the master's own work for an
+/// element, so reading it around every call would double that work.
+pub const SAMPLE_EVERY: u32 = 8;
+
+/// The threads of parallel Jacobi steps and who chooses them.
+struct Parallel {
+    governor: Governor,
+    /// Threads a step may use (1: every step is serial).
+    threads: usize,
+    pool: Option<Pool>,
+    /// Where each thread's range of the elements ends (the main thread's
+    /// first).
+    bounds: Vec<usize>,
+}
+
+/// Split `n` elements of cost `cost(i)` into `bounds.len()` contiguous
+/// non-empty ranges (`bounds[k]` the end of range `k`) so the most costly
+/// range costs as little as it can: the least capacity a greedy fill fits
+/// in, by bisection. Equal counts when nothing is measured yet.
+fn split(n: usize, cost: impl Fn(usize) -> f64, bounds: &mut [usize]) {
+    let parts = bounds.len();
+    let total: f64 = (0..n).map(&cost).sum();
+    let fill = |cap: f64, bounds: &mut [usize]| -> bool {
+        let mut start = 0;
+        for (p, b) in bounds.iter_mut().enumerate() {
+            let left = parts - 1 - p;
+            if left == 0 {
+                *b = n;
+                return (start..n).map(&cost).sum::<f64>() <= cap;
+            }
+            let mut end = start + 1;
+            let mut sum = cost(start);
+            while end < n - left && sum + cost(end) <= cap {
+                sum += cost(end);
+                end += 1;
+            }
+            *b = end;
+            start = end;
+        }
+        true
+    };
+    if parts == 0 {
+        return;
+    }
+    if total.is_nan() || total <= 0.0 {
+        for (p, b) in bounds.iter_mut().enumerate() {
+            *b = (p + 1) * n / parts;
+        }
+        return;
+    }
+    let (mut lo, mut hi) = ((0..n).map(&cost).fold(0.0, f64::max), total);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if fill(mid, bounds) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    fill(hi, bounds);
 }
 
 fn hinge_law(h: &HingeSpec) -> HingeLaw {
@@ -161,11 +225,11 @@ impl System {
     /// `columns` are the recorded columns (the layout's, plus any a plot
     /// needs).
     pub fn new(resolved: &Resolved, slaves: Vec<Box<dyn Slave>>, columns: &[Column]) -> System {
-        let mut elements: Vec<ElementRt> = resolved
+        let mut elements: Vec<Box<ElementRt>> = resolved
             .elements
             .iter()
             .zip(slaves)
-            .map(|(e, s)| ElementRt::new(e.name.clone(), s))
+            .map(|(e, s)| Box::new(ElementRt::new(e.name.clone(), s)))
             .collect();
         let n = elements.len();
         let mut hinges = Vec::new();
@@ -241,9 +305,11 @@ impl System {
             conns_into,
             signals_into,
             max_gap: resolved.layout.run.max_gap,
-            worker: None,
             stop_request: None,
             exchange_time: Duration::ZERO,
+            steps: 0,
+            policy: ParallelPolicy::Governed,
+            parallel: None,
         }
     }
 
@@ -268,14 +334,19 @@ impl System {
         predict: Option<(bool, f64)>,
     ) -> HingeWrench {
         let h = &self.hinges[k];
-        let rot = h.law.kind == HingeKind::Rigid;
-        let (mut from, mut to) = (self.port_state(h.from, rot), self.port_state(h.to, rot));
-        match predict {
-            Some((true, dt)) => from = from.predicted(dt),
-            Some((false, dt)) => to = to.predicted(dt),
-            None => {}
-        }
-        let w = h.law.wrench(&from, &to);
+        let w = if h.law.kind == HingeKind::Ball && predict.is_none() {
+            let at = |p: PortSlot| &self.elements[p.elem].outputs.real.values[p.out..];
+            h.law.ball_wrench(at(h.from), at(h.to))
+        } else {
+            let rot = h.law.kind == HingeKind::Rigid;
+            let (mut from, mut to) = (self.port_state(h.from, rot), self.port_state(h.to, rot));
+            match predict {
+                Some((true, dt)) => from = from.predicted(dt),
+                Some((false, dt)) => to = to.predicted(dt),
+                None => {}
+            }
+            h.law.wrench(&from, &to)
+        };
         let h = &mut self.hinges[k];
         h.last = w;
         if w.gap > h.max_gap || w.gap.is_nan() {
@@ -387,7 +458,7 @@ impl System {
     }
 
     fn check_finite(&self) -> Result<(), StepError> {
-        self.elements.iter().try_for_each(finite)
+        self.elements.iter().try_for_each(|e| finite(e))
     }
 
     /// Set every element's inputs.
@@ -399,59 +470,123 @@ impl System {
         Ok(())
     }
 
+    /// How parallel Jacobi steps are chosen (before the first step).
+    pub fn set_parallel_policy(&mut self, policy: ParallelPolicy) {
+        self.policy = policy;
+        self.parallel = None;
+    }
+
+    /// Threads the parallel steps used (1 when every step was serial), and
+    /// how many steps ran in parallel.
+    pub fn parallel_use(&self) -> (usize, u64) {
+        match &self.parallel {
+            Some(p) if p.governor.parallel_steps > 0 => (
+                p.pool.as_ref().map_or(1, Pool::threads),
+                p.governor.parallel_steps,
+            ),
+            _ => (1, 0),
+        }
+    }
+
     /// One Jacobi macro step from `t` (outputs at `t` already read).
-    /// Returns the wall time of the stepping phase.
+    /// Returns the wall time of the stepping phase (of sampled steps, each
+    /// counted [`SAMPLE_EVERY`] times; zero for the others).
     pub fn step_jacobi(&mut self, t: f64, h: f64, parallel: bool) -> Result<Duration, StepError> {
         self.couple_all(t)?;
+        let weight = if self.steps.is_multiple_of(u64::from(SAMPLE_EVERY)) {
+            SAMPLE_EVERY
+        } else {
+            0
+        };
+        self.steps += 1;
         if parallel && self.elements.len() > 1 {
-            // each thread sets, steps and reads its own share of the elements
-            let split = self.elements.len() / 2;
-            let worker = self.worker.get_or_insert_with(Worker::start);
-            let (phase, error) = worker.step(&mut self.elements, split, t, h);
-            if let Some((i, error)) = error {
-                let stop = self
-                    .elements
-                    .get_mut(i)
-                    .and_then(|e| stop_asked(e, &error).map(|ts| (e, ts)));
-                let Some((e, ts)) = stop else {
-                    let element = self
-                        .elements
-                        .get(i)
-                        .map_or("jacobi-worker".into(), |e| e.name.clone());
-                    return Err(StepError::Slave { element, error });
+            let mut par = self.parallel.take().unwrap_or_else(|| {
+                let threads = threads_available().min(self.elements.len());
+                // started now, so the first parallel block does not pay
+                // for starting the threads
+                let pool = (threads > 1).then(|| Pool::start(threads - 1));
+                Parallel {
+                    governor: Governor::new(self.policy),
+                    threads,
+                    pool,
+                    bounds: vec![0; threads],
+                }
+            });
+            let r = if par.threads > 1 {
+                let go = par.governor.next_parallel();
+                let r = if go {
+                    self.step_pool(&mut par, t, h, weight)
+                } else {
+                    self.step_serial(t, h, weight)
                 };
-                // its outputs at the time it reached
-                e.read_outputs().map_err(|x| StepError::slave(e, x))?;
-                self.note_stop(i, ts);
-            }
-            self.check_finite()?;
-            return Ok(phase);
+                par.governor.step_done();
+                r
+            } else {
+                self.step_serial(t, h, weight)
+            };
+            self.parallel = Some(par);
+            return r;
         }
-        let set = Instant::now();
-        self.write_all()?;
-        let start = Instant::now();
-        // one clock reading between consecutive steps (n + 1 per macro step
-        // instead of 2 n)
-        let mut last = start;
+        self.step_serial(t, h, weight)
+    }
+
+    /// Set, step and read every element here, in order; the stepping phase
+    /// is the time inside doStep.
+    fn step_serial(&mut self, t: f64, h: f64, weight: u32) -> Result<Duration, StepError> {
+        let mut phase = Duration::ZERO;
         let mut stop = None;
         for (i, e) in self.elements.iter_mut().enumerate() {
-            let r = e.slave.do_step(t, h);
-            let now = Instant::now();
-            e.step_time += now - last;
-            last = now;
-            if let Err(error) = r {
-                match stop_asked(e, &error) {
-                    Some(ts) => stop = Some((i, ts)),
-                    None => return Err(StepError::slave(e, error)),
-                }
+            let stepped = e
+                .exchange_and_step(t, h, weight)
+                .map_err(|error| StepError::slave(e, error))?;
+            phase += stepped.step;
+            self.exchange_time += stepped.exchange;
+            if let Some(ts) = stepped.stop {
+                stop.get_or_insert((i, ts));
             }
         }
         if let Some((i, ts)) = stop {
             self.note_stop(i, ts);
         }
-        self.read_all()?;
-        self.exchange_time += (start - set) + last.elapsed();
-        Ok(last - start)
+        self.check_finite()?;
+        Ok(phase)
+    }
+
+    /// Set, step and read the elements on the threads of `par`; the
+    /// stepping phase is the wall time of all of it.
+    fn step_pool(
+        &mut self,
+        par: &mut Parallel,
+        t: f64,
+        h: f64,
+        weight: u32,
+    ) -> Result<Duration, StepError> {
+        let pool = par.pool.get_or_insert_with(|| Pool::start(par.threads - 1));
+        let threads = pool.threads();
+        if par.bounds.len() != threads {
+            par.bounds.resize(threads, 0);
+        }
+        if par.governor.starts_parallel_probe()
+            || par.bounds.last() != Some(&self.elements.len())
+            || (par.governor.policy() == ParallelPolicy::Always && self.steps % 1024 == 1)
+        {
+            let elements = &self.elements;
+            split(elements.len(), |i| elements[i].cost, &mut par.bounds);
+        }
+        let start = (weight > 0).then(Instant::now);
+        let done = pool.step(&mut self.elements, &par.bounds, t, h, weight);
+        if let Some((i, error)) = done.error {
+            let element = self
+                .elements
+                .get(i)
+                .map_or("jacobi-worker".into(), |e| e.name.clone());
+            return Err(StepError::Slave { element, error });
+        }
+        if let Some((i, ts)) = done.stop {
+            self.note_stop(i, ts);
+        }
+        self.check_finite()?;
+        Ok(start.map_or(Duration::ZERO, |s| s.elapsed() * weight))
     }
 
     /// Element `i` ended the simulation at `time` (the earliest such time
@@ -496,13 +631,9 @@ impl System {
             e.write_inputs().map_err(|x| StepError::slave(e, x))?;
             let before = e.step_time;
             let stepped = e.timed_step(t, h);
-            let stop = match stepped {
-                Ok(()) => None,
-                Err(x) => Some(stop_asked(e, &x).ok_or_else(|| StepError::slave(e, x))?),
-            };
             let stepping = e.step_time - before;
             phase += stepping;
-            e.read_outputs().map_err(|x| StepError::slave(e, x))?;
+            let stop = e.after_step(stepped).map_err(|x| StepError::slave(e, x))?;
             self.exchange_time += set.elapsed().saturating_sub(stepping);
             finite(&self.elements[i])?;
             if let Some(ts) = stop {
@@ -567,5 +698,61 @@ fn finite(e: &ElementRt) -> Result<(), StepError> {
             element: e.name.clone(),
             variable: v.to_string(),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::split;
+
+    /// The ranges of the parallel steps: contiguous, non-empty, covering
+    /// every element, the costliest as cheap as a contiguous split allows
+    /// (checked against every split by brute force).
+    #[test]
+    fn split_balances_the_measured_costs() {
+        let cases: [&[f64]; 5] = [
+            &[1.0, 1.0],
+            &[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+            &[3.0, 1.0, 1.0, 1.0],
+            &[1.4, 1.3, 1.5, 5.0, 0.2, 0.2, 0.9],
+            &[0.0, 0.0, 0.0],
+        ];
+        for costs in cases {
+            let n = costs.len();
+            for parts in 1..=n.min(3) {
+                let mut bounds = vec![0; parts];
+                split(n, |i| costs[i], &mut bounds);
+                assert_eq!(bounds[parts - 1], n);
+                let mut start = 0;
+                let mut worst = 0.0f64;
+                for &b in &bounds {
+                    assert!(b > start, "{costs:?} into {parts}: {bounds:?}");
+                    worst = worst.max(costs[start..b].iter().sum());
+                    start = b;
+                }
+                // the best contiguous split, by brute force (parts <= 3)
+                let mut best = f64::INFINITY;
+                let sum = |a: usize, b: usize| costs[a..b].iter().sum::<f64>();
+                match parts {
+                    1 => best = sum(0, n),
+                    2 => {
+                        for a in 1..n {
+                            best = best.min(sum(0, a).max(sum(a, n)));
+                        }
+                    }
+                    _ => {
+                        for a in 1..n - 1 {
+                            for b in a + 1..n {
+                                best = best.min(sum(0, a).max(sum(a, b)).max(sum(b, n)));
+                            }
+                        }
+                    }
+                }
+                assert!(
+                    worst <= best * (1.0 + 1e-9) + 1e-12,
+                    "{costs:?} into {parts}: {bounds:?} costs {worst}, best {best}"
+                );
+            }
+        }
     }
 }

@@ -1,0 +1,407 @@
+//! Choosing serial or parallel Jacobi steps while a run goes.
+//!
+//! Parallel steps pay off only when the other threads get CPUs at once:
+//! pinned to one CPU, beside a CPU-bound process or with elements too
+//! cheap for the hand-over, they lose. The governor measures both, in the
+//! run itself, and uses the faster:
+//!
+//! - **probe**: blocks of at least [`PROBE_BLOCK`] steps and
+//!   [`PROBE_MIN`] s (after one uncounted step that wakes the workers),
+//!   serial and parallel in turn, [`PROBE_PAIRS`] of
+//!   each; a block's cost is its wall time per step (everything between
+//!   steps included: coupling, recording). A parallel block whose steps
+//!   already cost [`ABORT`] times those of the serial block before it ends
+//!   at once (it has lost), so a probe where parallel is hopeless costs
+//!   little.
+//! - **run** the faster (the mean of its blocks, so a stall counts;
+//!   parallel only when it is at least [`MARGIN`] faster, since it also
+//!   takes a core from everyone else), timing blocks of [`WATCH_BLOCK`]
+//!   steps with one clock reading each; parallel steps that have cost more
+//!   since the choice than serial ones did at the probe (rare stalls the
+//!   probe missed) give way to serial ones at once. The next probe comes after [`FIRST_INTERVAL`], doubling
+//!   while the choice stays the same up to [`MAX_INTERVAL`] (back to the
+//!   first after a change), and, when parallel was chosen, at once when
+//!   [`WATCH_STREAK`] blocks in a row cost [`DRIFT`] times more than when
+//!   the choice was made (a competing process has started). A parallel
+//!   block that lost ends the probe: each may hold a stall of a worker
+//!   preempted in its range.
+//!
+//! Serial and parallel Jacobi steps compute the same numbers (each element
+//! steps from the same inputs either way), so switching changes only the
+//! speed, never a result.
+
+use std::time::{Duration, Instant};
+
+/// Steps of one probe block, at least, and its wall time, at least, s
+/// (blocks of cheap elements are longer, so a timer tick or a preemption
+/// weighs less).
+pub const PROBE_BLOCK: u32 = 16;
+pub const PROBE_MIN: f64 = 250e-6;
+/// Serial and parallel blocks of one probe, each.
+pub const PROBE_PAIRS: usize = 3;
+/// A parallel probe block ends when it took this much more than the
+/// serial block before it.
+pub const ABORT: f64 = 2.0;
+/// Parallel must be this much faster (cost ratio) to be chosen.
+pub const MARGIN: f64 = 0.95;
+/// Steps between clock readings while running the choice.
+pub const WATCH_BLOCK: u32 = 64;
+/// Consecutive watch blocks off by [`DRIFT`] that start a probe.
+pub const WATCH_STREAK: u32 = 3;
+pub const DRIFT: f64 = 1.3;
+pub const FIRST_INTERVAL: Duration = Duration::from_millis(20);
+pub const MAX_INTERVAL: Duration = Duration::from_secs(2);
+
+/// How Jacobi steps are spread over threads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParallelPolicy {
+    /// Measure and use the faster (`parallel="true"`).
+    Governed,
+    /// Every step in parallel while there are threads for it (tests, and
+    /// `master bench --chains` to show what the governor avoids).
+    Always,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// Probing: block `k` of `2 * PROBE_PAIRS` (even: serial, odd:
+    /// parallel).
+    Probe(usize),
+    /// Running the choice until `until` (or drift).
+    Run,
+}
+
+pub struct Governor {
+    policy: ParallelPolicy,
+    phase: Phase,
+    /// The current step runs in parallel.
+    parallel: bool,
+    /// The choice of the last probe.
+    chosen_parallel: bool,
+    /// Steps done in the current block, and when it started; whether its
+    /// first (uncounted) step is done, in a probe.
+    warmed: bool,
+    block_steps: u32,
+    block_start: Option<Instant>,
+    serial_costs: [f64; PROBE_PAIRS],
+    parallel_costs: [f64; PROBE_PAIRS],
+    /// Cost per step of the choice when it was made, and of serial steps
+    /// at the last probe, s.
+    chosen_cost: f64,
+    serial_cost: f64,
+    /// Since the choice: time and steps (parallel chosen).
+    run_time: f64,
+    run_steps: u64,
+    streak: u32,
+    /// Parallel steps gave way to serial ones since the last probe.
+    gave_way: bool,
+    interval: Duration,
+    until: Option<Instant>,
+    /// Steps run in parallel, and serially, so far.
+    pub parallel_steps: u64,
+    pub serial_steps: u64,
+    /// Probes so far, and the choice changes.
+    pub probes: u64,
+    pub switches: u64,
+}
+
+/// The median cost per step of a probe's blocks: one block with a stall
+/// (a worker preempted by another process) or a preemption of the main
+/// thread does not decide; stalls frequent enough to matter show in the
+/// mean of the run that follows, which then gives way to serial steps.
+fn median(x: &[f64; PROBE_PAIRS]) -> f64 {
+    let mut v = *x;
+    v.sort_by(f64::total_cmp);
+    v[PROBE_PAIRS / 2]
+}
+
+impl Governor {
+    pub fn new(policy: ParallelPolicy) -> Governor {
+        Governor {
+            policy,
+            phase: Phase::Probe(0),
+            parallel: false,
+            chosen_parallel: false,
+            warmed: false,
+            block_steps: 0,
+            block_start: None,
+            serial_costs: [0.0; PROBE_PAIRS],
+            parallel_costs: [0.0; PROBE_PAIRS],
+            chosen_cost: 0.0,
+            serial_cost: 0.0,
+            run_time: 0.0,
+            run_steps: 0,
+            streak: 0,
+            gave_way: false,
+            interval: FIRST_INTERVAL,
+            until: None,
+            parallel_steps: 0,
+            serial_steps: 0,
+            probes: 0,
+            switches: 0,
+        }
+    }
+
+    pub fn policy(&self) -> ParallelPolicy {
+        self.policy
+    }
+
+    /// Whether the next step runs in parallel.
+    pub fn next_parallel(&mut self) -> bool {
+        self.next_parallel_at(Instant::now)
+    }
+
+    /// A step is done (run as [`Self::next_parallel`] said).
+    pub fn step_done(&mut self) {
+        self.step_done_at(Instant::now);
+    }
+
+    /// [`Self::next_parallel`] with the clock given (the tests' own).
+    fn next_parallel_at(&mut self, clock: impl Fn() -> Instant) -> bool {
+        if self.policy == ParallelPolicy::Always {
+            return true;
+        }
+        if self.block_start.is_none() {
+            self.block_start = Some(clock());
+            self.block_steps = 0;
+        }
+        self.parallel = match self.phase {
+            Phase::Probe(k) => k % 2 == 1,
+            Phase::Run => self.chosen_parallel,
+        };
+        self.parallel
+    }
+
+    /// The next step is the first of a parallel probe block.
+    pub fn starts_parallel_probe(&self) -> bool {
+        matches!(self.phase, Phase::Probe(k) if k % 2 == 1) && self.block_steps == 0
+    }
+
+    fn step_done_at(&mut self, clock: impl Fn() -> Instant) {
+        if self.parallel || self.policy == ParallelPolicy::Always {
+            self.parallel_steps += 1;
+        } else {
+            self.serial_steps += 1;
+        }
+        if self.policy == ParallelPolicy::Always {
+            return;
+        }
+        self.block_steps += 1;
+        match self.phase {
+            Phase::Probe(k) => {
+                // every step of a probe is timed, so a losing parallel
+                // block ends early
+                let now = clock();
+                if !self.warmed {
+                    // a block's first step is not counted: it wakes the
+                    // workers (blocked during a serial block), a cost paid
+                    // once per switch, not per step
+                    self.warmed = true;
+                    self.block_start = Some(now);
+                    self.block_steps = 0;
+                    return;
+                }
+                let Some(start) = self.block_start else {
+                    return;
+                };
+                let elapsed = (now - start).as_secs_f64();
+                let per_step = elapsed / f64::from(self.block_steps);
+                let full = self.block_steps >= PROBE_BLOCK && elapsed >= PROBE_MIN;
+                let lost = k % 2 == 1
+                    && self.block_steps >= 2
+                    && per_step > ABORT * self.serial_costs[k / 2];
+                if !(full || lost) {
+                    return;
+                }
+                if k % 2 == 0 {
+                    self.serial_costs[k / 2] = per_step;
+                } else {
+                    self.parallel_costs[k / 2] = per_step;
+                }
+                self.block_start = Some(now);
+                self.block_steps = 0;
+                self.warmed = false;
+                if k + 1 < 2 * PROBE_PAIRS {
+                    self.phase = Phase::Probe(k + 1);
+                } else {
+                    self.decide(now);
+                }
+            }
+            Phase::Run => {
+                if self.block_steps < WATCH_BLOCK {
+                    return;
+                }
+                let now = clock();
+                let Some(start) = self.block_start else {
+                    return;
+                };
+                let elapsed = (now - start).as_secs_f64();
+                let per_step = elapsed / f64::from(self.block_steps);
+                self.run_time += elapsed;
+                self.run_steps += u64::from(self.block_steps);
+                self.block_start = Some(now);
+                self.block_steps = 0;
+                if self.chosen_parallel
+                    && self.run_steps >= u64::from(4 * WATCH_BLOCK)
+                    && self.run_time > self.serial_cost * self.run_steps as f64
+                {
+                    // parallel steps have cost more than serial ones would
+                    // since the choice (stalls the probe did not see): serial
+                    // until the next probe
+                    self.chosen_parallel = false;
+                    self.chosen_cost = self.serial_cost;
+                    self.switches += 1;
+                    self.streak = 0;
+                    // and the probes that would choose parallel again come
+                    // less often, as when serial won
+                    self.gave_way = true;
+                    return;
+                }
+                // parallel steps that got dearer: a competing process has
+                // started (serial steps that change cost do not tell that
+                // parallel ones would be better: the periodic probe finds
+                // CPUs that came free)
+                let off = self.chosen_parallel && per_step > DRIFT * self.chosen_cost;
+                self.streak = if off { self.streak + 1 } else { 0 };
+                if self.streak >= WATCH_STREAK || self.until.is_some_and(|u| now >= u) {
+                    self.phase = Phase::Probe(0);
+                    self.warmed = false;
+                    self.streak = 0;
+                }
+            }
+        }
+    }
+
+    fn decide(&mut self, now: Instant) {
+        self.probes += 1;
+        let serial = median(&self.serial_costs);
+        let parallel = median(&self.parallel_costs);
+        let choose_parallel = parallel < MARGIN * serial;
+        let changed = self.probes > 1 && choose_parallel != self.chosen_parallel;
+        if changed && !(self.gave_way && choose_parallel) {
+            self.switches += 1;
+            self.interval = FIRST_INTERVAL;
+        } else if self.probes > 1 {
+            self.interval = (self.interval * 2).min(MAX_INTERVAL);
+        }
+        self.gave_way = false;
+        self.chosen_parallel = choose_parallel;
+        self.chosen_cost = if choose_parallel { parallel } else { serial };
+        self.serial_cost = serial;
+        self.run_time = 0.0;
+        self.run_steps = 0;
+        self.phase = Phase::Run;
+        self.until = Some(now + self.interval);
+        self.streak = 0;
+    }
+
+    /// The costs per step measured by the last probe (serial, parallel), s.
+    pub fn last_probe(&self) -> (f64, f64) {
+        (median(&self.serial_costs), median(&self.parallel_costs))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run of `steps` steps on a made-up clock: a serial step costs
+    /// `serial` us, a parallel one `parallel(k)` us (k the step). Returns
+    /// the run's time, us, and the share of the steps run in parallel.
+    fn simulate(steps: u64, serial: f64, parallel: impl Fn(u64) -> f64) -> (f64, f64) {
+        let start = Instant::now();
+        let mut t = 0.0f64;
+        let mut g = Governor::new(ParallelPolicy::Governed);
+        for k in 0..steps {
+            let now = || start + Duration::from_secs_f64(t * 1e-6);
+            let p = g.next_parallel_at(now);
+            t += if p { parallel(k) } else { serial };
+            let now = || start + Duration::from_secs_f64(t * 1e-6);
+            g.step_done_at(now);
+        }
+        (t, g.parallel_steps as f64 / steps as f64)
+    }
+
+    /// A deterministic "random" number in [0, 1) for step `k`.
+    fn noise(k: u64) -> f64 {
+        let x = k
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The governor's choices, on a made-up clock (no timing of this
+    /// machine: these are its rules against cost models). The bound asked
+    /// of parallel runs: never more than 10 % slower than the better of
+    /// serial and every-step-parallel, in each model (for a load that
+    /// leaves: than serial, the free cores being found at a later probe);
+    /// and with parallel faster, most steps parallel.
+    #[test]
+    fn the_governor_runs_the_faster_and_loses_little() {
+        let steps = 400_000; // 4 us a step: 1.6 s, several probe intervals
+        let serial = 4.0;
+        let best = |p: &dyn Fn(u64) -> f64| {
+            let all: f64 = (0..steps).map(p).sum();
+            all.min(serial * steps as f64)
+        };
+        type Model = Box<dyn Fn(u64) -> f64>;
+        let models: Vec<(&str, Model)> = vec![
+            // two free cores: parallel 1.8x faster
+            ("free", Box::new(|_| 2.2)),
+            // a competitor on the other core: parallel 3x slower
+            ("beside a competitor", Box::new(|_| 12.0)),
+            // the worker is preempted now and then: 1 step in 300 stalls
+            // 3 ms (the scheduler's slice), else fast
+            (
+                "stalls",
+                Box::new(|k| if noise(k) < 1.0 / 300.0 { 3000.0 } else { 2.2 }),
+            ),
+            // free for the first half, a competitor in the second
+            (
+                "load arrives",
+                Box::new(move |k| if k < steps / 2 { 2.2 } else { 12.0 }),
+            ),
+            // the other way round
+            (
+                "load leaves",
+                Box::new(move |k| if k < steps / 2 { 12.0 } else { 2.2 }),
+            ),
+            // noisy: each parallel step 1.5-6.5 us (no better on average)
+            ("noisy", Box::new(|k| 1.5 + 5.0 * noise(k))),
+        ];
+        for (name, cost) in &models {
+            let (t, share) = simulate(steps, serial, cost);
+            let b = best(cost.as_ref());
+            let b = match *name {
+                // the better way in each half: parallel gives way at once
+                "load arrives" => (2.2 + serial) * (steps / 2) as f64,
+                // free cores are found at the next probe, up to
+                // MAX_INTERVAL later: against serial
+                "load leaves" => {
+                    assert!(share > 0.2, "load leaves: {:.0} % parallel", 100.0 * share);
+                    serial * steps as f64 / 1.1
+                }
+                _ => b,
+            };
+            let serial_total = serial * steps as f64;
+            eprintln!(
+                "{name}: {:.3} of serial, {:.3} of the best, {:.0} % of the steps parallel",
+                t / serial_total,
+                t / b,
+                100.0 * share
+            );
+            assert!(
+                t <= 1.10 * b,
+                "{name}: {t:.0} us against {b:.0} us at best ({:.1} % more), {:.0} % parallel",
+                100.0 * (t / b - 1.0),
+                100.0 * share
+            );
+            if *name == "free" {
+                assert!(share > 0.9, "free: only {:.0} % parallel", 100.0 * share);
+            }
+            if *name == "beside a competitor" {
+                assert!(share < 0.05, "competitor: {:.0} % parallel", 100.0 * share);
+            }
+        }
+    }
+}
