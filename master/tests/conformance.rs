@@ -162,7 +162,11 @@ fn a_stop_request_ends_the_run_at_the_time_reached_with_its_row() {
         // steps to 0.1 .. 1.2 complete; the one from 1.2 stops at t_end = 1.25
         assert_eq!(t.len(), 14, "{mode}: rows 0, 0.1, ..., 1.2 and 1.25: {t:?}");
         assert_eq!(csv.last("time"), 1.25, "{mode}");
-        assert_eq!(csv.last("st.t"), 1.25, "{mode}: the FMU's own time in that row");
+        assert_eq!(
+            csv.last("st.t"),
+            1.25,
+            "{mode}: the FMU's own time in that row"
+        );
         assert_eq!(csv.last("st.counter"), 12.0, "{mode}: 12 whole steps");
         assert!(
             stderr.contains("stopped     at t = 1.25 s by element 'st'"),

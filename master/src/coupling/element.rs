@@ -329,7 +329,10 @@ impl ElementRt {
     /// asked to end the simulation. A hosted FMU's step replies with the
     /// next getter (`supervise::host`), so its fmi2Discard comes from
     /// reading the outputs; the outputs are read again then.
-    pub(super) fn after_step(&mut self, stepped: SlaveResult<()>) -> Result<Option<f64>, SlaveError> {
+    pub(super) fn after_step(
+        &mut self,
+        stepped: SlaveResult<()>,
+    ) -> Result<Option<f64>, SlaveError> {
         let stop = match stepped {
             Ok(()) => None,
             Err(e) => Some(self.stop_asked(&e).ok_or(e)?),
