@@ -96,15 +96,19 @@ enum Command {
     /// Benchmark a layout: by default the shipped tractor-hopper-seeder
     /// layout, 100 s of simulated time at a 1 ms macro step.
     ///
-    /// Prints the wall time, the real-time factor and the master's overhead
+    /// Prints the wall time, the real-time factor, each element's doStep,
+    /// the time in the FMUs' get/set calls and the master's own overhead
     /// (wall time outside the FMUs' calls) per step and as a share of the
-    /// total, for serial Jacobi steps and for parallel ones (`--parallel`:
-    /// the threads used and the share of the steps that used them).
-    /// `--chains`: serial against parallel steps on chains of 2-16
-    /// tractor-cost elements, CPUs free, pinned to one CPU and beside a
-    /// competing process.
-    /// Targets: at least 200x real time, overhead under 10%. The layout's
-    /// recorded columns are written to a temporary CSV, as a real run would.
+    /// total, for serial Jacobi steps, parallel ones (`--parallel`: the
+    /// threads used and the share of the steps that used them) and isolated
+    /// ones; what a recorded row costs (per row and per value); then the
+    /// throughput of `master sweep` and `master freqresp` on 1 and 2
+    /// threads (`--analyses`: only that). `--chains`: serial against
+    /// parallel steps on chains of 2-16 tractor-cost elements, CPUs free,
+    /// pinned to one CPU and beside a competing process.
+    /// Targets: at least 300x real time, master overhead at most 5 %, a row
+    /// at most 5 us. The layout's recorded columns are written to a
+    /// temporary CSV, as a real run would.
     Bench(BenchArgs),
     /// Run a layout for every combination of parameter values, in parallel.
     ///

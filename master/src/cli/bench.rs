@@ -350,6 +350,15 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
             .collect::<Vec<_>>()
             .join(", ")
     )?;
+    if !parallel {
+        outln!(
+            "in FMU get/set    {:.4} s = {:.3} us per step = {:.1}% of total (the fmi2Get*/fmi2Set* calls of the coupling{}: FMU code outside doStep)",
+            s.exchange.as_secs_f64(),
+            us(s.exchange),
+            100.0 * s.exchange.as_secs_f64() / s.wall.as_secs_f64().max(1e-12),
+            if s.rows > 1 { " and the recording" } else { "" }
+        )?;
+    }
     outln!(
         "master overhead   {:.4} s = {:.3} us per step = {:.1}% of total (target <= 5%: {})",
         s.overhead().as_secs_f64(),
