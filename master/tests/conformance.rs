@@ -680,3 +680,71 @@ fn a_repeated_sweep_axis_is_an_error() {
         "{e}"
     );
 }
+
+/// The rows of a run, in memory.
+#[derive(Default)]
+struct Rows {
+    names: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl master::observe::Observer for Rows {
+    fn start(&mut self, names: &[String]) -> std::io::Result<()> {
+        self.names = names.to_vec();
+        Ok(())
+    }
+    fn sample(&mut self, t: f64, row: &[f64]) -> std::io::Result<()> {
+        self.rows
+            .push(std::iter::once(t).chain(row.iter().copied()).collect());
+        Ok(())
+    }
+    fn finish(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_stop_request_ends_a_run_of_parallel_steps() {
+    // the stair between two balls, every Jacobi step on the worker pool
+    // where the machine has a second CPU (the stair's range on a worker or
+    // on the main thread): the same end as serially, at the time the stair
+    // reached, the stair's request named
+    use master::coupling::ParallelPolicy;
+    use master::execution::{Execution, RunOptions};
+    use master::import::FmuSet;
+    let dir = scratch("stop-parallel");
+    let l = layout(
+        &dir,
+        &format!(
+            r#"<element name="b1" fmu="{ball}"/>
+<element name="st" fmu="{stair}"/>
+<element name="b2" fmu="{ball}"/>
+<run stop="2" step="0.1" algorithm="jacobi" parallel="true"><record every="1"/></run>"#,
+            ball = ball().display(),
+            stair = stair().display()
+        ),
+    );
+    for policy in [ParallelPolicy::Always, ParallelPolicy::Governed] {
+        let mut fmus = FmuSet::default();
+        let resolved = fmus.load(&l, |_| {}).unwrap_or_else(|e| panic!("{e}"));
+        let slaves = fmus.instantiate(&resolved, false).unwrap();
+        let mut exec = Execution::new(resolved, slaves, &[]);
+        exec.set_parallel_policy(policy);
+        let mut rows = Rows::default();
+        let summary = {
+            let mut observers: Vec<&mut dyn master::observe::Observer> = vec![&mut rows];
+            exec.run(&mut observers, &RunOptions::default())
+                .unwrap_or_else(|e| panic!("{policy:?}: {e}"))
+        };
+        let stopped = summary.stopped_by.expect("the stair's request");
+        assert_eq!(stopped.element, "st", "{policy:?}");
+        assert_eq!(stopped.time, 1.25, "{policy:?}");
+        let last = rows.rows.last().unwrap();
+        assert_eq!(
+            last[0], 1.25,
+            "{policy:?}: the last row at the time reached"
+        );
+        let counter = 1 + rows.names.iter().position(|n| n == "st.counter").unwrap();
+        assert_eq!(last[counter], 12.0, "{policy:?}: 12 whole steps");
+    }
+}
