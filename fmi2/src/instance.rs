@@ -9,7 +9,6 @@
 use crate::error::{CallError, CallResult};
 use crate::model::{CoSimModel, Definition, Experiment, LOG_CATEGORIES, Log};
 use crate::table::{SetPhase, Values, VarType};
-use fmi2_schema::Causality;
 use serde::{Deserialize, Serialize};
 
 /// The status values of the standard (fmi2Status).
@@ -234,9 +233,15 @@ impl<M: CoSimModel> Instance<M> {
         if self.dirty && self.state == State::InitializationMode {
             self.rebuild_model()?;
         }
+        let access = &self.def.access;
         for (i, &vr) in vrs.iter().enumerate() {
-            self.variable(vr, ty)?;
-            out(i, self.values.0[vr as usize]);
+            match (access.get(vr as usize), self.values.0.get(vr as usize)) {
+                (Some(a), Some(&v)) if a.ty == ty => out(i, v),
+                _ => {
+                    // the error that names it
+                    self.variable(vr, ty)?;
+                }
+            }
         }
         Ok(Status::Ok)
     }
@@ -260,8 +265,15 @@ impl<M: CoSimModel> Instance<M> {
                 });
             }
         };
-        // Check everything first, so a rejected call changes nothing.
-        for (i, &vr) in vrs.iter().enumerate() {
+        // Check everything first, so a rejected call changes nothing: the
+        // packed access table for all, the full variable for the error
+        let access = &self.def.access;
+        let all_fine = vrs.iter().enumerate().all(|(i, &vr)| {
+            access
+                .get(vr as usize)
+                .is_some_and(|a| a.ty == ty && a.settable[phase as usize] && a.accepts(value(i)))
+        });
+        for (i, &vr) in vrs.iter().enumerate().filter(|_| !all_fine) {
             let var = self.variable(vr, ty)?;
             if !var.settable(phase) {
                 return Err(CallError::NotSettable {
@@ -277,13 +289,7 @@ impl<M: CoSimModel> Instance<M> {
         for (i, &vr) in vrs.iter().enumerate() {
             let v = value(i);
             let slot = &mut self.values.0[vr as usize];
-            if *slot != v
-                && self
-                    .def
-                    .table
-                    .get(vr)
-                    .is_some_and(|var| var.causality == Causality::Parameter)
-            {
+            if *slot != v && access[vr as usize].parameter {
                 self.dirty = true;
             }
             *slot = v;

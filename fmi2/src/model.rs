@@ -116,6 +116,8 @@ pub struct Definition<M: CoSimModel> {
     /// The outputs as runs of consecutive value references (the check
     /// after each step scans these slices of the values).
     pub output_runs: Vec<std::ops::Range<usize>>,
+    /// Each variable's [`Access`], by value reference.
+    pub access: Vec<crate::table::Access>,
 }
 
 impl<M: CoSimModel> Definition<M> {
@@ -135,7 +137,12 @@ impl<M: CoSimModel> Definition<M> {
             .map(|(vr, _)| vr)
             .collect();
         let output_runs = runs(&outputs);
+        let access = table
+            .iter()
+            .map(|(_, v)| crate::table::Access::of(v))
+            .collect();
         Definition {
+            access,
             output_runs,
             outputs,
             guid: description.guid.clone(),

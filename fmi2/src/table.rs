@@ -221,6 +221,42 @@ pub enum SetPhase {
     Stepping,
 }
 
+/// What a getter or setter needs to know of one variable, packed (24
+/// bytes instead of the ~150 of a [`Variable`], so the checks of a call
+/// read one short array): its type, in which phases it may be set, whether
+/// it is a parameter, its bounds.
+#[derive(Debug, Clone, Copy)]
+pub struct Access {
+    pub ty: VarType,
+    /// [`Variable::settable`] in each [`SetPhase`], in declaration order.
+    pub settable: [bool; 3],
+    pub parameter: bool,
+    /// The bounds, -inf / +inf where there is none.
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Access {
+    pub fn of(v: &Variable) -> Access {
+        Access {
+            ty: v.ty,
+            settable: [
+                v.settable(SetPhase::Instantiated),
+                v.settable(SetPhase::Initialization),
+                v.settable(SetPhase::Stepping),
+            ],
+            parameter: v.causality == Causality::Parameter,
+            min: v.min.unwrap_or(f64::NEG_INFINITY),
+            max: v.max.unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// The value passes [`Variable::check`] (finite, within the bounds).
+    pub fn accepts(&self, value: f64) -> bool {
+        value.is_finite() && value >= self.min && value <= self.max
+    }
+}
+
 /// All variables of one model, in value-reference order.
 #[derive(Debug, Clone, Default)]
 pub struct VariableTable {
@@ -438,6 +474,37 @@ mod tests {
         );
         assert!(i.settable(SetPhase::Stepping));
         assert!(!o.settable(SetPhase::Instantiated) && !o.settable(SetPhase::Stepping));
+    }
+
+    /// The packed access the getters and setters check first says what the
+    /// full variable says: for every kind of variable, phase and value (the
+    /// full checks then only run to name what failed).
+    #[test]
+    fn packed_access_agrees_with_the_variable() {
+        let vars = [
+            Variable::param("mass", 1.0, "kg", "").min(1.0).max(10.0),
+            Variable::param("f", 0.1, "", ""),
+            Variable::input("u", 0.0, "N", "").max(5.0),
+            Variable::input("v", 0.0, "N", "").min(-2.0),
+            Variable::output("y", "m", ""),
+        ];
+        let phases = [
+            SetPhase::Instantiated,
+            SetPhase::Initialization,
+            SetPhase::Stepping,
+        ];
+        let values = [-1e300, -3.0, -2.0, 0.0, 1.0, 5.0, 10.0, 11.0, f64::NAN];
+        for v in &vars {
+            let a = Access::of(v);
+            assert_eq!(a.ty, v.ty);
+            assert_eq!(a.parameter, v.causality == Causality::Parameter);
+            for p in phases {
+                assert_eq!(a.settable[p as usize], v.settable(p), "{} {p:?}", v.name);
+            }
+            for x in values.iter().chain(&[f64::INFINITY, f64::NEG_INFINITY]) {
+                assert_eq!(a.accepts(*x), v.check(*x).is_ok(), "{} = {x}", v.name);
+            }
+        }
     }
 
     #[test]
