@@ -42,6 +42,16 @@ pub struct StopRequest {
     pub time: f64,
 }
 
+impl StopRequest {
+    /// Keep in `slot` the earliest request: the one there or element
+    /// `element`'s at `time`.
+    pub(super) fn keep_earliest(slot: &mut Option<StopRequest>, element: usize, time: f64) {
+        if slot.is_none_or(|s| time < s.time) {
+            *slot = Some(StopRequest { element, time });
+        }
+    }
+}
+
 /// Where a hinge port's values live.
 #[derive(Debug, Clone, Copy)]
 struct PortSlot {
@@ -534,7 +544,6 @@ impl System {
     /// is the time inside doStep.
     fn step_serial(&mut self, t: f64, h: f64, weight: u32) -> Result<Duration, StepError> {
         let mut phase = Duration::ZERO;
-        let mut stop = None;
         for (i, e) in self.elements.iter_mut().enumerate() {
             let stepped = e
                 .exchange_and_step(t, h, weight)
@@ -542,11 +551,8 @@ impl System {
             phase += stepped.step;
             self.exchange_time += stepped.exchange;
             if let Some(ts) = stepped.stop {
-                stop.get_or_insert((i, ts));
+                StopRequest::keep_earliest(&mut self.stop_request, i, ts);
             }
-        }
-        if let Some((i, ts)) = stop {
-            self.note_stop(i, ts);
         }
         self.check_finite()?;
         Ok(phase)
@@ -582,19 +588,11 @@ impl System {
                 .map_or("jacobi-worker".into(), |e| e.name.clone());
             return Err(StepError::Slave { element, error });
         }
-        if let Some((i, ts)) = done.stop {
-            self.note_stop(i, ts);
+        if let Some(stop) = done.stop {
+            StopRequest::keep_earliest(&mut self.stop_request, stop.element, stop.time);
         }
         self.check_finite()?;
         Ok(start.map_or(Duration::ZERO, |s| s.elapsed() * weight))
-    }
-
-    /// Element `i` ended the simulation at `time` (the earliest such time
-    /// is kept).
-    fn note_stop(&mut self, element: usize, time: f64) {
-        if self.stop_request.is_none_or(|s| time < s.time) {
-            self.stop_request = Some(StopRequest { element, time });
-        }
     }
 
     /// One Gauss-Seidel macro step from `t`, elements in layout order.
@@ -637,7 +635,7 @@ impl System {
             self.exchange_time += set.elapsed().saturating_sub(stepping);
             finite(&self.elements[i])?;
             if let Some(ts) = stop {
-                self.note_stop(i, ts);
+                StopRequest::keep_earliest(&mut self.stop_request, i, ts);
             }
         }
         Ok(phase)

@@ -90,6 +90,22 @@ impl<T: Copy + PartialEq> Exchange<T> {
     fn forget(&mut self) {
         self.sent = None;
     }
+
+    /// `set` the values when there are some and they changed since last
+    /// set; a failed set is forgotten, so the next write tries again.
+    fn set_if_changed(
+        &mut self,
+        set: impl FnOnce(&[u32], &[T]) -> SlaveResult<()>,
+    ) -> SlaveResult<()> {
+        if self.vrs.is_empty() || !self.changed() {
+            return Ok(());
+        }
+        let r = set(&self.vrs, &self.values);
+        if r.is_err() {
+            self.forget();
+        }
+        r
+    }
 }
 
 /// An element's Real, Integer and Boolean values of one direction (the
@@ -169,21 +185,8 @@ impl Values {
         if !self.real.vrs.is_empty() {
             s.set_real(&self.real.vrs, &self.real.values)?;
         }
-        if !self.int.vrs.is_empty() && self.int.changed() {
-            let r = s.set_integer(&self.int.vrs, &self.int.values);
-            if r.is_err() {
-                self.int.forget();
-            }
-            r?;
-        }
-        if !self.boolean.vrs.is_empty() && self.boolean.changed() {
-            let r = s.set_boolean(&self.boolean.vrs, &self.boolean.values);
-            if r.is_err() {
-                self.boolean.forget();
-            }
-            r?;
-        }
-        Ok(())
+        self.int.set_if_changed(|vrs, v| s.set_integer(vrs, v))?;
+        self.boolean.set_if_changed(|vrs, v| s.set_boolean(vrs, v))
     }
 
     /// Set only the value in `slot` on the slave, to `v`.
@@ -290,7 +293,8 @@ impl ElementRt {
     ) -> Result<Stepped, SlaveError> {
         if weight == 0 {
             self.write_inputs()?;
-            let stop = self.step_and_read(t, h)?;
+            let r = self.slave.do_step(t, h);
+            let stop = self.after_step(r)?;
             return Ok(Stepped {
                 stop,
                 ..Stepped::default()
@@ -317,16 +321,10 @@ impl ElementRt {
         })
     }
 
-    /// Step and read the outputs. `Some(t)`: the element ended the
-    /// simulation at `t` (FMI 2.0: fmi2DoStep gave fmi2Discard and
-    /// fmi2Terminated is true), its outputs read at that time.
-    pub(super) fn step_and_read(&mut self, t: f64, h: f64) -> Result<Option<f64>, SlaveError> {
-        let r = self.slave.do_step(t, h);
-        self.after_step(r)
-    }
-
     /// The outputs after a step that gave `stepped`, and whether the element
-    /// asked to end the simulation. A hosted FMU's step replies with the
+    /// asked to end the simulation: `Some(t)` when fmi2DoStep gave
+    /// fmi2Discard and fmi2Terminated is true (FMI 2.0), `t` the time it
+    /// reached, its outputs read at that time. A hosted FMU's step replies with the
     /// next getter (`supervise::host`), so its fmi2Discard comes from
     /// reading the outputs; the outputs are read again then.
     pub(super) fn after_step(

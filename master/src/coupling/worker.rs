@@ -31,6 +31,7 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use super::algorithm::StopRequest;
 use super::element::{ElementRt, Stepped};
 use crate::slave::SlaveError;
 
@@ -240,8 +241,8 @@ pub struct PoolStep {
     /// Ranges the main thread stepped itself because their worker had not
     /// started them.
     pub taken_back: usize,
-    /// The earliest stop request (FMI 2.0), with its element's index.
-    pub stop: Option<(usize, f64)>,
+    /// The earliest stop request (FMI 2.0).
+    pub stop: Option<StopRequest>,
 }
 
 /// Keep the first error and the earliest stop request of a step.
@@ -249,15 +250,13 @@ fn note(
     r: Result<Stepped, SlaveError>,
     i: usize,
     error: &mut Option<(usize, SlaveError)>,
-    stop: &mut Option<(usize, f64)>,
+    stop: &mut Option<StopRequest>,
 ) {
     match r {
         Err(e) => {
             error.get_or_insert((i, e));
         }
-        Ok(Stepped { stop: Some(ts), .. }) if stop.is_none_or(|(_, s)| ts < s) => {
-            *stop = Some((i, ts));
-        }
+        Ok(Stepped { stop: Some(ts), .. }) => StopRequest::keep_earliest(stop, i, ts),
         Ok(_) => {}
     }
 }
