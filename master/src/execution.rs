@@ -496,8 +496,24 @@ impl Execution {
                     Some(rest) if n == n_full => rest,
                     _ => h,
                 };
+                // the step after this one when nothing is recorded between
+                // (a run of parallel steps goes on without a hand-back)
+                let after = n + 1;
+                let next = (after < n_steps
+                    && !after.is_multiple_of(decimation)
+                    && !options
+                        .interrupt
+                        .as_ref()
+                        .is_some_and(|f| f.load(Ordering::Relaxed)))
+                .then(|| {
+                    let hn = match last {
+                        Some(rest) if after == n_full => rest,
+                        _ => h,
+                    };
+                    (time_after(after), hn)
+                });
                 let stepped = match run.algorithm {
-                    Algorithm::Jacobi => self.system.step_jacobi(t, hn, parallel),
+                    Algorithm::Jacobi => self.system.step_jacobi(t, hn, parallel, next),
                     Algorithm::GaussSeidel => self.system.step_gauss_seidel(t, hn),
                 };
                 match stepped {
@@ -534,6 +550,9 @@ impl Execution {
                 progress.update(done);
             }
         }
+        // the elements come back from a run of parallel steps that a
+        // stop from outside ended
+        self.system.settle();
         let wall = started.elapsed();
         progress.finish();
         for o in observers.iter_mut() {

@@ -192,7 +192,7 @@ fn jacobi_conserves_momentum_gauss_seidel_converges_too() {
 
 /// A chain of `n` point masses, each hinged to the next, the first pushed;
 /// element `fail` (if any) fails its doStep at t = 0.5 s.
-fn mass_chain(n: usize, parallel: bool, fail: Option<usize>) -> String {
+fn mass_chain(n: usize, parallel: bool, fail: Option<usize>, every: u32) -> String {
     let mut x = String::from("<layout name=\"chain\">\n");
     for i in 0..n {
         let fail_at = if fail == Some(i) { "0.5" } else { "1e300" };
@@ -212,7 +212,7 @@ fn mass_chain(n: usize, parallel: bool, fail: Option<usize>) -> String {
         }
     }
     x += &format!(
-        r#"  <run stop="1" step="0.001" algorithm="jacobi" parallel="{parallel}"><record variables="*.x *.vx l*.*" every="1"/></run>
+        r#"  <run stop="1" step="0.001" algorithm="jacobi" parallel="{parallel}"><record variables="*.x *.vx l*.*" every="{every}"/></run>
 </layout>"#
     );
     x
@@ -252,14 +252,20 @@ fn parallel_jacobi_gives_the_same_numbers() {
     let seq = simulate(&two_masses(1e-3, 1.0, "jacobi", ""));
     let par = simulate(&two_masses(1e-3, 1.0, "jacobi", r#"parallel="true""#));
     assert_eq!(seq.rows, par.rows);
-    for n in [2, 3, 5] {
-        let (s, serial) = simulate_with(&mass_chain(n, false, None), Governed);
+    // recording every step, the lanes give the elements back each step;
+    // every 7th, they keep them through runs of 7 parallel steps
+    for (n, every) in [(2, 1), (3, 1), (5, 1), (2, 7), (5, 7)] {
+        let (s, serial) = simulate_with(&mass_chain(n, false, None, every), Governed);
         let s = s.unwrap();
         assert_eq!((s.threads, s.parallel_steps), (1, 0), "serial run of {n}");
         for policy in [Always, Governed] {
-            let (p, parallel) = simulate_with(&mass_chain(n, true, None), policy);
+            let (p, parallel) = simulate_with(&mass_chain(n, true, None, every), policy);
             let p = p.unwrap();
-            assert_eq!(serial.rows, parallel.rows, "{n} masses, {policy:?}");
+            assert_eq!(
+                serial.rows, parallel.rows,
+                "{n} masses, {policy:?}, every {every}"
+            );
+            assert_eq!(s.hinges, p.hinges, "{n} masses, {policy:?}, every {every}");
             if cpus > 1 {
                 // the threads are those of the CPUs, at most one per element
                 assert_eq!(p.threads, cpus.min(n), "{n} masses, {policy:?}");
@@ -283,9 +289,12 @@ fn parallel_jacobi_gives_the_same_numbers() {
 #[test]
 fn a_failure_on_a_worker_thread_names_its_element() {
     use master::coupling::ParallelPolicy::Always;
-    for fail in [0, 3] {
-        let (serial, rows_serial) = simulate_with(&mass_chain(4, false, Some(fail)), Always);
-        let (parallel, rows_parallel) = simulate_with(&mass_chain(4, true, Some(fail)), Always);
+    // recording every step, and every 7th: the failure comes in the middle
+    // of a run of parallel steps
+    for (fail, every) in [(0, 1), (3, 1), (0, 7), (3, 7)] {
+        let chain = |parallel| mass_chain(4, parallel, Some(fail), every);
+        let (serial, rows_serial) = simulate_with(&chain(false), Always);
+        let (parallel, rows_parallel) = simulate_with(&chain(true), Always);
         let (serial, parallel) = (serial.unwrap_err(), parallel.unwrap_err());
         assert_eq!(serial.to_string(), parallel.to_string());
         assert!(

@@ -27,7 +27,8 @@ use std::time::{Duration, Instant};
 use super::element::{ElementRt, Slot};
 use super::governor::{Governor, ParallelPolicy};
 use super::hinge::{HingeLaw, HingeWrench, PortState};
-use super::worker::{Pool, threads_available};
+use super::lane::{Board, Lane};
+use super::worker::{Pool, StepOrder, threads_available};
 use crate::layout::{HingeKind, HingeSpec, Shape};
 use crate::resolved::{Column, HingeEnd, HingeQuantity, Resolved};
 use crate::slave::{Slave, SlaveError};
@@ -54,18 +55,18 @@ impl StopRequest {
 
 /// Where a hinge port's values live.
 #[derive(Debug, Clone, Copy)]
-struct PortSlot {
-    elem: usize,
-    out: usize,
-    inp: usize,
+pub(super) struct PortSlot {
+    pub(super) elem: usize,
+    pub(super) out: usize,
+    pub(super) inp: usize,
 }
 
 /// One hinge at run time.
 pub struct HingeRt {
     pub name: String,
     pub law: HingeLaw,
-    from: PortSlot,
-    to: PortSlot,
+    pub(super) from: PortSlot,
+    pub(super) to: PortSlot,
     /// The wrench computed last (on the `from` port).
     pub last: HingeWrench,
     /// Largest gap so far, and when.
@@ -73,17 +74,69 @@ pub struct HingeRt {
     pub max_gap_time: f64,
 }
 
-struct ConnRt {
-    from_elem: usize,
-    src: Slot,
-    to_elem: usize,
-    dst: Slot,
+#[derive(Clone, Copy)]
+pub(super) struct ConnRt {
+    pub(super) from_elem: usize,
+    pub(super) src: Slot,
+    pub(super) to_elem: usize,
+    pub(super) dst: Slot,
 }
 
-struct SignalRt {
-    shape: Shape,
-    elem: usize,
-    dst: Slot,
+#[derive(Clone)]
+pub(super) struct SignalRt {
+    pub(super) shape: Shape,
+    pub(super) elem: usize,
+    pub(super) dst: Slot,
+}
+
+impl HingeRt {
+    /// Keep `w`, computed at `t`, as the hinge's last wrench, and its gap if
+    /// the largest so far.
+    pub(super) fn note(&mut self, w: HingeWrench, t: f64) {
+        self.last = w;
+        if w.gap > self.max_gap || w.gap.is_nan() {
+            self.max_gap = w.gap;
+            self.max_gap_time = t;
+        }
+    }
+
+    /// The error of a gap beyond `max_gap` (or NaN) in the last wrench.
+    pub(super) fn gap_error(&self, elements: [&str; 2], max_gap: f64) -> Option<StepError> {
+        let g = self.last.gap;
+        (g.is_nan() || g > max_gap).then(|| StepError::Gap {
+            hinge: self.name.clone(),
+            ports: format!("{}.port - {}.port", elements[0], elements[1]),
+            gap: g,
+            max_gap,
+        })
+    }
+}
+
+/// The wrench of a hinge on its `from` port from both ports' outputs at
+/// one time (`x y z vx vy vz`, and for a rigid mount `qw qx qy qz wx wy
+/// wz` after them).
+pub(super) fn hinge_wrench(law: &HingeLaw, from: &[f64], to: &[f64]) -> HingeWrench {
+    if law.kind == HingeKind::Ball {
+        law.ball_wrench(from, to)
+    } else {
+        law.wrench(
+            &PortState::from_slice(from, true),
+            &PortState::from_slice(to, true),
+        )
+    }
+}
+
+/// Put a hinge's wrench, times `sign` (+1 on `from`, -1 on `to`), into a
+/// port's inputs (`Fx Fy Fz`, and `Mx My Mz` for a rigid mount).
+pub(super) fn put_wrench(inputs: &mut [f64], w: &HingeWrench, sign: f64, rigid: bool) {
+    for (x, f) in inputs.iter_mut().zip(w.f) {
+        *x = sign * f;
+    }
+    if rigid {
+        for (x, m) in inputs[3..].iter_mut().zip(w.m) {
+            *x = sign * m;
+        }
+    }
 }
 
 enum ColumnRt {
@@ -171,6 +224,49 @@ struct Parallel {
     /// Where each thread's range of the elements ends (the main thread's
     /// first).
     bounds: Vec<usize>,
+    /// The lanes of `bounds` while the system holds the elements (their
+    /// coupling, without elements; empty until the first run of parallel
+    /// steps).
+    lanes: Vec<Lane>,
+    /// The weight of the step the lanes are allowed to take.
+    weight: u32,
+}
+
+/// Take the lanes of `par` back if they hold the elements: the elements
+/// into `elements`, in order, and the hinge records the lanes kept into
+/// `hinges`.
+#[allow(clippy::vec_box)]
+fn settle(par: &mut Parallel, elements: &mut Vec<Box<ElementRt>>, hinges: &mut [HingeRt]) {
+    let Some(pool) = par.pool.as_mut().filter(|p| p.lent()) else {
+        return;
+    };
+    par.lanes = pool.settle();
+    for lane in &mut par.lanes {
+        for (k, record) in lane.hinge_records() {
+            let h = &mut hinges[k];
+            h.last = record.last;
+            h.max_gap = record.max_gap;
+            h.max_gap_time = record.max_gap_time;
+        }
+        elements.append(&mut lane.elements);
+    }
+}
+
+/// A new split is taken only when its costliest range costs this much
+/// less than the current one's: an element that moves to another core
+/// leaves its data in the old one's cache, and the costs measured on
+/// different cores differ by more than the gain of a near tie.
+const RESPLIT_GAIN: f64 = 0.9;
+
+/// The cost of the costliest range of `bounds` (see [`split`]).
+fn costliest(bounds: &[usize], cost: impl Fn(usize) -> f64) -> f64 {
+    let mut start = 0;
+    let mut worst = 0.0f64;
+    for &end in bounds {
+        worst = worst.max((start..end).map(&cost).sum());
+        start = end;
+    }
+    worst
 }
 
 /// Split `n` elements of cost `cost(i)` into `bounds.len()` contiguous
@@ -344,9 +440,9 @@ impl System {
         predict: Option<(bool, f64)>,
     ) -> HingeWrench {
         let h = &self.hinges[k];
-        let w = if h.law.kind == HingeKind::Ball && predict.is_none() {
+        let w = if predict.is_none() {
             let at = |p: PortSlot| &self.elements[p.elem].outputs.real.values[p.out..];
-            h.law.ball_wrench(at(h.from), at(h.to))
+            hinge_wrench(&h.law, at(h.from), at(h.to))
         } else {
             let rot = h.law.kind == HingeKind::Rigid;
             let (mut from, mut to) = (self.port_state(h.from, rot), self.port_state(h.to, rot));
@@ -357,12 +453,7 @@ impl System {
             }
             h.law.wrench(&from, &to)
         };
-        let h = &mut self.hinges[k];
-        h.last = w;
-        if w.gap > h.max_gap || w.gap.is_nan() {
-            h.max_gap = w.gap;
-            h.max_gap_time = t;
-        }
+        self.hinges[k].note(w, t);
         w
     }
 
@@ -370,15 +461,12 @@ impl System {
         let h = &self.hinges[k];
         let (w, from, to, rot) = (h.last, h.from, h.to, h.law.kind == HingeKind::Rigid);
         let mut put = |p: PortSlot, sign: f64| {
-            let inp = &mut self.elements[p.elem].inputs.real.values[p.inp..];
-            for (x, f) in inp.iter_mut().zip(w.f) {
-                *x = sign * f;
-            }
-            if rot {
-                for (x, m) in inp[3..].iter_mut().zip(w.m) {
-                    *x = sign * m;
-                }
-            }
+            put_wrench(
+                &mut self.elements[p.elem].inputs.real.values[p.inp..],
+                &w,
+                sign,
+                rot,
+            );
         };
         if from_side {
             put(from, 1.0);
@@ -431,17 +519,9 @@ impl System {
 
     fn check_gaps(&self) -> Result<(), StepError> {
         for h in &self.hinges {
-            let g = h.last.gap;
-            if g.is_nan() || g > self.max_gap {
-                return Err(StepError::Gap {
-                    hinge: h.name.clone(),
-                    ports: format!(
-                        "{}.port - {}.port",
-                        self.elements[h.from.elem].name, self.elements[h.to.elem].name
-                    ),
-                    gap: g,
-                    max_gap: self.max_gap,
-                });
+            let names = [h.from.elem, h.to.elem].map(|i| self.elements[i].name.as_str());
+            if let Some(e) = h.gap_error(names, self.max_gap) {
+                return Err(e);
             }
         }
         Ok(())
@@ -498,46 +578,169 @@ impl System {
         }
     }
 
-    /// One Jacobi macro step from `t` (outputs at `t` already read).
-    /// Returns the wall time of the stepping phase (of sampled steps, each
-    /// counted [`SAMPLE_EVERY`] times; zero for the others).
-    pub fn step_jacobi(&mut self, t: f64, h: f64, parallel: bool) -> Result<Duration, StepError> {
-        self.couple_all(t)?;
+    /// The weight of the next Jacobi step (see [`SAMPLE_EVERY`]), counting it.
+    fn next_weight(&mut self) -> u32 {
         let weight = if self.steps.is_multiple_of(u64::from(SAMPLE_EVERY)) {
             SAMPLE_EVERY
         } else {
             0
         };
         self.steps += 1;
-        if parallel && self.elements.len() > 1 {
+        weight
+    }
+
+    /// One Jacobi macro step from `t` (outputs at `t` already read).
+    /// `next`: the step after this one, `(t, h)`, when the run takes it
+    /// right after (nothing recorded between): a run of parallel steps
+    /// then goes on without the elements coming back to this thread.
+    /// Returns the wall time of the stepping phase (of sampled steps, each
+    /// counted [`SAMPLE_EVERY`] times; zero for the others).
+    pub fn step_jacobi(
+        &mut self,
+        t: f64,
+        h: f64,
+        parallel: bool,
+        next: Option<(f64, f64)>,
+    ) -> Result<Duration, StepError> {
+        if parallel && self.elements.len() > 1 || self.lent() {
             let mut par = self.parallel.take().unwrap_or_else(|| {
                 let threads = threads_available().min(self.elements.len());
-                // started now, so the first parallel block does not pay
-                // for starting the threads
-                let pool = (threads > 1).then(|| Pool::start(threads - 1));
                 Parallel {
                     governor: Governor::new(self.policy),
                     threads,
-                    pool,
+                    pool: None,
                     bounds: vec![0; threads],
+                    lanes: Vec::new(),
+                    weight: 0,
                 }
             });
-            let r = if par.threads > 1 {
-                let go = par.governor.next_parallel();
-                let r = if go {
-                    self.step_pool(&mut par, t, h, weight)
-                } else {
+            let r = if par.pool.as_ref().is_some_and(Pool::lent) {
+                // the last step allowed this one on the lanes
+                self.step_lanes(&mut par, next)
+            } else if par.threads > 1 && par.governor.next_parallel() {
+                let weight = self.next_weight();
+                par.weight = weight;
+                self.lend(&mut par, StepOrder { t, h, weight });
+                self.step_lanes(&mut par, next)
+            } else {
+                let r = self.couple_all(t).and_then(|()| {
+                    let weight = self.next_weight();
                     self.step_serial(t, h, weight)
-                };
+                });
                 par.governor.step_done();
                 r
-            } else {
-                self.step_serial(t, h, weight)
             };
             self.parallel = Some(par);
             return r;
         }
+        self.couple_all(t)?;
+        let weight = self.next_weight();
         self.step_serial(t, h, weight)
+    }
+
+    /// A run of parallel steps holds the elements (see [`Self::settle`]).
+    fn lent(&self) -> bool {
+        self.parallel
+            .as_ref()
+            .and_then(|p| p.pool.as_ref())
+            .is_some_and(Pool::lent)
+    }
+
+    /// End a run of parallel steps: the elements come back from the lanes
+    /// (with the hinges' records). Every other use of the elements needs
+    /// them here; `step_jacobi` settles when the run does not go on.
+    pub fn settle(&mut self) {
+        if let Some(par) = &mut self.parallel {
+            settle(par, &mut self.elements, &mut self.hinges);
+        }
+    }
+
+    /// Start a run of parallel steps: split the elements by their measured
+    /// cost, hand each lane its range, allow the first step, `order`.
+    fn lend(&mut self, par: &mut Parallel, order: StepOrder) {
+        let n = self.elements.len();
+        let pool = par
+            .pool
+            .get_or_insert_with(|| Pool::start(par.threads - 1, Board::new(&self.elements)));
+        let threads = pool.threads();
+        let cost = |i: usize| self.elements[i].cost;
+        let mut bounds = vec![0; threads];
+        split(n, cost, &mut bounds);
+        let fresh = par.bounds.len() != threads || par.bounds.last() != Some(&n);
+        if fresh || costliest(&bounds, cost) < RESPLIT_GAIN * costliest(&par.bounds, cost) {
+            par.bounds = bounds;
+            par.lanes.clear();
+        }
+        if par.lanes.is_empty() {
+            let names: Vec<&str> = self.elements.iter().map(|e| e.name.as_str()).collect();
+            let mut first = 0;
+            for &end in &par.bounds {
+                par.lanes.push(Lane::new(
+                    first..end,
+                    &self.hinges,
+                    &names,
+                    &self.conns,
+                    &self.signals,
+                    self.max_gap,
+                ));
+                first = end;
+            }
+        }
+        // hand out the ranges from the tail, so each is a drain of the end
+        for lane in par.lanes.iter_mut().rev() {
+            lane.elements.extend(self.elements.drain(lane.first..));
+            lane.refresh_records(&self.hinges);
+        }
+        pool.lend(std::mem::take(&mut par.lanes), order);
+    }
+
+    /// The main thread's part of a parallel step on the lanes (see
+    /// `worker.rs`); the stepping phase is the wall time of all of it.
+    fn step_lanes(
+        &mut self,
+        par: &mut Parallel,
+        next: Option<(f64, f64)>,
+    ) -> Result<Duration, StepError> {
+        let sampled = par.weight > 0;
+        let start = Instant::now();
+        let Parallel { governor, pool, .. } = par;
+        let pool = pool.as_mut().expect("lent to a pool");
+        let steps = &mut self.steps;
+        let mut goes_on = false;
+        let mut next_weight = 0;
+        let done = pool.step(|| {
+            governor.step_done();
+            let (t, h) = next?;
+            if !governor.next_parallel() {
+                return None;
+            }
+            goes_on = true;
+            let weight = if steps.is_multiple_of(u64::from(SAMPLE_EVERY)) {
+                SAMPLE_EVERY
+            } else {
+                0
+            };
+            *steps += 1;
+            next_weight = weight;
+            Some(StepOrder { t, h, weight })
+        });
+        if goes_on {
+            par.weight = next_weight;
+        }
+        if !goes_on || done.error.is_some() || done.stop.is_some() {
+            settle(par, &mut self.elements, &mut self.hinges);
+        }
+        if let Some(error) = done.error {
+            return Err(error);
+        }
+        if let Some(stop) = done.stop {
+            StopRequest::keep_earliest(&mut self.stop_request, stop.element, stop.time);
+        }
+        Ok(if sampled {
+            start.elapsed() * SAMPLE_EVERY
+        } else {
+            Duration::ZERO
+        })
     }
 
     /// Set, step and read every element here, in order; the stepping phase
@@ -556,43 +759,6 @@ impl System {
         }
         self.check_finite()?;
         Ok(phase)
-    }
-
-    /// Set, step and read the elements on the threads of `par`; the
-    /// stepping phase is the wall time of all of it.
-    fn step_pool(
-        &mut self,
-        par: &mut Parallel,
-        t: f64,
-        h: f64,
-        weight: u32,
-    ) -> Result<Duration, StepError> {
-        let pool = par.pool.get_or_insert_with(|| Pool::start(par.threads - 1));
-        let threads = pool.threads();
-        if par.bounds.len() != threads {
-            par.bounds.resize(threads, 0);
-        }
-        if par.governor.starts_parallel_probe()
-            || par.bounds.last() != Some(&self.elements.len())
-            || (par.governor.policy() == ParallelPolicy::Always && self.steps % 1024 == 1)
-        {
-            let elements = &self.elements;
-            split(elements.len(), |i| elements[i].cost, &mut par.bounds);
-        }
-        let start = (weight > 0).then(Instant::now);
-        let done = pool.step(&mut self.elements, &par.bounds, t, h, weight);
-        if let Some((i, error)) = done.error {
-            let element = self
-                .elements
-                .get(i)
-                .map_or("jacobi-worker".into(), |e| e.name.clone());
-            return Err(StepError::Slave { element, error });
-        }
-        if let Some(stop) = done.stop {
-            StopRequest::keep_earliest(&mut self.stop_request, stop.element, stop.time);
-        }
-        self.check_finite()?;
-        Ok(start.map_or(Duration::ZERO, |s| s.elapsed() * weight))
     }
 
     /// One Gauss-Seidel macro step from `t`, elements in layout order.
@@ -644,6 +810,7 @@ impl System {
     /// Fill `row` with the recorded columns at the current state (hinge
     /// quantities from the current outputs; `t` is the row's time).
     pub fn record(&mut self, t: f64, row: &mut [f64]) -> Result<(), StepError> {
+        self.settle();
         let read = Instant::now();
         for e in &mut self.elements {
             e.read_recorded()
@@ -689,7 +856,7 @@ impl System {
 }
 
 /// An element's Real outputs are all finite, or which one is not.
-fn finite(e: &ElementRt) -> Result<(), StepError> {
+pub(super) fn finite(e: &ElementRt) -> Result<(), StepError> {
     match e.non_finite() {
         None => Ok(()),
         Some(v) => Err(StepError::NonFinite {

@@ -9,6 +9,7 @@ pub mod algorithm;
 mod element;
 pub mod governor;
 pub mod hinge;
+mod lane;
 pub mod placement;
 pub mod stability;
 pub mod worker;

@@ -1,38 +1,42 @@
 //! The threads of parallel Jacobi steps: a pool of workers beside the
-//! thread that runs the system, and how many threads it may use.
+//! thread that runs the system, each serving one lane (`lane.rs`), and
+//! how many threads a process may use.
 //!
-//! Each step the main thread hands each worker a contiguous range of the
-//! elements (a move of their handles, no copy of any FMU state), sets,
-//! steps and reads its own range, then waits for the workers' ranges to
-//! come back. Each thread touches only its own elements' FMU data.
+//! While a run of parallel steps goes on, every lane holds its elements;
+//! lane 0 is the main thread's, the others have a worker each. A lane may
+//! take step `k` once the main thread has allowed it (`go`) and every lane
+//! has published its outputs of step `k - 1` without a failure or a stop
+//! request. The main thread allows step `k + 1` as soon as its own lane
+//! has done step `k` and it knows the run goes on in parallel, so a
+//! worker starts the next step the moment the last outputs it needs reach
+//! its core. Between runs of parallel steps (serial steps, recording, the
+//! end) the main thread takes the lanes back ([`Pool::settle`]).
 //!
-//! Waiting is a short spin ([`SPIN_ONLY`]; a worker waiting for its next
-//! job: twice its last job's time, up to [`SPIN`]), then spinning with the
-//! CPU yielded between looks up to [`SPIN`] (a thread the scheduler put on
-//! the same CPU, as it places a woken thread beside its waker, runs at
-//! once), then a block:
+//! Whoever claims a lane's step runs it: its worker, or the main thread
+//! when its own lane is done and a worker has not claimed its step yet (a
+//! worker whose CPU is taken costs that step nothing).
 //!
-//! - a worker spins for [`SPIN`] after each step for the next one (an
-//!   element steps in microseconds, and waking a blocked thread costs
-//!   ~10-50 us), then blocks on a condition variable: when the governor
-//!   (`governor.rs`) has chosen serial steps, or the run is recording or
-//!   has ended, the worker costs nothing;
-//! - the main thread, once its own range is done, takes back any range a
-//!   worker has not started yet (a worker that is not running because its
-//!   CPU is taken costs that step nothing), spins for [`SPIN`] for the
-//!   others, then blocks, so a worker that shares the main thread's CPU
-//!   gets it.
+//! Waiting is a short spin (a worker: twice its last step's time, up to
+//! [`SPIN`]; the main thread [`SPIN_ONLY`]), then spinning with the CPU
+//! yielded between looks up to [`SPIN`] (a thread the scheduler put on the
+//! same CPU, as it places a woken thread beside its waker, runs at once),
+//! then a block on a condition variable, so a worker costs nothing while
+//! the steps are serial, the run records or has ended. Whoever moves a
+//! counter wakes those blocked (a flag says who is; no system call
+//! otherwise).
 //!
 //! A worker exits when the system that owns the pool is dropped; a worker
-//! that panicked hands its range back with an error.
+//! that panics marks its lane dead and the step fails with an error.
 
-use std::sync::atomic::{AtomicBool, AtomicU32, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::algorithm::StopRequest;
-use super::element::{ElementRt, Stepped};
+use crossbeam_utils::CachePadded;
+
+use super::algorithm::{StepError, StopRequest};
+use super::lane::{Board, Lane, LaneOutcome, Rank};
 use crate::slave::SlaveError;
 
 /// How long a waiting thread spins before it blocks.
@@ -69,50 +73,53 @@ pub fn threads_available() -> usize {
     }
 }
 
-const IDLE: u32 = 0;
-const POSTED: u32 = 1;
-const CLAIMED: u32 = 2;
-const DONE: u32 = 3;
-const DEAD: u32 = 4;
+/// A lane's last step went through.
+const OK: u32 = 0;
+/// It failed or an element asked to stop: no lane takes the next step.
+const HALTED: u32 = 1;
+/// Its worker died.
+const DEAD: u32 = 2;
 
-/// One step's work for a worker: its elements and, on return, each
-/// element's result.
-#[derive(Default)]
-struct Job {
-    // boxed on purpose: the range moves between the threads as pointers
-    // (see `System::elements`)
-    #[allow(clippy::vec_box)]
-    elements: Vec<Box<ElementRt>>,
-    t: f64,
-    h: f64,
-    /// Not 0: time each element's step, a sampled step that stands for
-    /// `weight` steps (see `algorithm.rs`).
-    weight: u32,
-    results: Vec<Result<Stepped, SlaveError>>,
-}
-
-impl Job {
-    fn run(&mut self) {
-        self.results.clear();
-        for e in &mut self.elements {
-            self.results
-                .push(e.exchange_and_step(self.t, self.h, self.weight));
-        }
-    }
-}
-
-/// What a worker and the main thread share.
-struct Shared {
-    state: AtomicU32,
-    job: Mutex<Job>,
-    /// Blocking: the worker waits on `wake_worker` for a job, the main
-    /// thread on `wake_main` for the result; the flags say who is blocked,
-    /// so a step notifies only a thread that is (no system call otherwise).
+/// One lane as the threads share it.
+struct LaneSlot {
+    lane: Mutex<Lane>,
+    /// Steps claimed (being run or done) and done (outputs on the board).
+    claimed: AtomicU64,
+    done: AtomicU64,
+    /// How the last done step ended ([`OK`], [`HALTED`], [`DEAD`]).
+    status: AtomicU32,
+    /// Its worker is blocked on `wake`.
+    blocked: AtomicBool,
     lock: Mutex<()>,
-    wake_worker: Condvar,
-    wake_main: Condvar,
-    worker_blocked: AtomicBool,
+    wake: Condvar,
+}
+
+/// What a step is: from `t` by `h`, timed with `weight` (see
+/// [`ElementRt::exchange_and_step`](super::element::ElementRt)).
+#[derive(Debug, Clone, Copy)]
+pub struct StepOrder {
+    pub t: f64,
+    pub h: f64,
+    pub weight: u32,
+}
+
+#[derive(Default)]
+struct OrderSlot {
+    t: AtomicU64,
+    h: AtomicU64,
+    weight: AtomicU32,
+}
+
+/// What the main thread and the workers share.
+struct Shared {
+    lanes: Vec<CachePadded<LaneSlot>>,
+    board: Board,
+    /// Steps allowed so far, and what steps `k` (even, odd) are.
+    go: CachePadded<AtomicU64>,
+    orders: [CachePadded<OrderSlot>; 2],
     main_blocked: AtomicBool,
+    main_lock: Mutex<()>,
+    main_wake: Condvar,
     exit: AtomicBool,
 }
 
@@ -121,288 +128,391 @@ fn relock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 }
 
 impl Shared {
-    /// Spin for `spin_only`, then yielding up to [`SPIN`] (at least
-    /// `spin_only`), then block, until `done(state)`; `blocked` and `cv`
-    /// are the waiting side's.
-    fn wait(
-        &self,
-        done: impl Fn(u32) -> bool,
-        spin_only: Duration,
-        blocked: &AtomicBool,
-        cv: &Condvar,
-    ) -> u32 {
-        let spin = SPIN.max(spin_only);
-        let start = Instant::now();
-        let mut spins = 0u32;
-        let mut yielding = false;
-        loop {
-            let s = self.state.load(Ordering::Acquire);
-            if done(s) {
-                return s;
-            }
-            spins += 1;
-            if yielding {
-                // the other thread may be waiting for this CPU (both on
-                // one, as the scheduler places a woken thread beside its
-                // waker): let it run
-                std::thread::yield_now();
-                if spins.is_multiple_of(8) && start.elapsed() > spin {
-                    break;
-                }
-            } else if spins.is_multiple_of(64) && start.elapsed() > spin_only {
-                yielding = true;
-            } else {
-                std::hint::spin_loop();
-            }
-        }
-        let mut guard = relock(&self.lock);
-        blocked.store(true, Ordering::SeqCst);
-        loop {
-            let s = self.state.load(Ordering::SeqCst);
-            if done(s) {
-                blocked.store(false, Ordering::Relaxed);
-                return s;
-            }
-            guard = cv.wait(guard).unwrap_or_else(|e| e.into_inner());
+    /// Every lane may take step `k`: allowed, and every lane has done step
+    /// `k - 1` without a halt (a lane already past it went through it).
+    fn ready(&self, k: u64) -> bool {
+        self.go.load(Ordering::SeqCst) > k
+            && self.lanes.iter().all(|l| {
+                // done before status: the status read is then that of
+                // step done - 1 or a later one
+                let done = l.done.load(Ordering::SeqCst);
+                let status = l.status.load(Ordering::SeqCst);
+                status != DEAD && (done > k || (done == k && status == OK))
+            })
+    }
+
+    fn order(&self, k: u64) -> StepOrder {
+        let o = &self.orders[(k % 2) as usize];
+        StepOrder {
+            t: f64::from_bits(o.t.load(Ordering::Relaxed)),
+            h: f64::from_bits(o.h.load(Ordering::Relaxed)),
+            weight: o.weight.load(Ordering::Relaxed),
         }
     }
 
-    /// Set the state and wake the other side if it is blocked.
-    fn signal(&self, state: u32, blocked: &AtomicBool, cv: &Condvar) {
-        self.state.store(state, Ordering::SeqCst);
-        if blocked.load(Ordering::SeqCst) {
-            let _guard = relock(&self.lock);
-            cv.notify_one();
+    /// Allow step `k`, which is `order`.
+    fn allow(&self, k: u64, order: StepOrder) {
+        let o = &self.orders[(k % 2) as usize];
+        o.t.store(order.t.to_bits(), Ordering::Relaxed);
+        o.h.store(order.h.to_bits(), Ordering::Relaxed);
+        o.weight.store(order.weight, Ordering::Relaxed);
+        self.go.store(k + 1, Ordering::SeqCst);
+        self.wake_all(usize::MAX);
+    }
+
+    /// Claim step `k` of lane `j` and run it.
+    fn try_run(&self, j: usize, k: u64) -> bool {
+        let slot = &self.lanes[j];
+        if slot
+            .claimed
+            .compare_exchange(k, k + 1, Ordering::SeqCst, Ordering::SeqCst)
+            .is_err()
+        {
+            return false;
+        }
+        let order = self.order(k);
+        let status = {
+            let mut lane = relock(&slot.lane);
+            lane.step(&self.board, k, order.t, order.h, order.weight);
+            match lane.outcome {
+                Some(LaneOutcome::Done) => OK,
+                _ => HALTED,
+            }
+        };
+        slot.status.store(status, Ordering::SeqCst);
+        slot.done.store(k + 1, Ordering::SeqCst);
+        self.wake_all(j);
+        true
+    }
+
+    /// Wake whoever is blocked (but lane `except`'s worker).
+    fn wake_all(&self, except: usize) {
+        for (i, l) in self.lanes.iter().enumerate() {
+            if i != except && l.blocked.load(Ordering::SeqCst) {
+                let _guard = relock(&l.lock);
+                l.wake.notify_one();
+            }
+        }
+        if self.main_blocked.load(Ordering::SeqCst) {
+            let _guard = relock(&self.main_lock);
+            self.main_wake.notify_one();
         }
     }
 }
 
-/// Marks the worker dead if it unwinds (so the main thread does not wait
-/// for it forever).
-struct DeathNotice<'a>(&'a Shared);
+/// Spin for `spin_only`, then yielding up to [`SPIN`] (at least
+/// `spin_only`), then block on `cv` (with `blocked` set), until `done()`.
+fn wait(
+    done: impl Fn() -> bool,
+    spin_only: Duration,
+    blocked: &AtomicBool,
+    lock: &Mutex<()>,
+    cv: &Condvar,
+) {
+    let spin = SPIN.max(spin_only);
+    let start = Instant::now();
+    let mut spins = 0u32;
+    let mut yielding = false;
+    loop {
+        if done() {
+            return;
+        }
+        spins += 1;
+        if yielding {
+            // the other thread may be waiting for this CPU (both on
+            // one, as the scheduler places a woken thread beside its
+            // waker): let it run
+            std::thread::yield_now();
+            if spins.is_multiple_of(8) && start.elapsed() > spin {
+                break;
+            }
+        } else if spins.is_multiple_of(64) && start.elapsed() > spin_only {
+            yielding = true;
+        } else {
+            std::hint::spin_loop();
+        }
+    }
+    let mut guard = relock(lock);
+    blocked.store(true, Ordering::SeqCst);
+    while !done() {
+        guard = cv.wait(guard).unwrap_or_else(|e| e.into_inner());
+    }
+    blocked.store(false, Ordering::SeqCst);
+}
+
+/// Marks the lane dead if its worker unwinds (so nobody waits for it
+/// forever).
+struct DeathNotice<'a>(&'a Shared, usize);
 
 impl Drop for DeathNotice<'_> {
     fn drop(&mut self) {
         if std::thread::panicking() {
-            self.0.signal(DEAD, &self.0.main_blocked, &self.0.wake_main);
+            let slot = &self.0.lanes[self.1];
+            slot.status.store(DEAD, Ordering::SeqCst);
+            slot.done.store(u64::MAX, Ordering::SeqCst);
+            self.0.wake_all(self.1);
         }
     }
 }
 
-fn work(shared: &Shared) {
-    let _notice = DeathNotice(shared);
-    // the next job comes about as long after the last as that one took
-    // (the main thread steps a balanced share meanwhile): spin that long,
-    // twice over, before yielding the CPU
+fn work(shared: &Shared, j: usize) {
+    let _notice = DeathNotice(shared, j);
+    let slot = &shared.lanes[j];
+    // the next step comes about as long after the last as that one took
+    // (the other lanes step meanwhile): spin that long, twice over,
+    // before yielding the CPU
     let mut spin_only = SPIN_ONLY;
     loop {
-        shared.wait(
-            |s| s == POSTED || shared.exit.load(Ordering::Relaxed),
+        let exit = || shared.exit.load(Ordering::Relaxed);
+        // the step found ready (claimed then, by this worker or, if it is
+        // late, by the main thread)
+        let ready = std::cell::Cell::new(None);
+        wait(
+            || {
+                let k = slot.claimed.load(Ordering::SeqCst);
+                let go = shared.ready(k);
+                ready.set(go.then_some(k));
+                go || exit()
+            },
             spin_only,
-            &shared.worker_blocked,
-            &shared.wake_worker,
+            &slot.blocked,
+            &slot.lock,
+            &slot.wake,
         );
-        if shared.exit.load(Ordering::Acquire) {
+        if exit() {
             return;
         }
-        // the main thread may take the job back first
-        if shared
-            .state
-            .compare_exchange(POSTED, CLAIMED, Ordering::AcqRel, Ordering::Acquire)
-            .is_err()
-        {
-            continue;
-        }
         let started = Instant::now();
-        relock(&shared.job).run();
-        spin_only = (started.elapsed() * 2).clamp(SPIN_ONLY, SPIN);
-        shared.signal(DONE, &shared.main_blocked, &shared.wake_main);
+        if let Some(k) = ready.get()
+            && shared.try_run(j, k)
+        {
+            spin_only = (started.elapsed() * 2).clamp(SPIN_ONLY, SPIN);
+        }
     }
 }
 
-struct WorkerThread {
-    shared: Arc<Shared>,
-    thread: Option<JoinHandle<()>>,
-    /// Where this step's range starts, and whether the main thread took
-    /// it back (this step).
-    start: usize,
-    taken_back: bool,
-}
-
-/// The worker threads of one system.
+/// The worker threads of one system and the lanes they serve.
 pub struct Pool {
-    workers: Vec<WorkerThread>,
+    shared: Arc<Shared>,
+    threads: Vec<JoinHandle<()>>,
+    /// The next step's number (the board's set is its parity).
+    next: u64,
+    /// The lanes hold the elements.
+    lent: bool,
 }
 
 /// What one parallel step gave.
+#[derive(Default)]
 pub struct PoolStep {
-    /// The first error, with its element's index.
-    pub error: Option<(usize, SlaveError)>,
-    /// Ranges the main thread stepped itself because their worker had not
-    /// started them.
+    /// The failure a serial step would have met first.
+    pub error: Option<StepError>,
+    /// Lanes whose step the main thread ran because their worker had not
+    /// claimed it.
     pub taken_back: usize,
     /// The earliest stop request (FMI 2.0).
     pub stop: Option<StopRequest>,
 }
 
-/// Keep the first error and the earliest stop request of a step.
-fn note(
-    r: Result<Stepped, SlaveError>,
-    i: usize,
-    error: &mut Option<(usize, SlaveError)>,
-    stop: &mut Option<StopRequest>,
-) {
-    match r {
-        Err(e) => {
-            error.get_or_insert((i, e));
-        }
-        Ok(Stepped { stop: Some(ts), .. }) => StopRequest::keep_earliest(stop, i, ts),
-        Ok(_) => {}
-    }
-}
-
 impl Pool {
     /// Start up to `workers` threads (fewer if the system will not start
-    /// more).
-    pub fn start(workers: usize) -> Pool {
-        let mut started = Vec::with_capacity(workers);
-        for k in 0..workers {
-            let shared = Arc::new(Shared {
-                state: AtomicU32::new(IDLE),
-                job: Mutex::new(Job::default()),
+    /// more) for a system whose elements have the coupling outputs of
+    /// `board`.
+    pub(super) fn start(workers: usize, board: Board) -> Pool {
+        let lane = || {
+            CachePadded::new(LaneSlot {
+                lane: Mutex::new(Lane::default()),
+                claimed: AtomicU64::new(0),
+                done: AtomicU64::new(0),
+                status: AtomicU32::new(OK),
+                blocked: AtomicBool::new(false),
                 lock: Mutex::new(()),
-                wake_worker: Condvar::new(),
-                wake_main: Condvar::new(),
-                worker_blocked: AtomicBool::new(false),
-                main_blocked: AtomicBool::new(false),
-                exit: AtomicBool::new(false),
-            });
+                wake: Condvar::new(),
+            })
+        };
+        let shared = Arc::new(Shared {
+            lanes: (0..=workers).map(|_| lane()).collect(),
+            board,
+            go: CachePadded::new(AtomicU64::new(0)),
+            orders: Default::default(),
+            main_blocked: AtomicBool::new(false),
+            main_lock: Mutex::new(()),
+            main_wake: Condvar::new(),
+            exit: AtomicBool::new(false),
+        });
+        let mut threads = Vec::with_capacity(workers);
+        for j in 1..=workers {
             let s = Arc::clone(&shared);
-            let Ok(thread) = std::thread::Builder::new()
-                .name(format!("jacobi-worker-{}", k + 1))
-                .spawn(move || work(&s))
-            else {
-                break;
-            };
-            started.push(WorkerThread {
-                shared,
-                thread: Some(thread),
-                start: 0,
-                taken_back: false,
-            });
+            match std::thread::Builder::new()
+                .name(format!("jacobi-worker-{j}"))
+                .spawn(move || work(&s, j))
+            {
+                Ok(t) => threads.push(t),
+                Err(_) => break,
+            }
         }
-        Pool { workers: started }
+        // a lane whose thread did not start is stepped by the main thread
+        // (it takes every step no worker has claimed)
+        Pool {
+            shared,
+            threads,
+            next: 0,
+            lent: false,
+        }
     }
 
     /// The threads of a step: the workers and the main thread.
     pub fn threads(&self) -> usize {
-        self.workers.len() + 1
+        self.shared.lanes.len()
     }
 
-    /// Set the inputs, step from `t` by `h` and read the outputs of every
-    /// element: `elements[bounds[k]..bounds[k + 1]]` on worker `k` (the
-    /// main thread has `..bounds[0]`); `bounds` has one entry per worker
-    /// and one more, ascending, the last `elements.len()`. `weight`: as
-    /// [`ElementRt::exchange_and_step`]'s. Allocates nothing once the first steps have sized the
-    /// workers' buffers.
-    pub fn step(
-        &mut self,
-        elements: &mut Vec<Box<ElementRt>>,
-        bounds: &[usize],
-        t: f64,
-        h: f64,
-        weight: u32,
-    ) -> PoolStep {
-        debug_assert_eq!(bounds.len(), self.workers.len() + 1);
-        debug_assert_eq!(bounds.last(), Some(&elements.len()));
-        // hand out the ranges from the tail, so each is a drain of the end
-        for (k, w) in self.workers.iter_mut().enumerate().rev() {
-            w.start = bounds[k];
-            w.taken_back = false;
-            let mut job = relock(&w.shared.job);
-            job.elements.extend(elements.drain(bounds[k]..));
-            job.t = t;
-            job.h = h;
-            job.weight = weight;
-            drop(job);
-            w.shared
-                .signal(POSTED, &w.shared.worker_blocked, &w.shared.wake_worker);
+    /// The lanes hold the elements (a run of parallel steps is on).
+    pub fn lent(&self) -> bool {
+        self.lent
+    }
+
+    /// Hand `lanes` (one per thread, lane 0 the main thread's) their
+    /// elements and allow the first step, `order`.
+    pub(super) fn lend(&mut self, lanes: Vec<Lane>, order: StepOrder) {
+        debug_assert!(!self.lent && lanes.len() == self.threads());
+        let parity = (self.next % 2) as usize;
+        for (slot, lane) in self.shared.lanes.iter().zip(lanes) {
+            for (k, e) in lane.elements.iter().enumerate() {
+                self.shared.board.publish(lane.first + k, parity, e);
+            }
+            *relock(&slot.lane) = lane;
+            slot.status.store(OK, Ordering::SeqCst);
         }
-        let (mut first_error, mut stop) = (None, None);
-        for (i, e) in elements.iter_mut().enumerate() {
-            note(
-                e.exchange_and_step(t, h, weight),
-                i,
-                &mut first_error,
-                &mut stop,
+        self.lent = true;
+        self.shared.allow(self.next, order);
+    }
+
+    /// The main thread's part of the next step: its own lane's step (once
+    /// the others' outputs are in), then `then()` (the next step, if the
+    /// run of parallel steps goes on), then the step of any lane whose
+    /// worker has not claimed it, then the wait for every lane.
+    pub(super) fn step(&mut self, then: impl FnOnce() -> Option<StepOrder>) -> PoolStep {
+        let s = &*self.shared;
+        let k = self.next;
+        let mut done = PoolStep::default();
+        if !s.ready(k) {
+            wait(
+                || {
+                    s.ready(k)
+                        || s.lanes
+                            .iter()
+                            .any(|l| l.status.load(Ordering::SeqCst) == DEAD)
+                },
+                SPIN_ONLY,
+                &s.main_blocked,
+                &s.main_lock,
+                &s.main_wake,
             );
         }
-        // step here what no worker has started
-        let mut taken_back = 0;
-        for w in &mut self.workers {
-            let s = &w.shared;
-            if s.state
-                .compare_exchange(POSTED, IDLE, Ordering::AcqRel, Ordering::Acquire)
-                .is_ok()
-            {
-                relock(&s.job).run();
-                w.taken_back = true;
-                taken_back += 1;
+        s.try_run(0, k);
+        self.next = k + 1;
+        // the next step may start on the workers now: a lane takes it only
+        // once every lane has done this one without a halt
+        if let Some(order) = then() {
+            s.allow(k + 1, order);
+        }
+        for j in 1..s.lanes.len() {
+            if s.try_run(j, k) {
+                done.taken_back += 1;
             }
         }
-        // collect every range, in order: the elements go back where they
-        // were
-        for w in &self.workers {
-            let s = &w.shared;
-            let end = if w.taken_back {
-                DONE
-            } else {
-                s.wait(
-                    |x| x == DONE || x == DEAD,
-                    SPIN_ONLY,
-                    &s.main_blocked,
-                    &s.wake_main,
-                )
+        let all_done = || s.lanes.iter().all(|l| l.done.load(Ordering::SeqCst) > k);
+        if !all_done() {
+            wait(
+                all_done,
+                SPIN_ONLY,
+                &s.main_blocked,
+                &s.main_lock,
+                &s.main_wake,
+            );
+        }
+        let mut first: Option<(Rank, StepError)> = None;
+        for (j, slot) in s.lanes.iter().enumerate() {
+            let failed = match slot.status.load(Ordering::SeqCst) {
+                OK => None,
+                DEAD => Some((
+                    (1, 0),
+                    StepError::Slave {
+                        element: format!("jacobi-worker-{j}"),
+                        error: SlaveError::refused(
+                            "jacobi-worker",
+                            "fmi2DoStep",
+                            "a parallel stepping thread died",
+                        ),
+                    },
+                )),
+                _ => match relock(&slot.lane).outcome.take() {
+                    Some(LaneOutcome::Stopped(st)) => {
+                        StopRequest::keep_earliest(&mut done.stop, st.element, st.time);
+                        None
+                    }
+                    Some(LaneOutcome::Failed(rank, error)) => Some((rank, error)),
+                    _ => None,
+                },
             };
-            let mut job = relock(&s.job);
-            if end == DEAD {
-                // its elements are still in the job: they come back, and
-                // the step fails
-                first_error.get_or_insert((
-                    w.start,
-                    SlaveError::refused(
-                        "jacobi-worker",
-                        "fmi2DoStep",
-                        "a parallel stepping thread died",
-                    ),
-                ));
-            } else {
-                s.state.store(IDLE, Ordering::Release);
+            if let Some((rank, error)) = failed
+                && first.as_ref().is_none_or(|(r, _)| rank < *r)
+            {
+                first = Some((rank, error));
             }
-            for (k, r) in job.results.drain(..).enumerate() {
-                note(r, w.start + k, &mut first_error, &mut stop);
+        }
+        done.error = first.map(|(_, e)| e);
+        done
+    }
+
+    /// End the run of parallel steps: no lane takes another step; the
+    /// lanes come back (in order) with their elements.
+    pub(super) fn settle(&mut self) -> Vec<Lane> {
+        let s = &*self.shared;
+        // what was allowed and not claimed is claimed here and never run
+        // (so no worker claims it once the lanes are back): only a run
+        // that ends while a step is allowed (it was stopped from outside,
+        // or halted) has such steps
+        let allowed = s.go.load(Ordering::SeqCst);
+        loop {
+            let mut settled = true;
+            for l in &s.lanes {
+                let done = l.done.load(Ordering::SeqCst);
+                let claimed = l.claimed.load(Ordering::SeqCst);
+                if (claimed == done && claimed >= allowed)
+                    || l.status.load(Ordering::SeqCst) == DEAD
+                {
+                    continue;
+                }
+                settled = false;
+                // not running (claimed == done): claim the rest
+                if claimed == done
+                    && l.claimed
+                        .compare_exchange(claimed, allowed, Ordering::SeqCst, Ordering::SeqCst)
+                        .is_ok()
+                {
+                    l.done.store(allowed, Ordering::SeqCst);
+                }
             }
-            elements.append(&mut job.elements);
+            if settled {
+                break;
+            }
+            std::thread::yield_now();
         }
-        PoolStep {
-            error: first_error,
-            taken_back,
-            stop,
-        }
+        self.next = allowed;
+        self.lent = false;
+        s.lanes
+            .iter()
+            .map(|slot| std::mem::take(&mut *relock(&slot.lane)))
+            .collect()
     }
 }
 
 impl Drop for Pool {
     fn drop(&mut self) {
-        for w in &self.workers {
-            w.shared.exit.store(true, Ordering::SeqCst);
-            w.shared
-                .signal(IDLE, &w.shared.worker_blocked, &w.shared.wake_worker);
-        }
-        for w in &mut self.workers {
-            if let Some(t) = w.thread.take() {
-                let _ = t.join();
-            }
+        self.shared.exit.store(true, Ordering::SeqCst);
+        self.shared.wake_all(usize::MAX);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
         }
     }
 }
