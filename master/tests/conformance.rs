@@ -708,23 +708,32 @@ fn a_stop_request_ends_a_run_of_parallel_steps() {
     // the stair between two balls, every Jacobi step on the worker pool
     // where the machine has a second CPU (the stair's range on a worker or
     // on the main thread): the same end as serially, at the time the stair
-    // reached, the stair's request named
+    // reached, the stair's request named; recording every step, and every
+    // 3rd, where the request comes in a run of parallel steps whose next
+    // step is already allowed (no lane may take it)
     use master::coupling::ParallelPolicy;
     use master::execution::{Execution, RunOptions};
     use master::import::FmuSet;
     let dir = scratch("stop-parallel");
-    let l = layout(
-        &dir,
-        &format!(
-            r#"<element name="b1" fmu="{ball}"/>
+    let l = |every: u32| {
+        layout(
+            &dir,
+            &format!(
+                r#"<element name="b1" fmu="{ball}"/>
 <element name="st" fmu="{stair}"/>
 <element name="b2" fmu="{ball}"/>
-<run stop="2" step="0.1" algorithm="jacobi" parallel="true"><record every="1"/></run>"#,
-            ball = ball().display(),
-            stair = stair().display()
-        ),
-    );
-    for policy in [ParallelPolicy::Always, ParallelPolicy::Governed] {
+<run stop="2" step="0.1" algorithm="jacobi" parallel="true"><record every="{every}"/></run>"#,
+                ball = ball().display(),
+                stair = stair().display()
+            ),
+        )
+    };
+    for (policy, every) in [
+        (ParallelPolicy::Always, 1),
+        (ParallelPolicy::Governed, 1),
+        (ParallelPolicy::Always, 3),
+    ] {
+        let l = l(every);
         let mut fmus = FmuSet::default();
         let resolved = fmus.load(&l, |_| {}).unwrap_or_else(|e| panic!("{e}"));
         let slaves = fmus.instantiate(&resolved, false).unwrap();

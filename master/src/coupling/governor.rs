@@ -172,11 +172,6 @@ impl Governor {
         self.parallel
     }
 
-    /// The next step is the first of a parallel probe block.
-    pub fn starts_parallel_probe(&self) -> bool {
-        matches!(self.phase, Phase::Probe(k) if k % 2 == 1) && self.block_steps == 0
-    }
-
     fn step_done_at(&mut self, clock: impl Fn() -> Instant) {
         if self.parallel || self.policy == ParallelPolicy::Always {
             self.parallel_steps += 1;

@@ -306,9 +306,6 @@ pub struct Pool {
 pub struct PoolStep {
     /// The failure a serial step would have met first.
     pub error: Option<StepError>,
-    /// Lanes whose step the main thread ran because their worker had not
-    /// claimed it.
-    pub taken_back: usize,
     /// The earliest stop request (FMI 2.0).
     pub stop: Option<StopRequest>,
 }
@@ -415,10 +412,9 @@ impl Pool {
         if let Some(order) = then() {
             s.allow(k + 1, order);
         }
+        // a lane whose worker has not claimed its step (its CPU is taken)
         for j in 1..s.lanes.len() {
-            if s.try_run(j, k) {
-                done.taken_back += 1;
-            }
+            s.try_run(j, k);
         }
         let all_done = || s.lanes.iter().all(|l| l.done.load(Ordering::SeqCst) > k);
         if !all_done() {
