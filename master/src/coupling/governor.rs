@@ -20,7 +20,9 @@
 //!   since the choice than serial ones did at the probe (rare stalls the
 //!   probe missed) give way to serial ones at once. The next probe comes after [`FIRST_INTERVAL`], doubling
 //!   while the choice stays the same up to [`MAX_INTERVAL`] (back to the
-//!   first after a change), and, when parallel was chosen, at once when
+//!   first after a change; at least [`PARALLEL_INTERVAL`] while parallel
+//!   steps run, as the watch sees what would make them lose), and, when
+//!   parallel was chosen, at once when
 //!   [`WATCH_STREAK`] blocks in a row cost [`DRIFT`] times more than when
 //!   the choice was made (a competing process has started). A parallel
 //!   block that lost ends the probe: each may hold a stall of a worker
@@ -50,6 +52,10 @@ pub const WATCH_BLOCK: u32 = 64;
 pub const WATCH_STREAK: u32 = 3;
 pub const DRIFT: f64 = 1.3;
 pub const FIRST_INTERVAL: Duration = Duration::from_millis(20);
+/// The least time to the next probe while parallel steps run: what would
+/// make serial ones better (a competing process, stalls) makes parallel
+/// ones dearer, which the watch sees at once.
+pub const PARALLEL_INTERVAL: Duration = Duration::from_millis(250);
 pub const MAX_INTERVAL: Duration = Duration::from_secs(2);
 
 /// How Jacobi steps are spread over threads.
@@ -286,7 +292,12 @@ impl Governor {
         self.run_time = 0.0;
         self.run_steps = 0;
         self.phase = Phase::Run;
-        self.until = Some(now + self.interval);
+        let wait = if choose_parallel {
+            self.interval.max(PARALLEL_INTERVAL)
+        } else {
+            self.interval
+        };
+        self.until = Some(now + wait);
         self.streak = 0;
     }
 

@@ -80,14 +80,36 @@ const HALTED: u32 = 1;
 /// Its worker died.
 const DEAD: u32 = 2;
 
-/// One lane as the threads share it.
-struct LaneSlot {
-    lane: Mutex<Lane>,
-    /// Steps claimed (being run or done) and done (outputs on the board).
-    claimed: AtomicU64,
+/// What others read of a lane each step, in one cache line: how far it
+/// is, and in lane 0's (the main thread's) also the steps allowed and
+/// what they are, so a worker finds all it needs to start a step in the
+/// one line the main thread last wrote.
+#[repr(C)]
+#[derive(Default)]
+struct Hot {
+    /// Steps done (their outputs on the board).
     done: AtomicU64,
+    /// Lane 0's: steps allowed so far.
+    go: AtomicU64,
     /// How the last done step ended ([`OK`], [`HALTED`], [`DEAD`]).
     status: AtomicU32,
+    /// Lane 0's: steps `k` (even, odd) are from `t` by `h`, with `weight`.
+    weight: [AtomicU32; 2],
+    t: [AtomicU64; 2],
+    h: [AtomicU64; 2],
+}
+
+/// One lane as the threads share it.
+struct LaneSlot {
+    hot: CachePadded<Hot>,
+    cold: CachePadded<Cold>,
+}
+
+/// What only the lane's stepper touches each step.
+struct Cold {
+    lane: Mutex<Lane>,
+    /// Steps claimed (being run or done).
+    claimed: AtomicU64,
     /// Its worker is blocked on `wake`.
     blocked: AtomicBool,
     lock: Mutex<()>,
@@ -103,20 +125,10 @@ pub struct StepOrder {
     pub weight: u32,
 }
 
-#[derive(Default)]
-struct OrderSlot {
-    t: AtomicU64,
-    h: AtomicU64,
-    weight: AtomicU32,
-}
-
 /// What the main thread and the workers share.
 struct Shared {
-    lanes: Vec<CachePadded<LaneSlot>>,
+    lanes: Vec<LaneSlot>,
     board: Board,
-    /// Steps allowed so far, and what steps `k` (even, odd) are.
-    go: CachePadded<AtomicU64>,
-    orders: [CachePadded<OrderSlot>; 2],
     main_blocked: AtomicBool,
     main_lock: Mutex<()>,
     main_wake: Condvar,
@@ -131,32 +143,37 @@ impl Shared {
     /// Every lane may take step `k`: allowed, and every lane has done step
     /// `k - 1` without a halt (a lane already past it went through it).
     fn ready(&self, k: u64) -> bool {
-        self.go.load(Ordering::SeqCst) > k
+        self.head().go.load(Ordering::SeqCst) > k
             && self.lanes.iter().all(|l| {
                 // done before status: the status read is then that of
                 // step done - 1 or a later one
-                let done = l.done.load(Ordering::SeqCst);
-                let status = l.status.load(Ordering::SeqCst);
+                let done = l.hot.done.load(Ordering::SeqCst);
+                let status = l.hot.status.load(Ordering::SeqCst);
                 status != DEAD && (done > k || (done == k && status == OK))
             })
     }
 
+    /// Lane 0's line: the steps allowed and what they are.
+    fn head(&self) -> &Hot {
+        &self.lanes[0].hot
+    }
+
     fn order(&self, k: u64) -> StepOrder {
-        let o = &self.orders[(k % 2) as usize];
+        let (o, i) = (self.head(), (k % 2) as usize);
         StepOrder {
-            t: f64::from_bits(o.t.load(Ordering::Relaxed)),
-            h: f64::from_bits(o.h.load(Ordering::Relaxed)),
-            weight: o.weight.load(Ordering::Relaxed),
+            t: f64::from_bits(o.t[i].load(Ordering::Relaxed)),
+            h: f64::from_bits(o.h[i].load(Ordering::Relaxed)),
+            weight: o.weight[i].load(Ordering::Relaxed),
         }
     }
 
     /// Allow step `k`, which is `order`.
     fn allow(&self, k: u64, order: StepOrder) {
-        let o = &self.orders[(k % 2) as usize];
-        o.t.store(order.t.to_bits(), Ordering::Relaxed);
-        o.h.store(order.h.to_bits(), Ordering::Relaxed);
-        o.weight.store(order.weight, Ordering::Relaxed);
-        self.go.store(k + 1, Ordering::SeqCst);
+        let (o, i) = (self.head(), (k % 2) as usize);
+        o.t[i].store(order.t.to_bits(), Ordering::Relaxed);
+        o.h[i].store(order.h.to_bits(), Ordering::Relaxed);
+        o.weight[i].store(order.weight, Ordering::Relaxed);
+        o.go.store(k + 1, Ordering::SeqCst);
         self.wake_all(usize::MAX);
     }
 
@@ -164,6 +181,7 @@ impl Shared {
     fn try_run(&self, j: usize, k: u64) -> bool {
         let slot = &self.lanes[j];
         if slot
+            .cold
             .claimed
             .compare_exchange(k, k + 1, Ordering::SeqCst, Ordering::SeqCst)
             .is_err()
@@ -172,15 +190,15 @@ impl Shared {
         }
         let order = self.order(k);
         let status = {
-            let mut lane = relock(&slot.lane);
+            let mut lane = relock(&slot.cold.lane);
             lane.step(&self.board, k, order.t, order.h, order.weight);
             match lane.outcome {
                 Some(LaneOutcome::Done) => OK,
                 _ => HALTED,
             }
         };
-        slot.status.store(status, Ordering::SeqCst);
-        slot.done.store(k + 1, Ordering::SeqCst);
+        slot.hot.status.store(status, Ordering::SeqCst);
+        slot.hot.done.store(k + 1, Ordering::SeqCst);
         self.wake_all(j);
         true
     }
@@ -188,9 +206,9 @@ impl Shared {
     /// Wake whoever is blocked (but lane `except`'s worker).
     fn wake_all(&self, except: usize) {
         for (i, l) in self.lanes.iter().enumerate() {
-            if i != except && l.blocked.load(Ordering::SeqCst) {
-                let _guard = relock(&l.lock);
-                l.wake.notify_one();
+            if i != except && l.cold.blocked.load(Ordering::SeqCst) {
+                let _guard = relock(&l.cold.lock);
+                l.cold.wake.notify_one();
             }
         }
         if self.main_blocked.load(Ordering::SeqCst) {
@@ -248,8 +266,8 @@ impl Drop for DeathNotice<'_> {
     fn drop(&mut self) {
         if std::thread::panicking() {
             let slot = &self.0.lanes[self.1];
-            slot.status.store(DEAD, Ordering::SeqCst);
-            slot.done.store(u64::MAX, Ordering::SeqCst);
+            slot.hot.status.store(DEAD, Ordering::SeqCst);
+            slot.hot.done.store(u64::MAX, Ordering::SeqCst);
             self.0.wake_all(self.1);
         }
     }
@@ -257,7 +275,7 @@ impl Drop for DeathNotice<'_> {
 
 fn work(shared: &Shared, j: usize) {
     let _notice = DeathNotice(shared, j);
-    let slot = &shared.lanes[j];
+    let slot = &shared.lanes[j].cold;
     // the next step comes about as long after the last as that one took
     // (the other lanes step meanwhile): spin that long, twice over,
     // before yielding the CPU
@@ -315,22 +333,19 @@ impl Pool {
     /// more) for a system whose elements have the coupling outputs of
     /// `board`.
     pub(super) fn start(workers: usize, board: Board) -> Pool {
-        let lane = || {
-            CachePadded::new(LaneSlot {
+        let lane = || LaneSlot {
+            hot: CachePadded::new(Hot::default()),
+            cold: CachePadded::new(Cold {
                 lane: Mutex::new(Lane::default()),
                 claimed: AtomicU64::new(0),
-                done: AtomicU64::new(0),
-                status: AtomicU32::new(OK),
                 blocked: AtomicBool::new(false),
                 lock: Mutex::new(()),
                 wake: Condvar::new(),
-            })
+            }),
         };
         let shared = Arc::new(Shared {
             lanes: (0..=workers).map(|_| lane()).collect(),
             board,
-            go: CachePadded::new(AtomicU64::new(0)),
-            orders: Default::default(),
             main_blocked: AtomicBool::new(false),
             main_lock: Mutex::new(()),
             main_wake: Condvar::new(),
@@ -376,8 +391,8 @@ impl Pool {
             for (k, e) in lane.elements.iter().enumerate() {
                 self.shared.board.publish(lane.first + k, parity, e);
             }
-            *relock(&slot.lane) = lane;
-            slot.status.store(OK, Ordering::SeqCst);
+            *relock(&slot.cold.lane) = lane;
+            slot.hot.status.store(OK, Ordering::SeqCst);
         }
         self.lent = true;
         self.shared.allow(self.next, order);
@@ -397,7 +412,7 @@ impl Pool {
                     s.ready(k)
                         || s.lanes
                             .iter()
-                            .any(|l| l.status.load(Ordering::SeqCst) == DEAD)
+                            .any(|l| l.hot.status.load(Ordering::SeqCst) == DEAD)
                 },
                 SPIN_ONLY,
                 &s.main_blocked,
@@ -416,7 +431,11 @@ impl Pool {
         for j in 1..s.lanes.len() {
             s.try_run(j, k);
         }
-        let all_done = || s.lanes.iter().all(|l| l.done.load(Ordering::SeqCst) > k);
+        let all_done = || {
+            s.lanes
+                .iter()
+                .all(|l| l.hot.done.load(Ordering::SeqCst) > k)
+        };
         if !all_done() {
             wait(
                 all_done,
@@ -428,7 +447,7 @@ impl Pool {
         }
         let mut first: Option<(Rank, StepError)> = None;
         for (j, slot) in s.lanes.iter().enumerate() {
-            let failed = match slot.status.load(Ordering::SeqCst) {
+            let failed = match slot.hot.status.load(Ordering::SeqCst) {
                 OK => None,
                 DEAD => Some((
                     (1, 0),
@@ -441,7 +460,7 @@ impl Pool {
                         ),
                     },
                 )),
-                _ => match relock(&slot.lane).outcome.take() {
+                _ => match relock(&slot.cold.lane).outcome.take() {
                     Some(LaneOutcome::Stopped(st)) => {
                         StopRequest::keep_earliest(&mut done.stop, st.element, st.time);
                         None
@@ -468,25 +487,26 @@ impl Pool {
         // (so no worker claims it once the lanes are back): only a run
         // that ends while a step is allowed (it was stopped from outside,
         // or halted) has such steps
-        let allowed = s.go.load(Ordering::SeqCst);
+        let allowed = s.head().go.load(Ordering::SeqCst);
         loop {
             let mut settled = true;
             for l in &s.lanes {
-                let done = l.done.load(Ordering::SeqCst);
-                let claimed = l.claimed.load(Ordering::SeqCst);
+                let done = l.hot.done.load(Ordering::SeqCst);
+                let claimed = l.cold.claimed.load(Ordering::SeqCst);
                 if (claimed == done && claimed >= allowed)
-                    || l.status.load(Ordering::SeqCst) == DEAD
+                    || l.hot.status.load(Ordering::SeqCst) == DEAD
                 {
                     continue;
                 }
                 settled = false;
                 // not running (claimed == done): claim the rest
                 if claimed == done
-                    && l.claimed
+                    && l.cold
+                        .claimed
                         .compare_exchange(claimed, allowed, Ordering::SeqCst, Ordering::SeqCst)
                         .is_ok()
                 {
-                    l.done.store(allowed, Ordering::SeqCst);
+                    l.hot.done.store(allowed, Ordering::SeqCst);
                 }
             }
             if settled {
@@ -498,7 +518,7 @@ impl Pool {
         self.lent = false;
         s.lanes
             .iter()
-            .map(|slot| std::mem::take(&mut *relock(&slot.lane)))
+            .map(|slot| std::mem::take(&mut *relock(&slot.cold.lane)))
             .collect()
     }
 }
