@@ -708,8 +708,8 @@ impl System {
         let steps = &mut self.steps;
         let mut goes_on = false;
         let mut next_weight = 0;
-        let done = pool.step(|| {
-            governor.step_done();
+        let done = pool.step(|running| {
+            governor.parallel_step_done(running);
             let (t, h) = next?;
             if !governor.next_parallel() {
                 return None;

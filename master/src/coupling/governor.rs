@@ -39,6 +39,10 @@ use std::time::{Duration, Instant};
 /// weighs less).
 pub const PROBE_BLOCK: u32 = 16;
 pub const PROBE_MIN: f64 = 250e-6;
+/// How long a probe block waits for the workers to wake before it counts,
+/// at most, s (a thread blocked on a condition variable takes 10-100 us to
+/// run again on a virtual machine).
+pub const WAKE_LIMIT: f64 = 1e-3;
 /// Serial and parallel blocks of one probe, each.
 pub const PROBE_PAIRS: usize = 3;
 /// A parallel probe block ends when it took this much more than the
@@ -159,7 +163,16 @@ impl Governor {
 
     /// A step is done (run as [`Self::next_parallel`] said).
     pub fn step_done(&mut self) {
-        self.step_done_at(Instant::now);
+        self.step_done_at(Instant::now, true);
+    }
+
+    /// A parallel step is done; `running`: every worker has taken a step
+    /// of its own since the run of parallel steps began (until then, and
+    /// at most [`WAKE_LIMIT`], a probe block does not count: the workers
+    /// are waking from their block during the serial steps, and the main
+    /// thread takes their steps meanwhile).
+    pub fn parallel_step_done(&mut self, running: bool) {
+        self.step_done_at(Instant::now, running);
     }
 
     /// [`Self::next_parallel`] with the clock given (the tests' own).
@@ -178,7 +191,7 @@ impl Governor {
         self.parallel
     }
 
-    fn step_done_at(&mut self, clock: impl Fn() -> Instant) {
+    fn step_done_at(&mut self, clock: impl Fn() -> Instant, running: bool) {
         if self.parallel || self.policy == ParallelPolicy::Always {
             self.parallel_steps += 1;
         } else {
@@ -194,9 +207,16 @@ impl Governor {
                 // block ends early
                 let now = clock();
                 if !self.warmed {
-                    // a block's first step is not counted: it wakes the
+                    // a block's first steps are not counted: they wake the
                     // workers (blocked during a serial block), a cost paid
-                    // once per switch, not per step
+                    // once per switch, not per step; a worker that has not
+                    // come within WAKE_LIMIT has no CPU, which counts
+                    let waking = self
+                        .block_start
+                        .is_some_and(|s| (now - s).as_secs_f64() < WAKE_LIMIT);
+                    if !running && waking {
+                        return;
+                    }
                     self.warmed = true;
                     self.block_start = Some(now);
                     self.block_steps = 0;
@@ -323,7 +343,7 @@ mod tests {
             let p = g.next_parallel_at(now);
             t += if p { parallel(k) } else { serial };
             let now = || start + Duration::from_secs_f64(t * 1e-6);
-            g.step_done_at(now);
+            g.step_done_at(now, true);
         }
         (t, g.parallel_steps as f64 / steps as f64)
     }

@@ -112,6 +112,8 @@ struct Cold {
     claimed: AtomicU64,
     /// Its worker is blocked on `wake`.
     blocked: AtomicBool,
+    /// Its worker has taken a step since the lanes were lent.
+    running: AtomicBool,
     lock: Mutex<()>,
     wake: Condvar,
 }
@@ -304,6 +306,7 @@ fn work(shared: &Shared, j: usize) {
         if let Some(k) = ready.get()
             && shared.try_run(j, k)
         {
+            slot.running.store(true, Ordering::Relaxed);
             spin_only = (started.elapsed() * 2).clamp(SPIN_ONLY, SPIN);
         }
     }
@@ -339,6 +342,7 @@ impl Pool {
                 lane: Mutex::new(Lane::default()),
                 claimed: AtomicU64::new(0),
                 blocked: AtomicBool::new(false),
+                running: AtomicBool::new(false),
                 lock: Mutex::new(()),
                 wake: Condvar::new(),
             }),
@@ -392,6 +396,7 @@ impl Pool {
                 self.shared.board.publish(lane.first + k, parity, e);
             }
             *relock(&slot.cold.lane) = lane;
+            slot.cold.running.store(false, Ordering::Relaxed);
             slot.hot.status.store(OK, Ordering::SeqCst);
         }
         self.lent = true;
@@ -399,10 +404,11 @@ impl Pool {
     }
 
     /// The main thread's part of the next step: its own lane's step (once
-    /// the others' outputs are in), then `then()` (the next step, if the
+    /// the others' outputs are in), then `then(running)` (`running`: every
+    /// worker has taken a step of its own since the lend; it gives the next step, if the
     /// run of parallel steps goes on), then the step of any lane whose
     /// worker has not claimed it, then the wait for every lane.
-    pub(super) fn step(&mut self, then: impl FnOnce() -> Option<StepOrder>) -> PoolStep {
+    pub(super) fn step(&mut self, then: impl FnOnce(bool) -> Option<StepOrder>) -> PoolStep {
         let s = &*self.shared;
         let k = self.next;
         let mut done = PoolStep::default();
@@ -424,7 +430,11 @@ impl Pool {
         self.next = k + 1;
         // the next step may start on the workers now: a lane takes it only
         // once every lane has done this one without a halt
-        if let Some(order) = then() {
+        // every worker has taken a step of its own since the lend
+        let running = s.lanes[1..]
+            .iter()
+            .all(|l| l.cold.running.load(Ordering::Relaxed));
+        if let Some(order) = then(running) {
             s.allow(k + 1, order);
         }
         // a lane whose worker has not claimed its step (its CPU is taken)
