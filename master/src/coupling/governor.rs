@@ -335,17 +335,69 @@ mod tests {
     /// `serial` us, a parallel one `parallel(k)` us (k the step). Returns
     /// the run's time, us, and the share of the steps run in parallel.
     fn simulate(steps: u64, serial: f64, parallel: impl Fn(u64) -> f64) -> (f64, f64) {
+        simulate_waking(steps, serial, |k, _| (parallel(k), true))
+    }
+
+    /// [`simulate`] with the parallel steps' cost and whether the workers
+    /// run from `parallel(k, n)`, `n` the parallel steps since the last
+    /// serial one.
+    fn simulate_waking(
+        steps: u64,
+        serial: f64,
+        parallel: impl Fn(u64, u64) -> (f64, bool),
+    ) -> (f64, f64) {
         let start = Instant::now();
         let mut t = 0.0f64;
+        let mut since = 0;
         let mut g = Governor::new(ParallelPolicy::Governed);
         for k in 0..steps {
             let now = || start + Duration::from_secs_f64(t * 1e-6);
             let p = g.next_parallel_at(now);
-            t += if p { parallel(k) } else { serial };
+            let running = if p {
+                let (cost, running) = parallel(k, since);
+                t += cost;
+                since += 1;
+                running
+            } else {
+                t += serial;
+                since = 0;
+                true
+            };
             let now = || start + Duration::from_secs_f64(t * 1e-6);
-            g.step_done_at(now, true);
+            g.step_done_at(now, running);
         }
         (t, g.parallel_steps as f64 / steps as f64)
+    }
+
+    /// Workers blocked during serial steps wake slowly: the first 20
+    /// parallel steps after serial ones cost 10 us (the main thread takes
+    /// the workers' lanes and wakes them), then 2.2 us. Counting those
+    /// steps, a probe would find parallel steps no faster than serial ones
+    /// (4 us) and stay serial; waiting for the workers, it runs parallel.
+    #[test]
+    fn a_probe_waits_for_the_workers_to_wake() {
+        let waking = |_, since| {
+            if since < 20 {
+                (10.0, false)
+            } else {
+                (2.2, true)
+            }
+        };
+        let (t, share) = simulate_waking(400_000, 4.0, waking);
+        let serial = 4.0 * 400_000.0;
+        eprintln!(
+            "waking workers: {:.3} of serial, {:.0} % parallel",
+            t / serial,
+            100.0 * share
+        );
+        assert!(
+            share > 0.9 && t < 0.6 * serial,
+            "{:.0} % parallel",
+            100.0 * share
+        );
+        // the same costs with the workers said to run at once: serial
+        let (_, blind) = simulate_waking(400_000, 4.0, |k, since| (waking(k, since).0, true));
+        assert!(blind < 0.1, "{:.0} % parallel", 100.0 * blind);
     }
 
     /// A deterministic "random" number in [0, 1) for step `k`.
