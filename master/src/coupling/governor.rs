@@ -55,6 +55,11 @@ pub const WATCH_BLOCK: u32 = 64;
 /// Consecutive watch blocks off by [`DRIFT`] that start a probe.
 pub const WATCH_STREAK: u32 = 3;
 pub const DRIFT: f64 = 1.3;
+/// Parallel steps give way to serial ones only on their mean over at
+/// least this long, s: a single stall (a worker preempted once for a
+/// fraction of a millisecond) outweighs a few hundred steps, not tens of
+/// milliseconds of them; stalls frequent enough to matter show within it.
+pub const GIVE_WAY_WINDOW: f64 = 0.02;
 pub const FIRST_INTERVAL: Duration = Duration::from_millis(20);
 /// The least time to the next probe while parallel steps run: what would
 /// make serial ones better (a competing process, stalls) makes parallel
@@ -264,6 +269,7 @@ impl Governor {
                 self.block_steps = 0;
                 if self.chosen_parallel
                     && self.run_steps >= u64::from(4 * WATCH_BLOCK)
+                    && self.run_time >= GIVE_WAY_WINDOW
                     && self.run_time > self.serial_cost * self.run_steps as f64
                 {
                     // parallel steps have cost more than serial ones would
@@ -434,6 +440,10 @@ mod tests {
                 "stalls",
                 Box::new(|k| if noise(k) < 1.0 / 300.0 { 3000.0 } else { 2.2 }),
             ),
+            // one stall of 700 us just after the first probe's choice:
+            // parallel steps go on (a stall that rare costs less than
+            // serial steps would)
+            ("one stall", Box::new(|k| if k == 600 { 700.0 } else { 2.2 })),
             // free for the first half, a competitor in the second
             (
                 "load arrives",
@@ -474,8 +484,8 @@ mod tests {
                 100.0 * (t / b - 1.0),
                 100.0 * share
             );
-            if *name == "free" {
-                assert!(share > 0.9, "free: only {:.0} % parallel", 100.0 * share);
+            if *name == "free" || *name == "one stall" {
+                assert!(share > 0.9, "{name}: only {:.0} % parallel", 100.0 * share);
             }
             if *name == "beside a competitor" {
                 assert!(share < 0.05, "competitor: {:.0} % parallel", 100.0 * share);
