@@ -18,7 +18,9 @@ use crate::GRAVITY;
 use crate::ground::Ground;
 use crate::integrator::{rk4_step, substeps};
 use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
-use crate::tire::{ContactKinematics, ExpMemo, Tire, TireForces, TireModel};
+use crate::tire::{
+    ContactKinematics, ContactLanes, ExpMemo, Lanes, Tire, TireLanes, TireModel, kinematic_slip,
+};
 use nalgebra::{Quaternion, Rotation3};
 use serde::{Deserialize, Serialize};
 
@@ -40,7 +42,17 @@ const LAT: usize = 17;
 const SPIN: usize = 21;
 
 /// sin and cos of each wheel's steer angle.
-type SteerTrig = [(f64, f64); WHEELS];
+type SteerTrig = (Lanes<WHEELS>, Lanes<WHEELS>);
+
+/// `f(i)` for each wheel `i`, side by side.
+#[inline(always)]
+fn per_wheel(f: impl FnMut(usize) -> f64) -> Lanes<WHEELS> {
+    std::array::from_fn(f)
+}
+
+/// The wheels' hubs from the centre of mass, body frame: x, y and z, each
+/// wheel by wheel, m.
+type Arms = [Lanes<WHEELS>; 3];
 
 /// One wheel: where its hub sits and what tire it carries.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -208,10 +220,10 @@ pub struct Chassis {
     /// `spin_mass_inv * G^T`: spin accelerations per rim torque.
     spin_gain: Matrix4<f64>,
     /// Hubs and hinge points from the centre of mass (body frame), m.
-    wheel_arms: [Vec3; WHEELS],
+    wheel_arms: Arms,
     port_arms: [Vec3; 2],
-    /// Each wheel's tire on this ground, constants worked out.
-    tires: [TireModel; WHEELS],
+    /// Each wheel's tire on this ground, constants worked out, side by side.
+    tires: TireLanes<WHEELS>,
     /// Yaw without jumps of 2 pi, rad.
     yaw: f64,
     /// Roll and pitch (Z-Y-X) of the current state, rad.
@@ -231,7 +243,7 @@ pub struct Chassis {
     steer_trig: Option<(SteerTrig, [f64; WHEELS])>,
     /// The points the tire laws' exponentials are expanded about (kept
     /// with the state, so that a restored state steps as the original).
-    tire_memo: [ExpMemo; WHEELS],
+    tire_memo: ExpMemo<WHEELS>,
 }
 
 /// Parameters a chassis cannot be built from, or a step it cannot take.
@@ -315,7 +327,9 @@ impl Chassis {
         }
         let mut y = State::zeros();
         y[QUAT] = 1.0;
-        let tires = std::array::from_fn(|i| TireModel::new(&params.wheels[i].tire, &params.ground));
+        let models: [TireModel; WHEELS] =
+            std::array::from_fn(|i| TireModel::new(&params.wheels[i].tire, &params.ground));
+        let tires = TireLanes::new(models.each_ref());
         let (wheel_arms, port_arms) = arms(&params);
         Ok(Chassis {
             tires,
@@ -332,7 +346,7 @@ impl Chassis {
             contact: Contact::default(),
             contact_steer: None,
             steer_trig: None,
-            tire_memo: [ExpMemo::default(); WHEELS],
+            tire_memo: ExpMemo::default(),
         })
     }
 
@@ -627,7 +641,7 @@ impl Chassis {
         match self.steer_trig {
             Some((trig, angles)) if angles == inputs.steer => trig,
             _ => {
-                let trig = inputs.steer.map(f64::sin_cos);
+                let trig = (inputs.steer.map(f64::sin), inputs.steer.map(f64::cos));
                 self.steer_trig = Some((trig, inputs.steer));
                 trig
             }
@@ -741,138 +755,189 @@ fn is_positive(x: f64) -> bool {
 /// `OUTPUTS` also what each wheel reports, into `wheels` (once per
 /// step, not at every stage). `memo`: the points the tire laws'
 /// exponentials are expanded about, moved where they are evaluated.
+/// The four wheels side by side in lanes (see [`TireLanes`]): a wheel
+/// the machine does not have, or one without ground under it, is a lane
+/// without contact whose forces are masked out.
 #[allow(clippy::too_many_arguments)]
 fn ground_contact<const OUTPUTS: bool>(
     p: &ChassisParams,
-    tires: &[TireModel; WHEELS],
-    wheel_arms: &[Vec3; WHEELS],
+    tires: &TireLanes<WHEELS>,
+    wheel_arms: &Arms,
     y: &State,
     steer: &SteerTrig,
     c: &mut Contact,
     wheels: &mut [WheelOutput],
-    memo: &mut [ExpMemo; WHEELS],
+    memo: &mut ExpMemo<WHEELS>,
 ) {
     c.kin = kinematics(y, p.com);
     let kin = &c.kin;
-    let rot = &kin.matrix;
+    let m = &kin.matrix;
     let omega_wheels = p.spin.g * y.fixed_rows::<4>(SPIN);
+    let on_ground: [bool; WHEELS] =
+        std::array::from_fn(|i| p.wheels[i].present && p.ground_contact);
+    let [ax, ay, az] = wheel_arms;
+    // r: centre of mass to hub (world), the matrix times the arm
+    let arm =
+        |row: usize| per_wheel(|i| m[(row, 0)] * ax[i] + m[(row, 1)] * ay[i] + m[(row, 2)] * az[i]);
+    let r = [arm(0), arm(1), arm(2)];
+    let p0 = &kin.position;
+    let hub = [
+        per_wheel(|i| p0.x + r[0][i]),
+        per_wheel(|i| p0.y + r[1][i]),
+        per_wheel(|i| p0.z + r[2][i]),
+    ];
+    let (ground_z, slope_x, slope_y) = p.ground.heights(&hub[0], &hub[1]);
+    let hub_height = per_wheel(|i| hub[2][i] - ground_z[i]);
+    // v + w x r
+    let (v, w) = (&kin.velocity, &kin.angular_velocity);
+    let hub_vel = [
+        per_wheel(|i| v.x + (w.y * r[2][i] - w.z * r[1][i])),
+        per_wheel(|i| v.y + (w.z * r[0][i] - w.x * r[2][i])),
+        per_wheel(|i| v.z + (w.x * r[1][i] - w.y * r[0][i])),
+    ];
+    // No ground under a lane: no deflection, so no contact.
+    let deflection = per_wheel(|i| {
+        if on_ground[i] {
+            tires.radius()[i] - hub_height[i]
+        } else {
+            -1.0
+        }
+    });
+    let deflection_rate =
+        per_wheel(|i| -(hub_vel[2][i] - slope_x[i] * hub_vel[0][i] - slope_y[i] * hub_vel[1][i]));
+    // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)),
+    // world, and the heading's direction on the ground ex (ey = z x ex)
+    let (sin_s, cos_s) = steer;
+    let along = [
+        per_wheel(|i| m[(0, 0)] * cos_s[i] + m[(0, 1)] * sin_s[i]),
+        per_wheel(|i| m[(1, 0)] * cos_s[i] + m[(1, 1)] * sin_s[i]),
+    ];
+    let scale = per_wheel(|i| 1.0 / (along[0][i] * along[0][i] + along[1][i] * along[1][i]).sqrt());
+    let (ex_x, ex_y) = (
+        per_wheel(|i| along[0][i] * scale[i]),
+        per_wheel(|i| along[1][i] * scale[i]),
+    );
+    // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
+    let ck = ContactLanes {
+        deflection,
+        deflection_rate,
+        vx: per_wheel(|i| hub_vel[0][i] * ex_x[i] + hub_vel[1][i] * ex_y[i]),
+        vy: per_wheel(|i| hub_vel[1][i] * ex_x[i] - hub_vel[0][i] * ex_y[i]),
+        omega: per_wheel(|i| omega_wheels[i]),
+        slip_state: per_wheel(|i| y[SLIP + i]),
+        lateral_state: per_wheel(|i| y[LAT + i]),
+    };
+    let tf = tires.stage_forces(&ck, memo);
+    // The horizontal forces: traction and rolling resistance along
+    // ex, the side force along ey (zero without contact).
+    let along = per_wheel(|i| tf.traction[i] + tf.rolling[i]);
+    let hx = per_wheel(|i| ex_x[i] * along[i] - ex_y[i] * tf.lateral[i]);
+    let hy = per_wheel(|i| ex_y[i] * along[i] + ex_x[i] * tf.lateral[i]);
+    // Where each ground force reaches the body (the bearing carries
+    // the moments, except the one about the axle, which spins the
+    // wheel: see `assemble`), all on the vertical through the hub:
+    // - side and normal forces at the contact, hub_height below the hub;
+    // - traction on the line r_dyn below the hub, the lever it has on
+    //   the wheel (rim_torque): the slip is measured against r_dyn, so
+    //   with this lever the drive power omega tau splits exactly into
+    //   traction power Fx v and the slip loss Fx (omega r_dyn - v) >= 0.
+    //   Physically it is the force at the contact plus the forward
+    //   shift of the normal force a driven tire carries,
+    //   Fx (r_dyn - hub_height) / Fz (the same moment);
+    // - rolling resistance, the normal force's offset inside the tire
+    //   of a free-rolling wheel, as a force at the hub.
+    // A horizontal force (f_x, f_y) at height z over the centre of mass
+    // has the moment (-z f_y, z f_x, r_x f_y - r_y f_x), a vertical one
+    // f_z (r_y f_z, -r_x f_z, 0).
+    let contact_z = per_wheel(|i| r[2][i] - hub_height[i]);
+    let traction_z =
+        per_wheel(|i| contact_z[i] + hub_height[i] * (1.0 - tf.r_dyn[i] / hub_height[i].max(1e-6)));
+    let (lx, ly) = (
+        per_wheel(|i| -ex_y[i] * tf.lateral[i]),
+        per_wheel(|i| ex_x[i] * tf.lateral[i]),
+    );
+    let (tx, ty) = (
+        per_wheel(|i| ex_x[i] * tf.traction[i]),
+        per_wheel(|i| ex_y[i] * tf.traction[i]),
+    );
+    let (rx, ry) = (
+        per_wheel(|i| ex_x[i] * tf.rolling[i]),
+        per_wheel(|i| ex_y[i] * tf.rolling[i]),
+    );
+    let moment_x = per_wheel(|i| {
+        r[1][i] * tf.normal[i] - contact_z[i] * ly[i] - traction_z[i] * ty[i] - r[2][i] * ry[i]
+    });
+    let moment_y = per_wheel(|i| {
+        contact_z[i] * lx[i] + traction_z[i] * tx[i] + r[2][i] * rx[i] - r[0][i] * tf.normal[i]
+    });
+    let moment_z = per_wheel(|i| r[0][i] * hy[i] - r[1][i] * hx[i]);
+    // summed wheel by wheel (a lane without contact adds zeros)
     let (mut fx, mut fy, mut fz) = (0.0, 0.0, -p.mass * GRAVITY);
     let mut moment = Vec3::zeros();
-    // the last steer angle's (sin, cos), ex_x, ex_y and axle
-    let mut heading: Option<((f64, f64), f64, f64, Vec3)> = None;
     for i in 0..WHEELS {
-        let wheel = &p.wheels[i];
-        if !wheel.present || !p.ground_contact {
-            // no wheel, or no ground under it: its states stay at rest
-            // (nothing drives them)
-            c.slip_rate[i] = -y[SLIP + i] / 0.1;
-            c.lateral_rate[i] = -y[LAT + i] / 0.1;
-            c.rim_torque[i] = 0.0;
-            c.axle[i] = Vec3::zeros();
-            if OUTPUTS && wheel.present {
-                let hub = kin.position + rot * wheel_arms[i];
-                wheels[i] = WheelOutput {
-                    omega: omega_wheels[i],
-                    r_dyn: wheel.tire.radius,
-                    hub_height: hub.z - p.ground.height(hub.x, hub.y).0,
-                    hub,
-                    ..WheelOutput::default()
-                };
-            }
-            continue;
-        }
-        // r: centre of mass to hub (world)
-        let r = rot * wheel_arms[i];
-        let hub = kin.position + r;
-        let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
-        let hub_height = hub.z - ground_z;
-        let hub_vel = kin.velocity + kin.angular_velocity.cross(&r);
-        let deflection = wheel.tire.radius - hub_height;
-        let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
-        // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)),
-        // world, and the heading's direction on the ground ex (ey = z x ex):
-        // worked out for the first wheel of each steer angle (all four at
-        // zero steer, both rear wheels of a tractor)
-        let (ex_x, ex_y, axle) = match heading {
-            Some((trig, ex_x, ex_y, axle)) if trig == steer[i] => (ex_x, ex_y, axle),
-            _ => {
-                let (sin_s, cos_s) = steer[i];
-                let (col_x, col_y) = (rot.column(0), rot.column(1));
-                let along = col_x * cos_s + col_y * sin_s;
-                let scale = 1.0 / along.xy().norm();
-                let (ex_x, ex_y) = (along.x * scale, along.y * scale);
-                let axle = col_y * cos_s - col_x * sin_s;
-                heading = Some((steer[i], ex_x, ex_y, axle));
-                (ex_x, ex_y, axle)
-            }
-        };
-        // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
-        let ck = ContactKinematics {
-            deflection,
-            deflection_rate,
-            vx: hub_vel.x * ex_x + hub_vel.y * ex_y,
-            vy: hub_vel.y * ex_x - hub_vel.x * ex_y,
-            omega: omega_wheels[i],
-            slip_state: y[SLIP + i],
-            lateral_state: y[LAT + i],
-        };
-        let tf: TireForces = tires[i].stage_forces(&ck, &mut memo[i]);
-        // The horizontal forces: traction and rolling resistance along
-        // ex, the side force along ey.
-        let along = tf.traction + tf.rolling;
-        let (hx, hy) = (
-            ex_x * along - ex_y * tf.lateral,
-            ex_y * along + ex_x * tf.lateral,
-        );
-        fx += hx;
-        fy += hy;
-        fz += tf.normal;
-        // Where each ground force reaches the body (the bearing carries
-        // the moments, except the one about the axle, which spins the
-        // wheel: see `assemble`), all on the vertical through the hub:
-        // - side and normal forces at the contact, hub_height below the hub;
-        // - traction on the line r_dyn below the hub, the lever it has on
-        //   the wheel (rim_torque): the slip is measured against r_dyn, so
-        //   with this lever the drive power omega tau splits exactly into
-        //   traction power Fx v and the slip loss Fx (omega r_dyn - v) >= 0.
-        //   Physically it is the force at the contact plus the forward
-        //   shift of the normal force a driven tire carries,
-        //   Fx (r_dyn - hub_height) / Fz (the same moment);
-        // - rolling resistance, the normal force's offset inside the tire
-        //   of a free-rolling wheel, as a force at the hub.
-        // A horizontal force (f_x, f_y) at height z over the centre of mass
-        // has the moment (-z f_y, z f_x, r_x f_y - r_y f_x), a vertical one
-        // f_z (r_y f_z, -r_x f_z, 0).
-        let contact_z = r.z - hub_height;
-        let traction_z = contact_z + hub_height * (1.0 - tf.r_dyn / hub_height.max(1e-6));
-        let (lx, ly) = (-ex_y * tf.lateral, ex_x * tf.lateral);
-        let (tx, ty) = (ex_x * tf.traction, ex_y * tf.traction);
-        let (rx, ry) = (ex_x * tf.rolling, ex_y * tf.rolling);
-        moment += Vec3::new(
-            r.y * tf.normal - contact_z * ly - traction_z * ty - r.z * ry,
-            contact_z * lx + traction_z * tx + r.z * rx - r.x * tf.normal,
-            r.x * hy - r.y * hx,
-        );
-        c.rim_torque[i] = -tf.traction * tf.r_dyn;
-        c.axle[i] = axle;
-        c.slip_rate[i] = tf.slip_state_rate;
-        c.lateral_rate[i] = tf.lateral_state_rate;
-        if OUTPUTS {
-            wheels[i] = WheelOutput {
-                omega: omega_wheels[i],
-                deflection: deflection.max(0.0),
-                r_dyn: tf.r_dyn,
-                hub_height,
-                hub,
-                fx: along,
-                fy: tf.lateral,
-                fz: tf.normal,
-                slip: tires[i].kinematic_slip(&ck),
-            };
-        }
+        fx += hx[i];
+        fy += hy[i];
+        fz += tf.normal[i];
+        moment += Vec3::new(moment_x[i], moment_y[i], moment_z[i]);
     }
     c.force = Vec3::new(fx, fy, fz);
     c.moment = moment;
+    for i in 0..WHEELS {
+        if on_ground[i] {
+            c.rim_torque[i] = -tf.traction[i] * tf.r_dyn[i];
+            c.axle[i] = Vec3::new(
+                m[(0, 1)] * cos_s[i] - m[(0, 0)] * sin_s[i],
+                m[(1, 1)] * cos_s[i] - m[(1, 0)] * sin_s[i],
+                m[(2, 1)] * cos_s[i] - m[(2, 0)] * sin_s[i],
+            );
+            c.slip_rate[i] = tf.slip_state_rate[i];
+            c.lateral_rate[i] = tf.lateral_state_rate[i];
+        } else {
+            // no wheel, or no ground under it: its states stay at rest
+            // (nothing drives them)
+            c.rim_torque[i] = 0.0;
+            c.axle[i] = Vec3::zeros();
+            c.slip_rate[i] = -y[SLIP + i] / 0.1;
+            c.lateral_rate[i] = -y[LAT + i] / 0.1;
+        }
+    }
+    if OUTPUTS {
+        for (i, (out, wheel)) in wheels.iter_mut().zip(&p.wheels).enumerate() {
+            let hub = Vec3::new(hub[0][i], hub[1][i], hub[2][i]);
+            *out = if !wheel.present {
+                WheelOutput::default()
+            } else if !on_ground[i] {
+                WheelOutput {
+                    omega: omega_wheels[i],
+                    r_dyn: wheel.tire.radius,
+                    hub_height: hub_height[i],
+                    hub,
+                    ..WheelOutput::default()
+                }
+            } else {
+                let ck = ContactKinematics {
+                    deflection: ck.deflection[i],
+                    deflection_rate: ck.deflection_rate[i],
+                    vx: ck.vx[i],
+                    vy: ck.vy[i],
+                    omega: ck.omega[i],
+                    slip_state: ck.slip_state[i],
+                    lateral_state: ck.lateral_state[i],
+                };
+                WheelOutput {
+                    omega: omega_wheels[i],
+                    deflection: ck.deflection.max(0.0),
+                    r_dyn: tf.r_dyn[i],
+                    hub_height: hub_height[i],
+                    hub,
+                    fx: along[i],
+                    fy: tf.lateral[i],
+                    fz: tf.normal[i],
+                    slip: kinematic_slip(wheel.tire.radius, &ck),
+                }
+            };
+        }
+    }
 }
 
 fn kinematics(y: &State, com: Vec3) -> Kinematics {
@@ -891,10 +956,11 @@ fn kinematics(y: &State, com: Vec3) -> Kinematics {
     }
 }
 
-/// Hubs and hinge points from the centre of mass, body frame.
-fn arms(p: &ChassisParams) -> ([Vec3; WHEELS], [Vec3; 2]) {
+/// Hubs (x, y and z, wheel by wheel) and hinge points from the centre of
+/// mass, body frame.
+fn arms(p: &ChassisParams) -> (Arms, [Vec3; 2]) {
     (
-        p.wheels.each_ref().map(|w| w.position - p.com),
+        std::array::from_fn(|k| per_wheel(|i| p.wheels[i].position[k] - p.com[k])),
         p.ports.map(|r| r - p.com),
     )
 }

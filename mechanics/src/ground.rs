@@ -45,6 +45,23 @@ impl Ground {
         let dzdy = a * 1.3 * k * p2.cos();
         (z, dzdx, dzdy)
     }
+
+    /// [`Ground::height`] at N points (zeros without a profile, with no
+    /// call per point).
+    #[inline]
+    pub fn heights<const N: usize>(
+        &self,
+        x: &[f64; N],
+        y: &[f64; N],
+    ) -> ([f64; N], [f64; N], [f64; N]) {
+        let mut out = ([0.0; N], [0.0; N], [0.0; N]);
+        if self.profile_amplitude != 0.0 {
+            for i in 0..N {
+                (out.0[i], out.1[i], out.2[i]) = self.height(x[i], y[i]);
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]

@@ -170,11 +170,7 @@ impl Tire {
 
     /// Normal force and dynamic radius for a deflection and its rate.
     pub fn normal_force(&self, delta: f64, delta_rate: f64) -> f64 {
-        if delta <= 0.0 {
-            0.0
-        } else {
-            (self.stiffness * delta + self.damping * delta_rate).max(0.0)
-        }
+        normal_force(self.stiffness, self.damping, delta, delta_rate)
     }
 
     /// Contact forces and slip-state rates (builds a [`TireModel`]; a chassis
@@ -238,175 +234,356 @@ impl TireModel {
         &self.tire
     }
 
-    /// Contact forces and slip-state rates.
+    /// Contact forces and slip-state rates (the law of [`TireLanes`], one lane).
     pub fn forces(&self, c: &ContactKinematics) -> TireForces {
+        let lane = ContactLanes {
+            deflection: [c.deflection],
+            deflection_rate: [c.deflection_rate],
+            vx: [c.vx],
+            vy: [c.vy],
+            omega: [c.omega],
+            slip_state: [c.slip_state],
+            lateral_state: [c.lateral_state],
+        };
+        let f = TireLanes::new([self]).stage_forces(&lane, &mut ExpMemo::default());
         TireForces {
+            traction: f.traction[0],
+            rolling: f.rolling[0],
+            lateral: f.lateral[0],
+            normal: f.normal[0],
+            r_dyn: f.r_dyn[0],
             slip: self.kinematic_slip(c),
-            ..self.stage_forces(c, &mut ExpMemo::default())
+            slip_state_rate: f.slip_state_rate[0],
+            lateral_state_rate: f.lateral_state_rate[0],
         }
     }
 
     /// The kinematic slip `1 - v / (omega r_dyn)` (an output only: the force
     /// law uses the slip state).
     pub fn kinematic_slip(&self, c: &ContactKinematics) -> f64 {
-        let rim_speed = c.omega * self.rolling_radius(c.deflection);
-        let speed = c.vx.abs();
-        let slip_reference = rim_speed.abs().max(speed);
-        if slip_reference > 1e-3 {
-            ((rim_speed - c.vx) / slip_reference).clamp(-1.0, 1.0)
-        } else {
-            0.0
+        kinematic_slip(self.tire.radius, c)
+    }
+}
+
+/// Values of up to four wheels side by side (one lane each); the tire law
+/// works on them element by element, which the compiler turns into pairs of
+/// lanes in SSE2 registers (x86_64's baseline).
+pub type Lanes<const N: usize> = [f64; N];
+
+/// `f(i)` for every lane `i`.
+#[inline(always)]
+fn lanes<const N: usize>(f: impl FnMut(usize) -> f64) -> Lanes<N> {
+    std::array::from_fn(f)
+}
+
+/// The inputs of the tire law, lane by lane (see [`ContactKinematics`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactLanes<const N: usize> {
+    pub deflection: Lanes<N>,
+    pub deflection_rate: Lanes<N>,
+    pub vx: Lanes<N>,
+    pub vy: Lanes<N>,
+    pub omega: Lanes<N>,
+    pub slip_state: Lanes<N>,
+    pub lateral_state: Lanes<N>,
+}
+
+/// The outputs of the tire law, lane by lane (see [`TireForces`]; no
+/// kinematic slip).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceLanes<const N: usize> {
+    pub traction: Lanes<N>,
+    pub rolling: Lanes<N>,
+    pub lateral: Lanes<N>,
+    pub normal: Lanes<N>,
+    pub r_dyn: Lanes<N>,
+    pub slip_state_rate: Lanes<N>,
+    pub lateral_state_rate: Lanes<N>,
+}
+
+/// The constants of N tire models (one per lane), gathered once: the law
+/// of every tire, [`TireLanes::stage_forces`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "Lanes<N>: Serialize",
+    deserialize = "Lanes<N>: Deserialize<'de>"
+))]
+pub struct TireLanes<const N: usize> {
+    radius: Lanes<N>,
+    stiffness: Lanes<N>,
+    damping: Lanes<N>,
+    cornering_coefficient: Lanes<N>,
+    rolling_resistance: Lanes<N>,
+    mobility: Lanes<N>,
+    five_over_h: Lanes<N>,
+    inv_relaxation_long: Lanes<N>,
+    inv_relaxation_lat: Lanes<N>,
+    long_damping: Lanes<N>,
+    lat_damping: Lanes<N>,
+    cornering_over_mu: Lanes<N>,
+    mu_y: Lanes<N>,
+}
+
+impl<const N: usize> TireLanes<N> {
+    pub fn new(models: [&TireModel; N]) -> Self {
+        let field = |f: fn(&TireModel) -> f64| lanes::<N>(|i| f(models[i]));
+        TireLanes {
+            radius: field(|m| m.tire.radius),
+            stiffness: field(|m| m.tire.stiffness),
+            damping: field(|m| m.tire.damping),
+            cornering_coefficient: field(|m| m.tire.cornering_coefficient),
+            rolling_resistance: field(|m| m.rolling_resistance),
+            mobility: field(|m| m.mobility),
+            five_over_h: field(|m| m.five_over_h),
+            inv_relaxation_long: field(|m| m.inv_relaxation_long),
+            inv_relaxation_lat: field(|m| m.inv_relaxation_lat),
+            long_damping: field(|m| m.long_damping),
+            lat_damping: field(|m| m.lat_damping),
+            cornering_over_mu: field(|m| m.cornering_over_mu),
+            mu_y: field(|m| m.mu_y),
         }
     }
 
-    fn rolling_radius(&self, deflection: f64) -> f64 {
-        self.tire.radius - deflection.max(0.0) * (1.0 / 3.0)
+    /// The free radius of each lane's tire, m.
+    pub fn radius(&self) -> &Lanes<N> {
+        &self.radius
     }
 
-    /// What an integrator stage needs: [`TireModel::forces`] without the
-    /// kinematic slip (left 0). The exponentials are expanded about the
-    /// points kept in `memo` where near, see [`ExpNear`].
+    /// The tire law of every lane: [`TireModel::forces`] without the
+    /// kinematic slip. Branch-free in the lanes (the no-contact, caster and
+    /// friction-ellipse cases are selects); only the rare arguments beyond
+    /// the polynomials' reach call `exp` / `tanh` for their lane. The
+    /// exponentials are expanded about the points kept in `memo`, see
+    /// [`ExpNear`]; a lane without contact leaves its points as they are.
     #[inline]
-    pub fn stage_forces(&self, c: &ContactKinematics, memo: &mut ExpMemo) -> TireForces {
-        let t = &self.tire;
-        let r_dyn = self.rolling_radius(c.deflection);
-        let rim_speed = c.omega * r_dyn;
-        let speed = c.vx.abs();
-        let slip_state_rate = (rim_speed - c.vx - speed * c.slip_state) * self.inv_relaxation_long;
-        let lateral_state_rate = (-c.vy - speed * c.lateral_state) * self.inv_relaxation_lat;
-        let normal = t.normal_force(c.deflection, c.deflection_rate);
-        if normal <= 0.0 {
-            return TireForces {
-                r_dyn: t.radius,
-                slip_state_rate,
-                lateral_state_rate,
-                ..TireForces::default()
-            };
-        }
-        let bn = self.mobility * (1.0 + self.five_over_h * c.deflection) / normal.max(1.0);
+    pub fn stage_forces(&self, c: &ContactLanes<N>, memo: &mut ExpMemo<N>) -> ForceLanes<N> {
+        let r_dyn = lanes::<N>(|i| rolling_radius(self.radius[i], c.deflection[i]));
+        let speed = lanes::<N>(|i| c.vx[i].abs());
+        let slip_state_rate = lanes::<N>(|i| {
+            (c.omega[i] * r_dyn[i] - c.vx[i] - speed[i] * c.slip_state[i])
+                * self.inv_relaxation_long[i]
+        });
+        let lateral_state_rate =
+            lanes::<N>(|i| (-c.vy[i] - speed[i] * c.lateral_state[i]) * self.inv_relaxation_lat[i]);
+        let normal = lanes::<N>(|i| {
+            normal_force(
+                self.stiffness[i],
+                self.damping[i],
+                c.deflection[i],
+                c.deflection_rate[i],
+            )
+        });
+        // (never NaN: max(NaN, 0) is 0)
+        let contact: [bool; N] = std::array::from_fn(|i| normal[i] > 0.0);
+        let bn = lanes::<N>(|i| {
+            self.mobility[i] * (1.0 + self.five_over_h[i] * c.deflection[i]) / normal[i].max(1.0)
+        });
         // 0.88 (1 - exp(-0.1 Bn)), as traction_limit
-        let mu = 0.88 * (1.0 - memo.limit.exp(-0.1 * bn));
+        let limit_exp = memo.limit.exp(lanes::<N>(|i| -0.1 * bn[i]), &contact);
+        let mu = lanes::<N>(|i| 0.88 * (1.0 - limit_exp[i]));
         // Brixius slip is relative to the rim speed: s_b = s / (1 + s).
         let s = c.slip_state;
-        let s_b = s.abs() / (1.0 + s.abs());
-        let mut traction = s.signum() * mu * (1.0 - memo.slip.exp(-7.5 * s_b)) * normal;
+        let s_b = lanes::<N>(|i| s[i].abs() / (1.0 + s[i].abs()));
+        let slip_exp = memo.slip.exp(lanes::<N>(|i| -7.5 * s_b[i]), &contact);
         // Carcass damping of the transient, scaled to the spin inertia; zero
         // once the slip state is steady.
-        traction += self.long_damping * (mu * normal).sqrt() / r_dyn * slip_state_rate;
-
-        let mut lateral = if t.cornering_coefficient > 0.0 {
-            let f = self.mu_y * tanh(self.cornering_over_mu * c.lateral_state) * normal;
-            // lateral tread damping, scaled to the load carried by this wheel
-            f + self.lat_damping * normal * lateral_state_rate
-        } else {
-            0.0
-        };
+        let traction = lanes::<N>(|i| {
+            s[i].signum() * mu[i] * (1.0 - slip_exp[i]) * normal[i]
+                + self.long_damping[i] * (mu[i] * normal[i]).sqrt() / r_dyn[i] * slip_state_rate[i]
+        });
+        let side = tanh_lanes(
+            lanes::<N>(|i| self.cornering_over_mu[i] * c.lateral_state[i]),
+            TANH_POLYNOMIAL_REACH,
+        );
+        let lateral = lanes::<N>(|i| {
+            if self.cornering_coefficient[i] > 0.0 {
+                // lateral tread damping, scaled to the load carried by this wheel
+                self.mu_y[i] * side[i] * normal[i]
+                    + self.lat_damping[i] * normal[i] * lateral_state_rate[i]
+            } else {
+                0.0
+            }
+        });
         // Friction ellipse on the horizontal force.
-        let limit = mu.max(self.mu_y) * normal;
-        let total_sq = traction * traction + lateral * lateral;
-        if total_sq > limit * limit {
-            let scale = limit / total_sq.sqrt();
-            traction *= scale;
-            lateral *= scale;
-        }
-        let fade = c.vx * (1.0 / ROLLING_FADE_SPEED);
-        // tanh is exactly +-1 in f64 beyond |x| = 19.1: skip it at working speeds
-        let fade = if fade.abs() > 19.1 {
-            fade.signum()
-        } else {
-            fade.tanh()
-        };
-        let rolling = -self.rolling_resistance * normal * fade;
-        TireForces {
-            traction,
-            rolling,
-            lateral,
-            normal,
-            r_dyn,
-            slip: 0.0,
+        let scale = lanes::<N>(|i| {
+            let limit = mu[i].max(self.mu_y[i]) * normal[i];
+            let total_sq = traction[i] * traction[i] + lateral[i] * lateral[i];
+            if total_sq > limit * limit {
+                limit / total_sq.sqrt()
+            } else {
+                1.0
+            }
+        });
+        // tanh is exactly +-1 in f64 beyond |x| = 19.1: no call at working
+        // speeds (and the library's below, no polynomial: reach 0)
+        let fade = tanh_lanes(lanes::<N>(|i| c.vx[i] * (1.0 / ROLLING_FADE_SPEED)), 0.0);
+        let in_contact = |i: usize, v: f64| if contact[i] { v } else { 0.0 };
+        ForceLanes {
+            traction: lanes::<N>(|i| in_contact(i, traction[i] * scale[i])),
+            rolling: lanes::<N>(|i| {
+                in_contact(i, -self.rolling_resistance[i] * normal[i] * fade[i])
+            }),
+            lateral: lanes::<N>(|i| in_contact(i, lateral[i] * scale[i])),
+            normal: lanes::<N>(|i| in_contact(i, normal[i])),
+            r_dyn: lanes::<N>(|i| if contact[i] { r_dyn[i] } else { self.radius[i] }),
             slip_state_rate,
             lateral_state_rate,
         }
     }
 }
 
-/// `exp` near a point where it is known. From one RK4 stage to the next and
-/// from one step to the next, the arguments of the tire law's exponentials
-/// move little (the load and the slip state change by well under 1e-3 of
-/// their range in 1 ms at work), so `exp(x0 + d)` is taken as
-/// `exp(x0) (1 + d + d^2/2 + ... + d^8/8!)` about the last point where
-/// `exp` itself was evaluated: for |d| <= 0.03 the truncation d^9/9! < 6e-20
-/// is far below the rounding of `exp`. Farther away it calls `exp` and
-/// keeps the new point.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ExpNear {
-    x: f64,
-    /// exp(x)
-    value: f64,
+/// Rolling radius R0 - delta/3 (R0 without contact), m.
+#[inline(always)]
+fn rolling_radius(radius: f64, deflection: f64) -> f64 {
+    radius - deflection.max(0.0) * (1.0 / 3.0)
 }
 
-impl Default for ExpNear {
-    fn default() -> Self {
-        ExpNear { x: 0.0, value: 1.0 }
+/// The radial spring and damper, never pulling, N.
+#[inline(always)]
+fn normal_force(stiffness: f64, damping: f64, delta: f64, delta_rate: f64) -> f64 {
+    if delta <= 0.0 {
+        0.0
+    } else {
+        (stiffness * delta + damping * delta_rate).max(0.0)
     }
 }
 
-impl ExpNear {
-    /// Largest |d| the polynomial is used for.
-    const REACH: f64 = 0.03;
+/// The kinematic slip `1 - v / (omega r_dyn)` of a tire of free radius
+/// `radius` (an output only: the force law uses the slip state).
+pub fn kinematic_slip(radius: f64, c: &ContactKinematics) -> f64 {
+    let rim_speed = c.omega * rolling_radius(radius, c.deflection);
+    let speed = c.vx.abs();
+    let slip_reference = rim_speed.abs().max(speed);
+    if slip_reference > 1e-3 {
+        ((rim_speed - c.vx) / slip_reference).clamp(-1.0, 1.0)
+    } else {
+        0.0
+    }
+}
 
-    /// exp(x), from the kept point or evaluated (and then kept).
-    #[inline]
-    pub fn exp(&mut self, x: f64) -> f64 {
-        let d = x - self.x;
-        if d.abs() <= Self::REACH {
-            // Estrin's scheme: the powers and the pairs of terms side by
-            // side, about 18 cycles of latency against Horner's 48
-            let (d2, d4) = (d * d, d * d * (d * d));
-            let low = (1.0 + d) + d2 * (0.5 + d * (1.0 / 6.0));
-            let high = (1.0 / 24.0 + d * (1.0 / 120.0)) + d2 * (1.0 / 720.0 + d * (1.0 / 5040.0));
-            self.value * (low + d4 * (high + d4 * (1.0 / 40320.0)))
-        } else {
-            let value = x.exp();
-            *self = ExpNear { x, value };
-            value
+/// `exp` near a point where it is known, one point per lane. From one RK4
+/// stage to the next and from one step to the next, the arguments of the
+/// tire law's exponentials move little (the load and the slip state change
+/// by well under 1e-3 of their range in 1 ms at work), so `exp(x0 + d)` is
+/// taken as `exp(x0) (1 + d + d^2/2 + ... + d^8/8!)` about the last point
+/// where `exp` itself was evaluated: for |d| <= 0.03 the truncation
+/// d^9/9! < 6e-20 is far below the rounding of `exp`. Farther away it calls
+/// `exp` for that lane and keeps the new point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "Lanes<N>: Serialize",
+    deserialize = "Lanes<N>: Deserialize<'de>"
+))]
+pub struct ExpNear<const N: usize> {
+    x: Lanes<N>,
+    /// exp(x)
+    value: Lanes<N>,
+}
+
+impl<const N: usize> Default for ExpNear<N> {
+    fn default() -> Self {
+        ExpNear {
+            x: [0.0; N],
+            value: [1.0; N],
         }
     }
 }
 
-/// The exponentials of one tire's law, about the points last evaluated.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct ExpMemo {
-    /// exp(-0.1 Bn) of the traction limit.
-    limit: ExpNear,
-    /// exp(-7.5 s_b) of the slip curve.
-    slip: ExpNear,
+impl<const N: usize> ExpNear<N> {
+    /// Largest |d| the polynomial is used for.
+    const REACH: f64 = 0.03;
+
+    /// Whether the polynomial covers `d` (false for NaN).
+    #[inline(always)]
+    fn near(d: f64) -> bool {
+        d.abs() <= Self::REACH
+    }
+
+    /// exp(x) in each lane where `active`, from the kept point or evaluated
+    /// (and then kept); the other lanes return their kept value and keep
+    /// their point.
+    #[inline(always)]
+    pub fn exp(&mut self, x: Lanes<N>, active: &[bool; N]) -> Lanes<N> {
+        let x = lanes::<N>(|i| if active[i] { x[i] } else { self.x[i] });
+        let d = lanes::<N>(|i| x[i] - self.x[i]);
+        let mut out = lanes::<N>(|i| {
+            // Estrin's scheme: the powers and the pairs of terms side by
+            // side, about 18 cycles of latency against Horner's 48
+            let d = d[i];
+            let (d2, d4) = (d * d, d * d * (d * d));
+            let low = (1.0 + d) + d2 * (0.5 + d * (1.0 / 6.0));
+            let high = (1.0 / 24.0 + d * (1.0 / 120.0)) + d2 * (1.0 / 720.0 + d * (1.0 / 5040.0));
+            self.value[i] * (low + d4 * (high + d4 * (1.0 / 40320.0)))
+        });
+        // one test of all lanes (a bitwise or), then the rare far ones
+        if d.iter().fold(false, |far, &d| far | !Self::near(d)) {
+            for i in 0..N {
+                if !Self::near(d[i]) {
+                    out[i] = x[i].exp();
+                    (self.x[i], self.value[i]) = (x[i], out[i]);
+                }
+            }
+        }
+        out
+    }
 }
+
+/// The exponentials of the tire laws of N lanes, about the points last
+/// evaluated.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "Lanes<N>: Serialize",
+    deserialize = "Lanes<N>: Deserialize<'de>"
+))]
+pub struct ExpMemo<const N: usize> {
+    /// exp(-0.1 Bn) of the traction limit.
+    limit: ExpNear<N>,
+    /// exp(-7.5 s_b) of the slip curve.
+    slip: ExpNear<N>,
+}
+
+/// Largest |x| [`tanh`] takes its polynomial for.
+const TANH_POLYNOMIAL_REACH: f64 = 0.02;
 
 /// `tanh(x)`; for |x| <= 0.02 (slip angles up to 3 mrad on the default
 /// tire: straight running) its Taylor polynomial
 /// `x (1 - x^2/3 + 2x^4/15 - 17x^6/315 + 62x^8/2835)`, whose truncation
 /// (1382/155925 x^11) is below 1e-19 of the value, under the rounding of
-/// `tanh` itself, at a fifth of its cost.
-/// Below |x| = 1e-9 it is x itself (the next term, x^3/3, is under 4e-19
-/// of it); beyond |x| = 19.1 it is +-1, as the library's is exactly in
-/// f64 (1 - tanh(19.1) = 5e-17 is under half a unit in the last place).
+/// `tanh` itself, at a fifth of its cost (below |x| = 1e-9 the polynomial
+/// is x itself: the next term, x^3/3, is under 4e-19 of it); beyond
+/// |x| = 19.1 it is +-1, as the library's is exactly in f64
+/// (1 - tanh(19.1) = 5e-17 is under half a unit in the last place).
 #[inline]
 pub fn tanh(x: f64) -> f64 {
-    let a = x.abs();
-    if a < 1e-9 {
-        x
-    } else if a <= 0.02 {
-        // Estrin's scheme, as in `ExpNear::exp`
-        let (t, t2) = (x * x, x * x * (x * x));
-        let low = 1.0 + t * (-1.0 / 3.0);
-        let high = 2.0 / 15.0 + t * (-17.0 / 315.0);
-        x * (low + t2 * (high + t2 * (62.0 / 2835.0)))
-    } else if a > 19.1 {
-        x.signum()
-    } else {
-        x.tanh()
+    tanh_lanes([x], TANH_POLYNOMIAL_REACH)[0]
+}
+
+/// [`tanh`] lane by lane, with the polynomial up to |x| <= `reach` (at
+/// most 0.02); the library's `tanh` only for the lanes between that and 19.1.
+#[inline]
+fn tanh_lanes<const N: usize>(x: Lanes<N>, reach: f64) -> Lanes<N> {
+    let mut out = lanes::<N>(|i| {
+        let x = x[i];
+        if x.abs() > 19.1 {
+            x.signum()
+        } else {
+            // Estrin's scheme, as in `ExpNear::exp`
+            let (t, t2) = (x * x, x * x * (x * x));
+            let low = 1.0 + t * (-1.0 / 3.0);
+            let high = 2.0 / 15.0 + t * (-17.0 / 315.0);
+            x * (low + t2 * (high + t2 * (62.0 / 2835.0)))
+        }
+    });
+    // (a NaN stays NaN from the polynomial)
+    let library = |x: f64| x.abs() > reach && x.abs() <= 19.1;
+    if x.iter().fold(false, |any, &x| any | library(x)) {
+        for i in 0..N {
+            if library(x[i]) {
+                out[i] = x[i].tanh();
+            }
+        }
     }
+    out
 }
 
 #[cfg(test)]
@@ -493,25 +670,36 @@ mod tests {
     fn exp_near_a_known_point_matches_exp_to_rounding() {
         // the polynomial within REACH (0.03) of the kept point, exp itself
         // beyond, which moves the point; both to a few units in the last
-        // place (1e-15 relative)
-        for x0 in [-2.5, -0.7, 0.0, -6.0, -0.02] {
-            let mut near = ExpNear::default();
-            assert_eq!(near.exp(x0), f64::exp(x0));
-            for d in [
-                1e-3, -1e-3, 3e-4, -1e-7, 0.0, 0.01, 0.03, -0.03, -0.029, 0.5, 0.52, -0.5,
-            ] {
-                let x = x0 + d;
-                let got = near.exp(x);
+        // place (1e-15 relative); each lane on its own, an inactive lane
+        // returns its kept value and keeps its point
+        let x0 = [-2.5, -0.7, 0.0, -6.0, -0.02];
+        let mut near = ExpNear::<5>::default();
+        let all = [true; 5];
+        assert_eq!(near.exp(x0, &all), x0.map(f64::exp));
+        for d in [
+            1e-3, -1e-3, 3e-4, -1e-7, 0.0, 0.01, 0.03, -0.03, -0.029, 0.5, 0.52, -0.5,
+        ] {
+            let x = x0.map(|x0| x0 + d);
+            let got = near.exp(x, &all);
+            for i in 0..5 {
+                let want = x[i].exp();
                 assert!(
-                    ((got - x.exp()) / x.exp()).abs() < 1e-15,
-                    "exp({x}) = {} from {x0}: {got}",
-                    x.exp()
+                    ((got[i] - want) / want).abs() < 1e-15,
+                    "exp({}) = {want} from {}: {}",
+                    x[i],
+                    x0[i],
+                    got[i]
                 );
             }
-            // the last far call kept its point: exact there
-            assert_eq!(near.x, x0 - 0.5);
-            assert_eq!(near.value, (x0 - 0.5).exp());
         }
+        // the last far call kept its point: exact there
+        assert_eq!(near.x, x0.map(|x0| x0 - 0.5));
+        assert_eq!(near.value, near.x.map(f64::exp));
+        let kept = near;
+        let got = near.exp([10.0; 5], &[false, true, false, false, false]);
+        assert_eq!(got[0], kept.value[0]);
+        assert_eq!(got[1], 10.0f64.exp());
+        assert_eq!((near.x[0], near.x[1]), (kept.x[0], 10.0));
     }
 
     #[test]
