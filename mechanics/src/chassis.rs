@@ -18,11 +18,10 @@ use crate::GRAVITY;
 use crate::ground::Ground;
 use crate::integrator::{rk4_step, substeps};
 use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
-use crate::tire::{
-    ContactKinematics, ContactLanes, ExpMemo, Lanes, Tire, TireLanes, TireModel, kinematic_slip,
-};
+use crate::tire::{ContactLanes, ExpMemo, Lanes, Tire, TireLanes, TireModel, kinematic_slip};
 use nalgebra::{Quaternion, Rotation3};
 use serde::{Deserialize, Serialize};
+use wide::CmpGt;
 
 pub const WHEELS: usize = 4;
 const STATE: usize = 25;
@@ -42,17 +41,11 @@ const LAT: usize = 17;
 const SPIN: usize = 21;
 
 /// sin and cos of each wheel's steer angle.
-type SteerTrig = (Lanes<WHEELS>, Lanes<WHEELS>);
-
-/// `f(i)` for each wheel `i`, side by side.
-#[inline(always)]
-fn per_wheel(f: impl FnMut(usize) -> f64) -> Lanes<WHEELS> {
-    std::array::from_fn(f)
-}
+type SteerTrig = ([f64; WHEELS], [f64; WHEELS]);
 
 /// The wheels' hubs from the centre of mass, body frame: x, y and z, each
 /// wheel by wheel, m.
-type Arms = [Lanes<WHEELS>; 3];
+type Arms = [[f64; WHEELS]; 3];
 
 /// One wheel: where its hub sits and what tire it carries.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -223,7 +216,7 @@ pub struct Chassis {
     wheel_arms: Arms,
     port_arms: [Vec3; 2],
     /// Each wheel's tire on this ground, constants worked out, side by side.
-    tires: TireLanes<WHEELS>,
+    tires: TireLanes,
     /// Yaw without jumps of 2 pi, rad.
     yaw: f64,
     /// Roll and pitch (Z-Y-X) of the current state, rad.
@@ -243,7 +236,7 @@ pub struct Chassis {
     steer_trig: Option<(SteerTrig, [f64; WHEELS])>,
     /// The points the tire laws' exponentials are expanded about (kept
     /// with the state, so that a restored state steps as the original).
-    tire_memo: ExpMemo<WHEELS>,
+    tire_memo: ExpMemo,
 }
 
 /// Parameters a chassis cannot be built from, or a step it cannot take.
@@ -757,17 +750,17 @@ fn is_positive(x: f64) -> bool {
 /// exponentials are expanded about, moved where they are evaluated.
 /// The four wheels side by side in lanes (see [`TireLanes`]): a wheel
 /// the machine does not have, or one without ground under it, is a lane
-/// without contact whose forces are masked out.
+/// without contact (its forces are zero).
 #[allow(clippy::too_many_arguments)]
 fn ground_contact<const OUTPUTS: bool>(
     p: &ChassisParams,
-    tires: &TireLanes<WHEELS>,
+    tires: &TireLanes,
     wheel_arms: &Arms,
     y: &State,
     steer: &SteerTrig,
     c: &mut Contact,
     wheels: &mut [WheelOutput],
-    memo: &mut ExpMemo<WHEELS>,
+    memo: &mut ExpMemo,
 ) {
     c.kin = kinematics(y, p.com);
     let kin = &c.kin;
@@ -775,64 +768,54 @@ fn ground_contact<const OUTPUTS: bool>(
     let omega_wheels = p.spin.g * y.fixed_rows::<4>(SPIN);
     let on_ground: [bool; WHEELS] =
         std::array::from_fn(|i| p.wheels[i].present && p.ground_contact);
-    let [ax, ay, az] = wheel_arms;
+    let on_ground_mask =
+        Lanes::new(on_ground.map(|g| if g { 1.0 } else { 0.0 })).cmp_gt(Lanes::ZERO);
+    let [ax, ay, az] = wheel_arms.map(Lanes::new);
+    let s = Lanes::splat;
     // r: centre of mass to hub (world), the matrix times the arm
-    let arm =
-        |row: usize| per_wheel(|i| m[(row, 0)] * ax[i] + m[(row, 1)] * ay[i] + m[(row, 2)] * az[i]);
+    let arm = |row: usize| s(m[(row, 0)]) * ax + s(m[(row, 1)]) * ay + s(m[(row, 2)]) * az;
     let r = [arm(0), arm(1), arm(2)];
-    let p0 = &kin.position;
     let hub = [
-        per_wheel(|i| p0.x + r[0][i]),
-        per_wheel(|i| p0.y + r[1][i]),
-        per_wheel(|i| p0.z + r[2][i]),
+        s(kin.position.x) + r[0],
+        s(kin.position.y) + r[1],
+        s(kin.position.z) + r[2],
     ];
-    let (ground_z, slope_x, slope_y) = p.ground.heights(&hub[0], &hub[1]);
-    let hub_height = per_wheel(|i| hub[2][i] - ground_z[i]);
+    let (ground_z, slope_x, slope_y) = p.ground.heights(&hub[0].to_array(), &hub[1].to_array());
+    let hub_height = hub[2] - Lanes::new(ground_z);
     // v + w x r
     let (v, w) = (&kin.velocity, &kin.angular_velocity);
     let hub_vel = [
-        per_wheel(|i| v.x + (w.y * r[2][i] - w.z * r[1][i])),
-        per_wheel(|i| v.y + (w.z * r[0][i] - w.x * r[2][i])),
-        per_wheel(|i| v.z + (w.x * r[1][i] - w.y * r[0][i])),
+        s(v.x) + (s(w.y) * r[2] - s(w.z) * r[1]),
+        s(v.y) + (s(w.z) * r[0] - s(w.x) * r[2]),
+        s(v.z) + (s(w.x) * r[1] - s(w.y) * r[0]),
     ];
     // No ground under a lane: no deflection, so no contact.
-    let deflection = per_wheel(|i| {
-        if on_ground[i] {
-            tires.radius()[i] - hub_height[i]
-        } else {
-            -1.0
-        }
-    });
-    let deflection_rate =
-        per_wheel(|i| -(hub_vel[2][i] - slope_x[i] * hub_vel[0][i] - slope_y[i] * hub_vel[1][i]));
+    let deflection = on_ground_mask.blend(tires.radius() - hub_height, s(-1.0));
+    let deflection_rate = Lanes::splat(-0.0)
+        - (hub_vel[2] - Lanes::new(slope_x) * hub_vel[0] - Lanes::new(slope_y) * hub_vel[1]);
     // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)),
     // world, and the heading's direction on the ground ex (ey = z x ex)
-    let (sin_s, cos_s) = steer;
-    let along = [
-        per_wheel(|i| m[(0, 0)] * cos_s[i] + m[(0, 1)] * sin_s[i]),
-        per_wheel(|i| m[(1, 0)] * cos_s[i] + m[(1, 1)] * sin_s[i]),
-    ];
-    let scale = per_wheel(|i| 1.0 / (along[0][i] * along[0][i] + along[1][i] * along[1][i]).sqrt());
-    let (ex_x, ex_y) = (
-        per_wheel(|i| along[0][i] * scale[i]),
-        per_wheel(|i| along[1][i] * scale[i]),
-    );
+    let (sin_s, cos_s) = (Lanes::new(steer.0), Lanes::new(steer.1));
+    let along_x = s(m[(0, 0)]) * cos_s + s(m[(0, 1)]) * sin_s;
+    let along_y = s(m[(1, 0)]) * cos_s + s(m[(1, 1)]) * sin_s;
+    let scale = Lanes::ONE / (along_x * along_x + along_y * along_y).sqrt();
+    let (ex_x, ex_y) = (along_x * scale, along_y * scale);
     // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
     let ck = ContactLanes {
         deflection,
         deflection_rate,
-        vx: per_wheel(|i| hub_vel[0][i] * ex_x[i] + hub_vel[1][i] * ex_y[i]),
-        vy: per_wheel(|i| hub_vel[1][i] * ex_x[i] - hub_vel[0][i] * ex_y[i]),
-        omega: per_wheel(|i| omega_wheels[i]),
-        slip_state: per_wheel(|i| y[SLIP + i]),
-        lateral_state: per_wheel(|i| y[LAT + i]),
+        vx: hub_vel[0] * ex_x + hub_vel[1] * ex_y,
+        vy: hub_vel[1] * ex_x - hub_vel[0] * ex_y,
+        omega: Lanes::new(omega_wheels.into()),
+        slip_state: Lanes::new(std::array::from_fn(|i| y[SLIP + i])),
+        lateral_state: Lanes::new(std::array::from_fn(|i| y[LAT + i])),
     };
     let tf = tires.stage_forces(&ck, memo);
     // The horizontal forces: traction and rolling resistance along
     // ex, the side force along ey (zero without contact).
-    let along = per_wheel(|i| tf.traction[i] + tf.rolling[i]);
-    let hx = per_wheel(|i| ex_x[i] * along[i] - ex_y[i] * tf.lateral[i]);
-    let hy = per_wheel(|i| ex_y[i] * along[i] + ex_x[i] * tf.lateral[i]);
+    let along = tf.traction + tf.rolling;
+    let hx = ex_x * along - ex_y * tf.lateral;
+    let hy = ex_y * along + ex_x * tf.lateral;
     // Where each ground force reaches the body (the bearing carries
     // the moments, except the one about the axle, which spins the
     // wheel: see `assemble`), all on the vertical through the hub:
@@ -849,49 +832,41 @@ fn ground_contact<const OUTPUTS: bool>(
     // A horizontal force (f_x, f_y) at height z over the centre of mass
     // has the moment (-z f_y, z f_x, r_x f_y - r_y f_x), a vertical one
     // f_z (r_y f_z, -r_x f_z, 0).
-    let contact_z = per_wheel(|i| r[2][i] - hub_height[i]);
+    let contact_z = r[2] - hub_height;
     let traction_z =
-        per_wheel(|i| contact_z[i] + hub_height[i] * (1.0 - tf.r_dyn[i] / hub_height[i].max(1e-6)));
-    let (lx, ly) = (
-        per_wheel(|i| -ex_y[i] * tf.lateral[i]),
-        per_wheel(|i| ex_x[i] * tf.lateral[i]),
-    );
-    let (tx, ty) = (
-        per_wheel(|i| ex_x[i] * tf.traction[i]),
-        per_wheel(|i| ex_y[i] * tf.traction[i]),
-    );
-    let (rx, ry) = (
-        per_wheel(|i| ex_x[i] * tf.rolling[i]),
-        per_wheel(|i| ex_y[i] * tf.rolling[i]),
-    );
-    let moment_x = per_wheel(|i| {
-        r[1][i] * tf.normal[i] - contact_z[i] * ly[i] - traction_z[i] * ty[i] - r[2][i] * ry[i]
-    });
-    let moment_y = per_wheel(|i| {
-        contact_z[i] * lx[i] + traction_z[i] * tx[i] + r[2][i] * rx[i] - r[0][i] * tf.normal[i]
-    });
-    let moment_z = per_wheel(|i| r[0][i] * hy[i] - r[1][i] * hx[i]);
+        contact_z + hub_height * (Lanes::ONE - tf.r_dyn / hub_height.fast_max(s(1e-6)));
+    let (lx, ly) = ((Lanes::splat(-0.0) - ex_y) * tf.lateral, ex_x * tf.lateral);
+    let (tx, ty) = (ex_x * tf.traction, ex_y * tf.traction);
+    let (rx, ry) = (ex_x * tf.rolling, ex_y * tf.rolling);
+    let moment_x = r[1] * tf.normal - contact_z * ly - traction_z * ty - r[2] * ry;
+    let moment_y = contact_z * lx + traction_z * tx + r[2] * rx - r[0] * tf.normal;
+    let moment_z = r[0] * hy - r[1] * hx;
     // summed wheel by wheel (a lane without contact adds zeros)
+    let [hx, hy, normal, moment_x, moment_y, moment_z] =
+        [hx, hy, tf.normal, moment_x, moment_y, moment_z].map(Lanes::to_array);
     let (mut fx, mut fy, mut fz) = (0.0, 0.0, -p.mass * GRAVITY);
     let mut moment = Vec3::zeros();
     for i in 0..WHEELS {
         fx += hx[i];
         fy += hy[i];
-        fz += tf.normal[i];
+        fz += normal[i];
         moment += Vec3::new(moment_x[i], moment_y[i], moment_z[i]);
     }
     c.force = Vec3::new(fx, fy, fz);
     c.moment = moment;
+    let axle = [0, 1, 2].map(|row| (s(m[(row, 1)]) * cos_s - s(m[(row, 0)]) * sin_s).to_array());
+    let (rim_torque, slip_rate, lateral_rate) = (
+        (Lanes::splat(-0.0) - tf.traction) * tf.r_dyn,
+        tf.slip_state_rate.to_array(),
+        tf.lateral_state_rate.to_array(),
+    );
+    let rim_torque = rim_torque.to_array();
     for i in 0..WHEELS {
         if on_ground[i] {
-            c.rim_torque[i] = -tf.traction[i] * tf.r_dyn[i];
-            c.axle[i] = Vec3::new(
-                m[(0, 1)] * cos_s[i] - m[(0, 0)] * sin_s[i],
-                m[(1, 1)] * cos_s[i] - m[(1, 0)] * sin_s[i],
-                m[(2, 1)] * cos_s[i] - m[(2, 0)] * sin_s[i],
-            );
-            c.slip_rate[i] = tf.slip_state_rate[i];
-            c.lateral_rate[i] = tf.lateral_state_rate[i];
+            c.rim_torque[i] = rim_torque[i];
+            c.axle[i] = Vec3::new(axle[0][i], axle[1][i], axle[2][i]);
+            c.slip_rate[i] = slip_rate[i];
+            c.lateral_rate[i] = lateral_rate[i];
         } else {
             // no wheel, or no ground under it: its states stay at rest
             // (nothing drives them)
@@ -902,6 +877,10 @@ fn ground_contact<const OUTPUTS: bool>(
         }
     }
     if OUTPUTS {
+        let slip = kinematic_slip(tires.radius(), &ck).to_array();
+        let [deflection, r_dyn, hub_height, along, lateral] =
+            [deflection, tf.r_dyn, hub_height, along, tf.lateral].map(Lanes::to_array);
+        let hub = hub.map(Lanes::to_array);
         for (i, (out, wheel)) in wheels.iter_mut().zip(&p.wheels).enumerate() {
             let hub = Vec3::new(hub[0][i], hub[1][i], hub[2][i]);
             *out = if !wheel.present {
@@ -915,25 +894,16 @@ fn ground_contact<const OUTPUTS: bool>(
                     ..WheelOutput::default()
                 }
             } else {
-                let ck = ContactKinematics {
-                    deflection: ck.deflection[i],
-                    deflection_rate: ck.deflection_rate[i],
-                    vx: ck.vx[i],
-                    vy: ck.vy[i],
-                    omega: ck.omega[i],
-                    slip_state: ck.slip_state[i],
-                    lateral_state: ck.lateral_state[i],
-                };
                 WheelOutput {
                     omega: omega_wheels[i],
-                    deflection: ck.deflection.max(0.0),
-                    r_dyn: tf.r_dyn[i],
+                    deflection: deflection[i].max(0.0),
+                    r_dyn: r_dyn[i],
                     hub_height: hub_height[i],
                     hub,
                     fx: along[i],
-                    fy: tf.lateral[i],
-                    fz: tf.normal[i],
-                    slip: kinematic_slip(wheel.tire.radius, &ck),
+                    fy: lateral[i],
+                    fz: normal[i],
+                    slip: slip[i],
                 }
             };
         }
@@ -960,7 +930,7 @@ fn kinematics(y: &State, com: Vec3) -> Kinematics {
 /// mass, body frame.
 fn arms(p: &ChassisParams) -> (Arms, [Vec3; 2]) {
     (
-        std::array::from_fn(|k| per_wheel(|i| p.wheels[i].position[k] - p.com[k])),
+        std::array::from_fn(|k| p.wheels.each_ref().map(|w| w.position[k] - p.com[k])),
         p.ports.map(|r| r - p.com),
     )
 }

@@ -27,6 +27,7 @@
 use crate::GRAVITY;
 use crate::ground::Ground;
 use serde::{Deserialize, Serialize};
+use wide::{CmpGt, CmpLe, f64x4};
 
 /// Parameters of one tire (doc comment per field, physical defaults of a large
 /// agricultural radial, 710/70R42 class).
@@ -170,7 +171,13 @@ impl Tire {
 
     /// Normal force and dynamic radius for a deflection and its rate.
     pub fn normal_force(&self, delta: f64, delta_rate: f64) -> f64 {
-        normal_force(self.stiffness, self.damping, delta, delta_rate)
+        let f = normal_force(
+            Lanes::splat(self.stiffness),
+            Lanes::splat(self.damping),
+            Lanes::splat(delta),
+            Lanes::splat(delta_rate),
+        );
+        f.to_array()[0]
     }
 
     /// Contact forces and slip-state rates (builds a [`TireModel`]; a chassis
@@ -234,99 +241,120 @@ impl TireModel {
         &self.tire
     }
 
-    /// Contact forces and slip-state rates (the law of [`TireLanes`], one lane).
+    /// Contact forces and slip-state rates (the law of [`TireLanes`], in
+    /// every lane, one kept).
     pub fn forces(&self, c: &ContactKinematics) -> TireForces {
-        let lane = ContactLanes {
-            deflection: [c.deflection],
-            deflection_rate: [c.deflection_rate],
-            vx: [c.vx],
-            vy: [c.vy],
-            omega: [c.omega],
-            slip_state: [c.slip_state],
-            lateral_state: [c.lateral_state],
-        };
-        let f = TireLanes::new([self]).stage_forces(&lane, &mut ExpMemo::default());
+        let f = TireLanes::new([self; LANES])
+            .stage_forces(&ContactLanes::splat(c), &mut ExpMemo::default());
+        let lane = |v: Lanes| v.to_array()[0];
         TireForces {
-            traction: f.traction[0],
-            rolling: f.rolling[0],
-            lateral: f.lateral[0],
-            normal: f.normal[0],
-            r_dyn: f.r_dyn[0],
+            traction: lane(f.traction),
+            rolling: lane(f.rolling),
+            lateral: lane(f.lateral),
+            normal: lane(f.normal),
+            r_dyn: lane(f.r_dyn),
             slip: self.kinematic_slip(c),
-            slip_state_rate: f.slip_state_rate[0],
-            lateral_state_rate: f.lateral_state_rate[0],
+            slip_state_rate: lane(f.slip_state_rate),
+            lateral_state_rate: lane(f.lateral_state_rate),
         }
     }
 
     /// The kinematic slip `1 - v / (omega r_dyn)` (an output only: the force
     /// law uses the slip state).
     pub fn kinematic_slip(&self, c: &ContactKinematics) -> f64 {
-        kinematic_slip(self.tire.radius, c)
+        kinematic_slip(Lanes::splat(self.tire.radius), &ContactLanes::splat(c)).to_array()[0]
     }
 }
 
-/// Values of up to four wheels side by side (one lane each); the tire law
-/// works on them element by element, which the compiler turns into pairs of
-/// lanes in SSE2 registers (x86_64's baseline).
-pub type Lanes<const N: usize> = [f64; N];
+/// The four wheels side by side, one lane each: two pairs of f64 in SSE2
+/// registers (x86_64's baseline). `wide` is nalgebra's own dependency
+/// (through simba), so it costs no new crate; its types are safe.
+pub type Lanes = f64x4;
 
-/// `f(i)` for every lane `i`.
-#[inline(always)]
-fn lanes<const N: usize>(f: impl FnMut(usize) -> f64) -> Lanes<N> {
-    std::array::from_fn(f)
-}
+/// How many lanes.
+pub const LANES: usize = 4;
 
 /// The inputs of the tire law, lane by lane (see [`ContactKinematics`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactLanes<const N: usize> {
-    pub deflection: Lanes<N>,
-    pub deflection_rate: Lanes<N>,
-    pub vx: Lanes<N>,
-    pub vy: Lanes<N>,
-    pub omega: Lanes<N>,
-    pub slip_state: Lanes<N>,
-    pub lateral_state: Lanes<N>,
+pub struct ContactLanes {
+    pub deflection: Lanes,
+    pub deflection_rate: Lanes,
+    pub vx: Lanes,
+    pub vy: Lanes,
+    pub omega: Lanes,
+    pub slip_state: Lanes,
+    pub lateral_state: Lanes,
+}
+
+impl ContactLanes {
+    /// One contact in every lane.
+    pub fn splat(c: &ContactKinematics) -> Self {
+        ContactLanes {
+            deflection: Lanes::splat(c.deflection),
+            deflection_rate: Lanes::splat(c.deflection_rate),
+            vx: Lanes::splat(c.vx),
+            vy: Lanes::splat(c.vy),
+            omega: Lanes::splat(c.omega),
+            slip_state: Lanes::splat(c.slip_state),
+            lateral_state: Lanes::splat(c.lateral_state),
+        }
+    }
 }
 
 /// The outputs of the tire law, lane by lane (see [`TireForces`]; no
 /// kinematic slip).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ForceLanes<const N: usize> {
-    pub traction: Lanes<N>,
-    pub rolling: Lanes<N>,
-    pub lateral: Lanes<N>,
-    pub normal: Lanes<N>,
-    pub r_dyn: Lanes<N>,
-    pub slip_state_rate: Lanes<N>,
-    pub lateral_state_rate: Lanes<N>,
+pub struct ForceLanes {
+    pub traction: Lanes,
+    pub rolling: Lanes,
+    pub lateral: Lanes,
+    pub normal: Lanes,
+    pub r_dyn: Lanes,
+    pub slip_state_rate: Lanes,
+    pub lateral_state_rate: Lanes,
 }
 
-/// The constants of N tire models (one per lane), gathered once: the law
-/// of every tire, [`TireLanes::stage_forces`].
+/// The constants of four tire models (one per lane), gathered once: the
+/// law of every tire, [`TireLanes::stage_forces`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "Lanes<N>: Serialize",
-    deserialize = "Lanes<N>: Deserialize<'de>"
-))]
-pub struct TireLanes<const N: usize> {
-    radius: Lanes<N>,
-    stiffness: Lanes<N>,
-    damping: Lanes<N>,
-    cornering_coefficient: Lanes<N>,
-    rolling_resistance: Lanes<N>,
-    mobility: Lanes<N>,
-    five_over_h: Lanes<N>,
-    inv_relaxation_long: Lanes<N>,
-    inv_relaxation_lat: Lanes<N>,
-    long_damping: Lanes<N>,
-    lat_damping: Lanes<N>,
-    cornering_over_mu: Lanes<N>,
-    mu_y: Lanes<N>,
+pub struct TireLanes {
+    radius: [f64; LANES],
+    stiffness: [f64; LANES],
+    damping: [f64; LANES],
+    cornering_coefficient: [f64; LANES],
+    rolling_resistance: [f64; LANES],
+    mobility: [f64; LANES],
+    five_over_h: [f64; LANES],
+    inv_relaxation_long: [f64; LANES],
+    inv_relaxation_lat: [f64; LANES],
+    long_damping: [f64; LANES],
+    lat_damping: [f64; LANES],
+    cornering_over_mu: [f64; LANES],
+    mu_y: [f64; LANES],
 }
 
-impl<const N: usize> TireLanes<N> {
-    pub fn new(models: [&TireModel; N]) -> Self {
-        let field = |f: fn(&TireModel) -> f64| lanes::<N>(|i| f(models[i]));
+/// `max(x, c)` as `f64::max` for a constant (never NaN) `c`: SSE2's
+/// `maxpd` returns its second operand when the first is NaN.
+#[inline(always)]
+fn max_const(x: Lanes, c: f64) -> Lanes {
+    x.fast_max(Lanes::splat(c))
+}
+
+/// -x (`wide`'s negation is 0 - x, which loses the sign of a zero).
+#[inline(always)]
+fn neg(x: Lanes) -> Lanes {
+    Lanes::splat(-0.0) - x
+}
+
+/// +-1 with the sign of x (`f64::signum` of a number).
+#[inline(always)]
+fn signum(x: Lanes) -> Lanes {
+    Lanes::ONE.copysign(x)
+}
+
+impl TireLanes {
+    pub fn new(models: [&TireModel; LANES]) -> Self {
+        let field = |f: fn(&TireModel) -> f64| models.map(f);
         TireLanes {
             radius: field(|m| m.tire.radius),
             stiffness: field(|m| m.tire.stiffness),
@@ -345,8 +373,8 @@ impl<const N: usize> TireLanes<N> {
     }
 
     /// The free radius of each lane's tire, m.
-    pub fn radius(&self) -> &Lanes<N> {
-        &self.radius
+    pub fn radius(&self) -> Lanes {
+        Lanes::new(self.radius)
     }
 
     /// The tire law of every lane: [`TireModel::forces`] without the
@@ -356,76 +384,62 @@ impl<const N: usize> TireLanes<N> {
     /// exponentials are expanded about the points kept in `memo`, see
     /// [`ExpNear`]; a lane without contact leaves its points as they are.
     #[inline]
-    pub fn stage_forces(&self, c: &ContactLanes<N>, memo: &mut ExpMemo<N>) -> ForceLanes<N> {
-        let r_dyn = lanes::<N>(|i| rolling_radius(self.radius[i], c.deflection[i]));
-        let speed = lanes::<N>(|i| c.vx[i].abs());
-        let slip_state_rate = lanes::<N>(|i| {
-            (c.omega[i] * r_dyn[i] - c.vx[i] - speed[i] * c.slip_state[i])
-                * self.inv_relaxation_long[i]
-        });
+    pub fn stage_forces(&self, c: &ContactLanes, memo: &mut ExpMemo) -> ForceLanes {
+        let zero = Lanes::ZERO;
+        let radius = Lanes::new(self.radius);
+        let r_dyn = rolling_radius(radius, c.deflection);
+        let speed = c.vx.abs();
+        let slip_state_rate =
+            (c.omega * r_dyn - c.vx - speed * c.slip_state) * Lanes::new(self.inv_relaxation_long);
         let lateral_state_rate =
-            lanes::<N>(|i| (-c.vy[i] - speed[i] * c.lateral_state[i]) * self.inv_relaxation_lat[i]);
-        let normal = lanes::<N>(|i| {
-            normal_force(
-                self.stiffness[i],
-                self.damping[i],
-                c.deflection[i],
-                c.deflection_rate[i],
-            )
-        });
+            (neg(c.vy) - speed * c.lateral_state) * Lanes::new(self.inv_relaxation_lat);
+        let normal = normal_force(
+            Lanes::new(self.stiffness),
+            Lanes::new(self.damping),
+            c.deflection,
+            c.deflection_rate,
+        );
         // (never NaN: max(NaN, 0) is 0)
-        let contact: [bool; N] = std::array::from_fn(|i| normal[i] > 0.0);
-        let bn = lanes::<N>(|i| {
-            self.mobility[i] * (1.0 + self.five_over_h[i] * c.deflection[i]) / normal[i].max(1.0)
-        });
+        let contact = normal.cmp_gt(zero);
+        let bn = Lanes::new(self.mobility) * (Lanes::new(self.five_over_h) * c.deflection + 1.0)
+            / max_const(normal, 1.0);
         // 0.88 (1 - exp(-0.1 Bn)), as traction_limit
-        let limit_exp = memo.limit.exp(lanes::<N>(|i| -0.1 * bn[i]), &contact);
-        let mu = lanes::<N>(|i| 0.88 * (1.0 - limit_exp[i]));
+        let mu = (Lanes::ONE - memo.limit.exp(bn * -0.1, contact)) * 0.88;
         // Brixius slip is relative to the rim speed: s_b = s / (1 + s).
         let s = c.slip_state;
-        let s_b = lanes::<N>(|i| s[i].abs() / (1.0 + s[i].abs()));
-        let slip_exp = memo.slip.exp(lanes::<N>(|i| -7.5 * s_b[i]), &contact);
+        let s_b = s.abs() / (s.abs() + 1.0);
+        let slip_exp = memo.slip.exp(s_b * -7.5, contact);
         // Carcass damping of the transient, scaled to the spin inertia; zero
         // once the slip state is steady.
-        let traction = lanes::<N>(|i| {
-            s[i].signum() * mu[i] * (1.0 - slip_exp[i]) * normal[i]
-                + self.long_damping[i] * (mu[i] * normal[i]).sqrt() / r_dyn[i] * slip_state_rate[i]
-        });
+        let traction = signum(s) * mu * (Lanes::ONE - slip_exp) * normal
+            + Lanes::new(self.long_damping) * (mu * normal).sqrt() / r_dyn * slip_state_rate;
         let side = tanh_lanes(
-            lanes::<N>(|i| self.cornering_over_mu[i] * c.lateral_state[i]),
+            Lanes::new(self.cornering_over_mu) * c.lateral_state,
             TANH_POLYNOMIAL_REACH,
         );
-        let lateral = lanes::<N>(|i| {
-            if self.cornering_coefficient[i] > 0.0 {
-                // lateral tread damping, scaled to the load carried by this wheel
-                self.mu_y[i] * side[i] * normal[i]
-                    + self.lat_damping[i] * normal[i] * lateral_state_rate[i]
-            } else {
-                0.0
-            }
-        });
+        // lateral tread damping, scaled to the load carried by this wheel;
+        // none on a caster
+        let lateral = Lanes::new(self.cornering_coefficient).cmp_gt(zero).blend(
+            Lanes::new(self.mu_y) * side * normal
+                + Lanes::new(self.lat_damping) * normal * lateral_state_rate,
+            zero,
+        );
         // Friction ellipse on the horizontal force.
-        let scale = lanes::<N>(|i| {
-            let limit = mu[i].max(self.mu_y[i]) * normal[i];
-            let total_sq = traction[i] * traction[i] + lateral[i] * lateral[i];
-            if total_sq > limit * limit {
-                limit / total_sq.sqrt()
-            } else {
-                1.0
-            }
-        });
+        let limit = mu.fast_max(Lanes::new(self.mu_y)) * normal;
+        let total_sq = traction * traction + lateral * lateral;
+        let scale = total_sq
+            .cmp_gt(limit * limit)
+            .blend(limit / total_sq.sqrt(), Lanes::ONE);
         // tanh is exactly +-1 in f64 beyond |x| = 19.1: no call at working
         // speeds (and the library's below, no polynomial: reach 0)
-        let fade = tanh_lanes(lanes::<N>(|i| c.vx[i] * (1.0 / ROLLING_FADE_SPEED)), 0.0);
-        let in_contact = |i: usize, v: f64| if contact[i] { v } else { 0.0 };
+        let fade = tanh_lanes(c.vx * (1.0 / ROLLING_FADE_SPEED), 0.0);
+        let rolling = neg(Lanes::new(self.rolling_resistance)) * normal * fade;
         ForceLanes {
-            traction: lanes::<N>(|i| in_contact(i, traction[i] * scale[i])),
-            rolling: lanes::<N>(|i| {
-                in_contact(i, -self.rolling_resistance[i] * normal[i] * fade[i])
-            }),
-            lateral: lanes::<N>(|i| in_contact(i, lateral[i] * scale[i])),
-            normal: lanes::<N>(|i| in_contact(i, normal[i])),
-            r_dyn: lanes::<N>(|i| if contact[i] { r_dyn[i] } else { self.radius[i] }),
+            traction: contact.blend(traction * scale, zero),
+            rolling: contact.blend(rolling, zero),
+            lateral: contact.blend(lateral * scale, zero),
+            normal: contact.blend(normal, zero),
+            r_dyn: contact.blend(r_dyn, radius),
             slip_state_rate,
             lateral_state_rate,
         }
@@ -434,31 +448,32 @@ impl<const N: usize> TireLanes<N> {
 
 /// Rolling radius R0 - delta/3 (R0 without contact), m.
 #[inline(always)]
-fn rolling_radius(radius: f64, deflection: f64) -> f64 {
-    radius - deflection.max(0.0) * (1.0 / 3.0)
+fn rolling_radius(radius: Lanes, deflection: Lanes) -> Lanes {
+    radius - max_const(deflection, 0.0) * (1.0 / 3.0)
 }
 
 /// The radial spring and damper, never pulling, N.
 #[inline(always)]
-fn normal_force(stiffness: f64, damping: f64, delta: f64, delta_rate: f64) -> f64 {
-    if delta <= 0.0 {
-        0.0
-    } else {
-        (stiffness * delta + damping * delta_rate).max(0.0)
-    }
+fn normal_force(stiffness: Lanes, damping: Lanes, delta: Lanes, delta_rate: Lanes) -> Lanes {
+    delta.cmp_le(Lanes::ZERO).blend(
+        Lanes::ZERO,
+        max_const(stiffness * delta + damping * delta_rate, 0.0),
+    )
 }
 
-/// The kinematic slip `1 - v / (omega r_dyn)` of a tire of free radius
-/// `radius` (an output only: the force law uses the slip state).
-pub fn kinematic_slip(radius: f64, c: &ContactKinematics) -> f64 {
+/// The kinematic slip `1 - v / (omega r_dyn)`, bounded to [-1, 1], of
+/// tires of free radius `radius` (an output only: the force law uses the
+/// slip state); 0 below a rim and ground speed of 1 mm/s.
+#[inline]
+pub fn kinematic_slip(radius: Lanes, c: &ContactLanes) -> Lanes {
     let rim_speed = c.omega * rolling_radius(radius, c.deflection);
-    let speed = c.vx.abs();
-    let slip_reference = rim_speed.abs().max(speed);
-    if slip_reference > 1e-3 {
-        ((rim_speed - c.vx) / slip_reference).clamp(-1.0, 1.0)
-    } else {
-        0.0
-    }
+    let slip_reference = rim_speed.abs().fast_max(c.vx.abs());
+    let slip = ((rim_speed - c.vx) / slip_reference)
+        .fast_max(Lanes::splat(-1.0))
+        .fast_min(Lanes::ONE);
+    slip_reference
+        .cmp_gt(Lanes::splat(1e-3))
+        .blend(slip, Lanes::ZERO)
 }
 
 /// `exp` near a point where it is known, one point per lane. From one RK4
@@ -470,76 +485,63 @@ pub fn kinematic_slip(radius: f64, c: &ContactKinematics) -> f64 {
 /// d^9/9! < 6e-20 is far below the rounding of `exp`. Farther away it calls
 /// `exp` for that lane and keeps the new point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "Lanes<N>: Serialize",
-    deserialize = "Lanes<N>: Deserialize<'de>"
-))]
-pub struct ExpNear<const N: usize> {
-    x: Lanes<N>,
+pub struct ExpNear {
+    x: [f64; LANES],
     /// exp(x)
-    value: Lanes<N>,
+    value: [f64; LANES],
 }
 
-impl<const N: usize> Default for ExpNear<N> {
+impl Default for ExpNear {
     fn default() -> Self {
         ExpNear {
-            x: [0.0; N],
-            value: [1.0; N],
+            x: [0.0; LANES],
+            value: [1.0; LANES],
         }
     }
 }
 
-impl<const N: usize> ExpNear<N> {
+impl ExpNear {
     /// Largest |d| the polynomial is used for.
     const REACH: f64 = 0.03;
 
-    /// Whether the polynomial covers `d` (false for NaN).
+    /// exp(x) in each lane where `active` (a mask), from the kept point or
+    /// evaluated (and then kept); the other lanes return their kept value
+    /// and keep their point.
     #[inline(always)]
-    fn near(d: f64) -> bool {
-        d.abs() <= Self::REACH
-    }
-
-    /// exp(x) in each lane where `active`, from the kept point or evaluated
-    /// (and then kept); the other lanes return their kept value and keep
-    /// their point.
-    #[inline(always)]
-    pub fn exp(&mut self, x: Lanes<N>, active: &[bool; N]) -> Lanes<N> {
-        let x = lanes::<N>(|i| if active[i] { x[i] } else { self.x[i] });
-        let d = lanes::<N>(|i| x[i] - self.x[i]);
-        let mut out = lanes::<N>(|i| {
-            // Estrin's scheme: the powers and the pairs of terms side by
-            // side, about 18 cycles of latency against Horner's 48
-            let d = d[i];
-            let (d2, d4) = (d * d, d * d * (d * d));
-            let low = (1.0 + d) + d2 * (0.5 + d * (1.0 / 6.0));
-            let high = (1.0 / 24.0 + d * (1.0 / 120.0)) + d2 * (1.0 / 720.0 + d * (1.0 / 5040.0));
-            self.value[i] * (low + d4 * (high + d4 * (1.0 / 40320.0)))
-        });
-        // one test of all lanes (a bitwise or), then the rare far ones
-        if d.iter().fold(false, |far, &d| far | !Self::near(d)) {
-            for i in 0..N {
-                if !Self::near(d[i]) {
-                    out[i] = x[i].exp();
-                    (self.x[i], self.value[i]) = (x[i], out[i]);
-                }
+    pub fn exp(&mut self, x: Lanes, active: Lanes) -> Lanes {
+        let (x0, value) = (Lanes::new(self.x), Lanes::new(self.value));
+        let x = active.blend(x, x0);
+        let d = x - x0;
+        // Estrin's scheme: the powers and the pairs of terms side by side,
+        // about 18 cycles of latency against Horner's 48
+        let (d2, d4) = (d * d, d * d * (d * d));
+        let low = (d + 1.0) + d2 * (d * (1.0 / 6.0) + 0.5);
+        let high = (d * (1.0 / 120.0) + 1.0 / 24.0) + d2 * (d * (1.0 / 5040.0) + 1.0 / 720.0);
+        let out = value * (low + d4 * (high + d4 * (1.0 / 40320.0)));
+        // (false for NaN)
+        let near = d.abs().cmp_le(Lanes::splat(Self::REACH));
+        if near.all() {
+            return out;
+        }
+        let (near, x, mut out) = (near.to_array(), x.to_array(), out.to_array());
+        for i in 0..LANES {
+            if near[i] == 0.0 {
+                out[i] = x[i].exp();
+                (self.x[i], self.value[i]) = (x[i], out[i]);
             }
         }
-        out
+        Lanes::new(out)
     }
 }
 
-/// The exponentials of the tire laws of N lanes, about the points last
+/// The exponentials of the tire laws of four lanes, about the points last
 /// evaluated.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "Lanes<N>: Serialize",
-    deserialize = "Lanes<N>: Deserialize<'de>"
-))]
-pub struct ExpMemo<const N: usize> {
+pub struct ExpMemo {
     /// exp(-0.1 Bn) of the traction limit.
-    limit: ExpNear<N>,
+    limit: ExpNear,
     /// exp(-7.5 s_b) of the slip curve.
-    slip: ExpNear<N>,
+    slip: ExpNear,
 }
 
 /// Largest |x| [`tanh`] takes its polynomial for.
@@ -553,37 +555,36 @@ const TANH_POLYNOMIAL_REACH: f64 = 0.02;
 /// is x itself: the next term, x^3/3, is under 4e-19 of it); beyond
 /// |x| = 19.1 it is +-1, as the library's is exactly in f64
 /// (1 - tanh(19.1) = 5e-17 is under half a unit in the last place).
+/// One lane of [`tanh_lanes`].
 #[inline]
 pub fn tanh(x: f64) -> f64 {
-    tanh_lanes([x], TANH_POLYNOMIAL_REACH)[0]
+    tanh_lanes(Lanes::splat(x), TANH_POLYNOMIAL_REACH).to_array()[0]
 }
 
 /// [`tanh`] lane by lane, with the polynomial up to |x| <= `reach` (at
 /// most 0.02); the library's `tanh` only for the lanes between that and 19.1.
-#[inline]
-fn tanh_lanes<const N: usize>(x: Lanes<N>, reach: f64) -> Lanes<N> {
-    let mut out = lanes::<N>(|i| {
-        let x = x[i];
-        if x.abs() > 19.1 {
-            x.signum()
-        } else {
-            // Estrin's scheme, as in `ExpNear::exp`
-            let (t, t2) = (x * x, x * x * (x * x));
-            let low = 1.0 + t * (-1.0 / 3.0);
-            let high = 2.0 / 15.0 + t * (-17.0 / 315.0);
-            x * (low + t2 * (high + t2 * (62.0 / 2835.0)))
-        }
-    });
+#[inline(always)]
+pub fn tanh_lanes(x: Lanes, reach: f64) -> Lanes {
+    // Estrin's scheme, as in `ExpNear::exp`
+    let (t, t2) = (x * x, x * x * (x * x));
+    let low = t * (-1.0 / 3.0) + 1.0;
+    let high = t * (-17.0 / 315.0) + 2.0 / 15.0;
+    let polynomial = x * (low + t2 * (high + t2 * (62.0 / 2835.0)));
+    let a = x.abs();
+    let saturated = a.cmp_gt(Lanes::splat(19.1));
+    let out = saturated.blend(signum(x), polynomial);
     // (a NaN stays NaN from the polynomial)
-    let library = |x: f64| x.abs() > reach && x.abs() <= 19.1;
-    if x.iter().fold(false, |any, &x| any | library(x)) {
-        for i in 0..N {
-            if library(x[i]) {
-                out[i] = x[i].tanh();
-            }
+    let library = a.cmp_gt(Lanes::splat(reach)) & !saturated;
+    if library.none() {
+        return out;
+    }
+    let (library, x, mut out) = (library.to_array(), x.to_array(), out.to_array());
+    for i in 0..LANES {
+        if library[i] != 0.0 {
+            out[i] = x[i].tanh();
         }
     }
-    out
+    Lanes::new(out)
 }
 
 #[cfg(test)]
@@ -672,16 +673,16 @@ mod tests {
         // beyond, which moves the point; both to a few units in the last
         // place (1e-15 relative); each lane on its own, an inactive lane
         // returns its kept value and keeps its point
-        let x0 = [-2.5, -0.7, 0.0, -6.0, -0.02];
-        let mut near = ExpNear::<5>::default();
-        let all = [true; 5];
-        assert_eq!(near.exp(x0, &all), x0.map(f64::exp));
+        let x0 = [-2.5, -0.7, -6.0, -0.02];
+        let mut near = ExpNear::default();
+        let all = Lanes::ZERO.cmp_le(Lanes::ZERO);
+        assert_eq!(near.exp(Lanes::new(x0), all).to_array(), x0.map(f64::exp));
         for d in [
             1e-3, -1e-3, 3e-4, -1e-7, 0.0, 0.01, 0.03, -0.03, -0.029, 0.5, 0.52, -0.5,
         ] {
             let x = x0.map(|x0| x0 + d);
-            let got = near.exp(x, &all);
-            for i in 0..5 {
+            let got = near.exp(Lanes::new(x), all).to_array();
+            for i in 0..LANES {
                 let want = x[i].exp();
                 assert!(
                     ((got[i] - want) / want).abs() < 1e-15,
@@ -695,8 +696,10 @@ mod tests {
         // the last far call kept its point: exact there
         assert_eq!(near.x, x0.map(|x0| x0 - 0.5));
         assert_eq!(near.value, near.x.map(f64::exp));
+        // the far point of one lane moves that lane's only
         let kept = near;
-        let got = near.exp([10.0; 5], &[false, true, false, false, false]);
+        let second = Lanes::new([0.0, 1.0, 0.0, 0.0]).cmp_gt(Lanes::ZERO);
+        let got = near.exp(Lanes::splat(10.0), second).to_array();
         assert_eq!(got[0], kept.value[0]);
         assert_eq!(got[1], 10.0f64.exp());
         assert_eq!((near.x[0], near.x[1]), (kept.x[0], 10.0));
