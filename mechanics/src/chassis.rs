@@ -770,7 +770,12 @@ fn ground_contact<const OUTPUTS: bool>(
         std::array::from_fn(|i| p.wheels[i].present && p.ground_contact);
     let on_ground_mask =
         Lanes::new(on_ground.map(|g| if g { 1.0 } else { 0.0 })).cmp_gt(Lanes::ZERO);
-    let [ax, ay, az] = wheel_arms.map(Lanes::new);
+    // (written out: `map` over arrays of lanes is a call, not inlined)
+    let (ax, ay, az) = (
+        Lanes::new(wheel_arms[0]),
+        Lanes::new(wheel_arms[1]),
+        Lanes::new(wheel_arms[2]),
+    );
     let s = Lanes::splat;
     // r: centre of mass to hub (world), the matrix times the arm
     let arm = |row: usize| s(m[(row, 0)]) * ax + s(m[(row, 1)]) * ay + s(m[(row, 2)]) * az;
@@ -842,8 +847,12 @@ fn ground_contact<const OUTPUTS: bool>(
     let moment_y = contact_z * lx + traction_z * tx + r[2] * rx - r[0] * tf.normal;
     let moment_z = r[0] * hy - r[1] * hx;
     // summed wheel by wheel (a lane without contact adds zeros)
-    let [hx, hy, normal, moment_x, moment_y, moment_z] =
-        [hx, hy, tf.normal, moment_x, moment_y, moment_z].map(Lanes::to_array);
+    let (hx, hy, normal) = (hx.to_array(), hy.to_array(), tf.normal.to_array());
+    let (moment_x, moment_y, moment_z) = (
+        moment_x.to_array(),
+        moment_y.to_array(),
+        moment_z.to_array(),
+    );
     let (mut fx, mut fy, mut fz) = (0.0, 0.0, -p.mass * GRAVITY);
     let mut moment = Vec3::zeros();
     for i in 0..WHEELS {
@@ -854,7 +863,8 @@ fn ground_contact<const OUTPUTS: bool>(
     }
     c.force = Vec3::new(fx, fy, fz);
     c.moment = moment;
-    let axle = [0, 1, 2].map(|row| (s(m[(row, 1)]) * cos_s - s(m[(row, 0)]) * sin_s).to_array());
+    let axle = |row: usize| (s(m[(row, 1)]) * cos_s - s(m[(row, 0)]) * sin_s).to_array();
+    let axle = [axle(0), axle(1), axle(2)];
     let (rim_torque, slip_rate, lateral_rate) = (
         (Lanes::splat(-0.0) - tf.traction) * tf.r_dyn,
         tf.slip_state_rate.to_array(),
@@ -878,9 +888,13 @@ fn ground_contact<const OUTPUTS: bool>(
     }
     if OUTPUTS {
         let slip = kinematic_slip(tires.radius(), &ck).to_array();
-        let [deflection, r_dyn, hub_height, along, lateral] =
-            [deflection, tf.r_dyn, hub_height, along, tf.lateral].map(Lanes::to_array);
-        let hub = hub.map(Lanes::to_array);
+        let (deflection, r_dyn, hub_height) = (
+            deflection.to_array(),
+            tf.r_dyn.to_array(),
+            hub_height.to_array(),
+        );
+        let (along, lateral) = (along.to_array(), tf.lateral.to_array());
+        let hub = [hub[0].to_array(), hub[1].to_array(), hub[2].to_array()];
         for (i, (out, wheel)) in wheels.iter_mut().zip(&p.wheels).enumerate() {
             let hub = Vec3::new(hub[0][i], hub[1][i], hub[2][i]);
             *out = if !wheel.present {
