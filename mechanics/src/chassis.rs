@@ -924,6 +924,7 @@ fn ground_contact<const OUTPUTS: bool>(
     }
 }
 
+#[inline]
 fn kinematics(y: &State, com: Vec3) -> Kinematics {
     // RK4's intermediate stages leave the quaternion slightly off unit length
     let raw = Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
