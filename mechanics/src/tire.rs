@@ -27,6 +27,7 @@
 use crate::GRAVITY;
 use crate::ground::Ground;
 use serde::{Deserialize, Serialize};
+use std::ops::{Add, Mul};
 use wide::{CmpGt, CmpLe, f64x4};
 
 /// Parameters of one tire (doc comment per field, physical defaults of a large
@@ -555,21 +556,37 @@ const TANH_POLYNOMIAL_REACH: f64 = 0.02;
 /// is x itself: the next term, x^3/3, is under 4e-19 of it); beyond
 /// |x| = 19.1 it is +-1, as the library's is exactly in f64
 /// (1 - tanh(19.1) = 5e-17 is under half a unit in the last place).
-/// One lane of [`tanh_lanes`].
 #[inline]
 pub fn tanh(x: f64) -> f64 {
-    tanh_lanes(Lanes::splat(x), TANH_POLYNOMIAL_REACH).to_array()[0]
+    // the choices of `tanh_lanes`, for one number (the seeder's soil forces)
+    let a = x.abs();
+    if a <= TANH_POLYNOMIAL_REACH {
+        tanh_polynomial(x)
+    } else if a > 19.1 {
+        x.signum()
+    } else {
+        x.tanh()
+    }
+}
+
+/// The Taylor polynomial of [`tanh`] (Estrin's scheme, as in
+/// `ExpNear::exp`), for a number or lanes.
+#[inline(always)]
+fn tanh_polynomial<T>(x: T) -> T
+where
+    T: Copy + Mul<Output = T> + Add<Output = T> + Mul<f64, Output = T> + Add<f64, Output = T>,
+{
+    let (t, t2) = (x * x, x * x * (x * x));
+    let low = t * (-1.0 / 3.0) + 1.0;
+    let high = t * (-17.0 / 315.0) + 2.0 / 15.0;
+    x * (low + t2 * (high + t2 * (62.0 / 2835.0)))
 }
 
 /// [`tanh`] lane by lane, with the polynomial up to |x| <= `reach` (at
 /// most 0.02); the library's `tanh` only for the lanes between that and 19.1.
 #[inline(always)]
 pub fn tanh_lanes(x: Lanes, reach: f64) -> Lanes {
-    // Estrin's scheme, as in `ExpNear::exp`
-    let (t, t2) = (x * x, x * x * (x * x));
-    let low = t * (-1.0 / 3.0) + 1.0;
-    let high = t * (-17.0 / 315.0) + 2.0 / 15.0;
-    let polynomial = x * (low + t2 * (high + t2 * (62.0 / 2835.0)));
+    let polynomial = tanh_polynomial(x);
     let a = x.abs();
     let saturated = a.cmp_gt(Lanes::splat(19.1));
     let out = saturated.blend(signum(x), polynomial);
