@@ -1,12 +1,14 @@
-//! One evaluation of the tire law (`TireModel::forces`), which an element's
-//! step runs 16 times (4 wheels x 4 RK4 stages): a driven rear tire of the
-//! tractor at work, 10 % slip, 2 degrees of slip angle.
+//! The tire law: one tire (`TireModel::forces`, which runs the four-lane
+//! law with the tire in every lane, plus the kinematic slip) and four tires
+//! side by side (`TireLanes::stage_forces`, what an element's ground contact
+//! runs 4 times a step: once per RK4 stage); a driven rear tire of the
+//! tractor at work, 10 % slip, 2 degrees of slip angle, in every lane.
 //! `cargo bench -p mechanics`.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mechanics::tire::{ContactKinematics, TireModel};
+use mechanics::tire::{ContactKinematics, ContactLanes, ExpMemo, TireLanes, TireModel};
 use mechanics::{Ground, Tire};
 
 fn tire_law(c: &mut Criterion) {
@@ -21,6 +23,12 @@ fn tire_law(c: &mut Criterion) {
         lateral_state: 0.035,
     };
     c.bench_function("tire law", |b| b.iter(|| tire.forces(black_box(&contact))));
+    let four = TireLanes::new([&tire; 4]);
+    let lanes = ContactLanes::splat(&contact);
+    let mut memo = ExpMemo::default();
+    c.bench_function("tire law, four lanes", |b| {
+        b.iter(|| four.stage_forces(black_box(&lanes), &mut memo))
+    });
 }
 
 criterion_group!(benches, tire_law);

@@ -759,4 +759,111 @@ mod tests {
         };
         assert_eq!(t.forces(&Ground::default(), &c).lateral, 0.0);
     }
+
+    #[test]
+    fn each_lane_is_its_own_tire() {
+        // Four different tires in four different states side by side: each
+        // lane's forces, rates and kept exponential points equal those of
+        // that tire alone in every lane, to the bit (the law has no
+        // arithmetic across lanes). The cases: driven at work, lifted off
+        // (no contact: its points stay), a caster sliding sideways, and
+        // wheel spin far beyond the friction ellipse (scaled back).
+        let g = Ground::default();
+        let tires = [
+            Tire::default(),
+            Tire::sized(0.8, 0.5, 0.4),
+            Tire::sized(0.4, 0.2, 0.15).caster(),
+            Tire::default().radial(400e3, 2e3),
+        ];
+        let contacts = [
+            ContactKinematics {
+                deflection: 0.07,
+                deflection_rate: 0.001,
+                vx: 2.8,
+                vy: -0.1,
+                omega: 3.0,
+                slip_state: 0.1,
+                lateral_state: 0.035,
+            },
+            ContactKinematics {
+                deflection: -0.02,
+                vx: 2.0,
+                omega: 2.5,
+                slip_state: 0.05,
+                lateral_state: 0.01,
+                ..ContactKinematics::default()
+            },
+            ContactKinematics {
+                deflection: 0.01,
+                vx: 1.0,
+                vy: 0.4,
+                omega: 2.6,
+                lateral_state: -0.3,
+                ..ContactKinematics::default()
+            },
+            ContactKinematics {
+                deflection: 0.05,
+                deflection_rate: -0.02,
+                vx: 0.3,
+                vy: 0.2,
+                omega: 12.0,
+                slip_state: 2.5,
+                lateral_state: 0.4,
+            },
+        ];
+        let models = tires.each_ref().map(|t| TireModel::new(t, &g));
+        let lane = |v: [f64; LANES], i: usize| v[i];
+        let side_by_side = ContactLanes {
+            deflection: Lanes::new(contacts.map(|c| c.deflection)),
+            deflection_rate: Lanes::new(contacts.map(|c| c.deflection_rate)),
+            vx: Lanes::new(contacts.map(|c| c.vx)),
+            vy: Lanes::new(contacts.map(|c| c.vy)),
+            omega: Lanes::new(contacts.map(|c| c.omega)),
+            slip_state: Lanes::new(contacts.map(|c| c.slip_state)),
+            lateral_state: Lanes::new(contacts.map(|c| c.lateral_state)),
+        };
+        // twice: once from the default points, once from the kept ones
+        let mut memo = ExpMemo::default();
+        let mut alone_memo = [ExpMemo::default(); LANES];
+        for _ in 0..2 {
+            let f = TireLanes::new(models.each_ref()).stage_forces(&side_by_side, &mut memo);
+            for i in 0..LANES {
+                let a = TireLanes::new([&models[i]; LANES])
+                    .stage_forces(&ContactLanes::splat(&contacts[i]), &mut alone_memo[i]);
+                for (got, want) in [
+                    (f.traction, a.traction),
+                    (f.rolling, a.rolling),
+                    (f.lateral, a.lateral),
+                    (f.normal, a.normal),
+                    (f.r_dyn, a.r_dyn),
+                    (f.slip_state_rate, a.slip_state_rate),
+                    (f.lateral_state_rate, a.lateral_state_rate),
+                ] {
+                    assert_eq!(
+                        lane(got.to_array(), i),
+                        lane(want.to_array(), 0),
+                        "lane {i}"
+                    );
+                }
+                for (got, want) in [
+                    (memo.limit, alone_memo[i].limit),
+                    (memo.slip, alone_memo[i].slip),
+                ] {
+                    assert_eq!((got.x[i], got.value[i]), (want.x[0], want.value[0]));
+                }
+            }
+        }
+        let f = TireLanes::new(models.each_ref()).stage_forces(&side_by_side, &mut memo);
+        let (normal, lateral) = (f.normal.to_array(), f.lateral.to_array());
+        // lifted off: no force, free radius, its points where they were
+        assert_eq!((normal[1], lateral[1]), (0.0, 0.0));
+        assert_eq!(f.r_dyn.to_array()[1], 0.8);
+        assert_eq!((memo.limit.x[1], memo.slip.x[1]), (0.0, 0.0));
+        // the caster takes no side force; the spinning and sliding wheel
+        // (unbounded about 1.1 Fz) is held on the ellipse, max(mu, mu_y) Fz:
+        // between mu_y = 0.8 and the Brixius ceiling 0.88, to rounding
+        assert_eq!(lateral[2], 0.0);
+        let total = f.traction.to_array()[3].hypot(lateral[3]) / normal[3];
+        assert!((0.8 - 1e-12..=0.88).contains(&total), "{total}");
+    }
 }
