@@ -182,14 +182,15 @@ impl Tire {
     }
 
     /// Contact forces and slip-state rates (builds a [`TireModel`]; a chassis
-    /// keeps one per wheel instead).
+    /// keeps its four side by side in a [`TireLanes`] instead).
     pub fn forces(&self, ground: &Ground, c: &ContactKinematics) -> TireForces {
         TireModel::new(self, ground).forces(c)
     }
 }
 
 /// A tire on a given soil, with the constants of its force laws worked out
-/// once (the force evaluation runs 16 times per element step).
+/// once (a chassis gathers its four into a [`TireLanes`], whose law runs
+/// four times per element step, once per RK4 stage).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TireModel {
     tire: Tire,
