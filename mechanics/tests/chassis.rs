@@ -201,3 +201,49 @@ fn reusing_the_end_of_step_contact_changes_nothing() {
     };
     assert_eq!(run(false), run(true));
 }
+
+#[test]
+fn a_restored_state_steps_as_the_original() {
+    // An FMU's state goes through serde (fmi2SerializeFMUstate): a chassis
+    // serialised at work, steered and pulled, and read back must take the
+    // next steps exactly as the original, to the bit (the tire laws' kept
+    // expansion points, per wheel in lanes, travel with the state; the
+    // caches left out of it are rebuilt). Expanding about other points
+    // would change only the rounding, which this run need not show: what
+    // it pins is that nothing the step depends on is lost.
+    let mut a = Chassis::new(box_body(true, 3e3)).unwrap();
+    a.place(0.0, 0.0, 0.0, 2.8, 0.0);
+    let inputs = Inputs {
+        steer: [0.1, 0.12, 0.0, 0.0],
+        ports: [
+            Wrench::default(),
+            Wrench {
+                force: Vec3::new(-20_000.0, 1_000.0, 0.0),
+                moment: Vec3::zeros(),
+            },
+        ],
+        ..Inputs::default()
+    };
+    for _ in 0..500 {
+        a.step(1e-3, &inputs, |_| Wrench::default()).unwrap();
+    }
+    let bytes = postcard::to_allocvec(&a).unwrap();
+    let mut b: Chassis = postcard::from_bytes(&bytes).unwrap();
+    for _ in 0..500 {
+        a.step(1e-3, &inputs, |_| Wrench::default()).unwrap();
+        b.step(1e-3, &inputs, |_| Wrench::default()).unwrap();
+    }
+    let (ka, kb) = (a.kinematics(), b.kinematics());
+    assert_eq!(ka.position, kb.position);
+    assert_eq!(ka.velocity, kb.velocity);
+    assert_eq!(a.spin(), b.spin());
+    assert_eq!(a.wheels(), b.wheels());
+    // it did turn (0.047 rad in 1 s), with side forces on every wheel:
+    // the check covers steered, loaded, sliding tires
+    assert!(a.euler().2 > 0.03);
+    assert!(
+        a.wheels()
+            .iter()
+            .all(|w| w.fy.abs() > 500.0 && w.fz > 10_000.0)
+    );
+}
