@@ -18,9 +18,10 @@ use crate::GRAVITY;
 use crate::ground::Ground;
 use crate::integrator::{rk4_step, substeps};
 use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
-use crate::tire::{ContactKinematics, ExpMemo, Tire, TireForces, TireModel};
+use crate::tire::{ContactLanes, ExpMemo, Lanes, Tire, TireLanes, TireModel, kinematic_slip};
 use nalgebra::{Quaternion, Rotation3};
 use serde::{Deserialize, Serialize};
+use wide::CmpGt;
 
 pub const WHEELS: usize = 4;
 const STATE: usize = 25;
@@ -40,7 +41,11 @@ const LAT: usize = 17;
 const SPIN: usize = 21;
 
 /// sin and cos of each wheel's steer angle.
-type SteerTrig = [(f64, f64); WHEELS];
+type SteerTrig = ([f64; WHEELS], [f64; WHEELS]);
+
+/// The wheels' hubs from the centre of mass, body frame: x, y and z, each
+/// wheel by wheel, m.
+type Arms = [[f64; WHEELS]; 3];
 
 /// One wheel: where its hub sits and what tire it carries.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -208,10 +213,10 @@ pub struct Chassis {
     /// `spin_mass_inv * G^T`: spin accelerations per rim torque.
     spin_gain: Matrix4<f64>,
     /// Hubs and hinge points from the centre of mass (body frame), m.
-    wheel_arms: [Vec3; WHEELS],
+    wheel_arms: Arms,
     port_arms: [Vec3; 2],
-    /// Each wheel's tire on this ground, constants worked out.
-    tires: [TireModel; WHEELS],
+    /// Each wheel's tire on this ground, constants worked out, side by side.
+    tires: TireLanes,
     /// Yaw without jumps of 2 pi, rad.
     yaw: f64,
     /// Roll and pitch (Z-Y-X) of the current state, rad.
@@ -231,7 +236,7 @@ pub struct Chassis {
     steer_trig: Option<(SteerTrig, [f64; WHEELS])>,
     /// The points the tire laws' exponentials are expanded about (kept
     /// with the state, so that a restored state steps as the original).
-    tire_memo: [ExpMemo; WHEELS],
+    tire_memo: ExpMemo,
 }
 
 /// Parameters a chassis cannot be built from, or a step it cannot take.
@@ -315,7 +320,9 @@ impl Chassis {
         }
         let mut y = State::zeros();
         y[QUAT] = 1.0;
-        let tires = std::array::from_fn(|i| TireModel::new(&params.wheels[i].tire, &params.ground));
+        let models: [TireModel; WHEELS] =
+            std::array::from_fn(|i| TireModel::new(&params.wheels[i].tire, &params.ground));
+        let tires = TireLanes::new(models.each_ref());
         let (wheel_arms, port_arms) = arms(&params);
         Ok(Chassis {
             tires,
@@ -332,7 +339,7 @@ impl Chassis {
             contact: Contact::default(),
             contact_steer: None,
             steer_trig: None,
-            tire_memo: [ExpMemo::default(); WHEELS],
+            tire_memo: ExpMemo::default(),
         })
     }
 
@@ -627,7 +634,7 @@ impl Chassis {
         match self.steer_trig {
             Some((trig, angles)) if angles == inputs.steer => trig,
             _ => {
-                let trig = inputs.steer.map(f64::sin_cos);
+                let trig = (inputs.steer.map(f64::sin), inputs.steer.map(f64::cos));
                 self.steer_trig = Some((trig, inputs.steer));
                 trig
             }
@@ -741,140 +748,183 @@ fn is_positive(x: f64) -> bool {
 /// `OUTPUTS` also what each wheel reports, into `wheels` (once per
 /// step, not at every stage). `memo`: the points the tire laws'
 /// exponentials are expanded about, moved where they are evaluated.
+/// The four wheels side by side in lanes (see [`TireLanes`]): a wheel
+/// the machine does not have, or one without ground under it, is a lane
+/// without contact (its forces are zero).
 #[allow(clippy::too_many_arguments)]
 fn ground_contact<const OUTPUTS: bool>(
     p: &ChassisParams,
-    tires: &[TireModel; WHEELS],
-    wheel_arms: &[Vec3; WHEELS],
+    tires: &TireLanes,
+    wheel_arms: &Arms,
     y: &State,
     steer: &SteerTrig,
     c: &mut Contact,
     wheels: &mut [WheelOutput],
-    memo: &mut [ExpMemo; WHEELS],
+    memo: &mut ExpMemo,
 ) {
     c.kin = kinematics(y, p.com);
     let kin = &c.kin;
-    let rot = &kin.matrix;
+    let m = &kin.matrix;
     let omega_wheels = p.spin.g * y.fixed_rows::<4>(SPIN);
+    let on_ground: [bool; WHEELS] =
+        std::array::from_fn(|i| p.wheels[i].present && p.ground_contact);
+    let on_ground_mask =
+        Lanes::new(on_ground.map(|g| if g { 1.0 } else { 0.0 })).cmp_gt(Lanes::ZERO);
+    // (written out: `map` over arrays of lanes is a call, not inlined)
+    let (ax, ay, az) = (
+        Lanes::new(wheel_arms[0]),
+        Lanes::new(wheel_arms[1]),
+        Lanes::new(wheel_arms[2]),
+    );
+    let s = Lanes::splat;
+    // r: centre of mass to hub (world), the matrix times the arm
+    let arm = |row: usize| s(m[(row, 0)]) * ax + s(m[(row, 1)]) * ay + s(m[(row, 2)]) * az;
+    let r = [arm(0), arm(1), arm(2)];
+    let hub = [
+        s(kin.position.x) + r[0],
+        s(kin.position.y) + r[1],
+        s(kin.position.z) + r[2],
+    ];
+    let (ground_z, slope_x, slope_y) = p.ground.heights(&hub[0].to_array(), &hub[1].to_array());
+    let hub_height = hub[2] - Lanes::new(ground_z);
+    // v + w x r
+    let (v, w) = (&kin.velocity, &kin.angular_velocity);
+    let hub_vel = [
+        s(v.x) + (s(w.y) * r[2] - s(w.z) * r[1]),
+        s(v.y) + (s(w.z) * r[0] - s(w.x) * r[2]),
+        s(v.z) + (s(w.x) * r[1] - s(w.y) * r[0]),
+    ];
+    // No ground under a lane: no deflection, so no contact.
+    let deflection = on_ground_mask.blend(tires.radius() - hub_height, s(-1.0));
+    let deflection_rate = Lanes::splat(-0.0)
+        - (hub_vel[2] - Lanes::new(slope_x) * hub_vel[0] - Lanes::new(slope_y) * hub_vel[1]);
+    // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)),
+    // world, and the heading's direction on the ground ex (ey = z x ex)
+    let (sin_s, cos_s) = (Lanes::new(steer.0), Lanes::new(steer.1));
+    let along_x = s(m[(0, 0)]) * cos_s + s(m[(0, 1)]) * sin_s;
+    let along_y = s(m[(1, 0)]) * cos_s + s(m[(1, 1)]) * sin_s;
+    let scale = Lanes::ONE / (along_x * along_x + along_y * along_y).sqrt();
+    let (ex_x, ex_y) = (along_x * scale, along_y * scale);
+    // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
+    let ck = ContactLanes {
+        deflection,
+        deflection_rate,
+        vx: hub_vel[0] * ex_x + hub_vel[1] * ex_y,
+        vy: hub_vel[1] * ex_x - hub_vel[0] * ex_y,
+        omega: Lanes::new(omega_wheels.into()),
+        slip_state: Lanes::new(std::array::from_fn(|i| y[SLIP + i])),
+        lateral_state: Lanes::new(std::array::from_fn(|i| y[LAT + i])),
+    };
+    let tf = tires.stage_forces(&ck, memo);
+    // The horizontal forces: traction and rolling resistance along
+    // ex, the side force along ey (zero without contact).
+    let along = tf.traction + tf.rolling;
+    let hx = ex_x * along - ex_y * tf.lateral;
+    let hy = ex_y * along + ex_x * tf.lateral;
+    // Where each ground force reaches the body (the bearing carries
+    // the moments, except the one about the axle, which spins the
+    // wheel: see `assemble`), all on the vertical through the hub:
+    // - side and normal forces at the contact, hub_height below the hub;
+    // - traction on the line r_dyn below the hub, the lever it has on
+    //   the wheel (rim_torque): the slip is measured against r_dyn, so
+    //   with this lever the drive power omega tau splits exactly into
+    //   traction power Fx v and the slip loss Fx (omega r_dyn - v) >= 0.
+    //   Physically it is the force at the contact plus the forward
+    //   shift of the normal force a driven tire carries,
+    //   Fx (r_dyn - hub_height) / Fz (the same moment);
+    // - rolling resistance, the normal force's offset inside the tire
+    //   of a free-rolling wheel, as a force at the hub.
+    // A horizontal force (f_x, f_y) at height z over the centre of mass
+    // has the moment (-z f_y, z f_x, r_x f_y - r_y f_x), a vertical one
+    // f_z (r_y f_z, -r_x f_z, 0).
+    let contact_z = r[2] - hub_height;
+    let traction_z =
+        contact_z + hub_height * (Lanes::ONE - tf.r_dyn / hub_height.fast_max(s(1e-6)));
+    let (lx, ly) = ((Lanes::splat(-0.0) - ex_y) * tf.lateral, ex_x * tf.lateral);
+    let (tx, ty) = (ex_x * tf.traction, ex_y * tf.traction);
+    let (rx, ry) = (ex_x * tf.rolling, ex_y * tf.rolling);
+    let moment_x = r[1] * tf.normal - contact_z * ly - traction_z * ty - r[2] * ry;
+    let moment_y = contact_z * lx + traction_z * tx + r[2] * rx - r[0] * tf.normal;
+    let moment_z = r[0] * hy - r[1] * hx;
+    // summed wheel by wheel (a lane without contact adds zeros)
+    let (hx, hy, normal) = (hx.to_array(), hy.to_array(), tf.normal.to_array());
+    let (moment_x, moment_y, moment_z) = (
+        moment_x.to_array(),
+        moment_y.to_array(),
+        moment_z.to_array(),
+    );
     let (mut fx, mut fy, mut fz) = (0.0, 0.0, -p.mass * GRAVITY);
     let mut moment = Vec3::zeros();
-    // the last steer angle's (sin, cos), ex_x, ex_y and axle
-    let mut heading: Option<((f64, f64), f64, f64, Vec3)> = None;
     for i in 0..WHEELS {
-        let wheel = &p.wheels[i];
-        if !wheel.present || !p.ground_contact {
-            // no wheel, or no ground under it: its states stay at rest
-            // (nothing drives them)
-            c.slip_rate[i] = -y[SLIP + i] / 0.1;
-            c.lateral_rate[i] = -y[LAT + i] / 0.1;
-            c.rim_torque[i] = 0.0;
-            c.axle[i] = Vec3::zeros();
-            if OUTPUTS && wheel.present {
-                let hub = kin.position + rot * wheel_arms[i];
-                wheels[i] = WheelOutput {
-                    omega: omega_wheels[i],
-                    r_dyn: wheel.tire.radius,
-                    hub_height: hub.z - p.ground.height(hub.x, hub.y).0,
-                    hub,
-                    ..WheelOutput::default()
-                };
-            }
-            continue;
-        }
-        // r: centre of mass to hub (world)
-        let r = rot * wheel_arms[i];
-        let hub = kin.position + r;
-        let (ground_z, slope_x, slope_y) = p.ground.height(hub.x, hub.y);
-        let hub_height = hub.z - ground_z;
-        let hub_vel = kin.velocity + kin.angular_velocity.cross(&r);
-        let deflection = wheel.tire.radius - hub_height;
-        let deflection_rate = -(hub_vel.z - slope_x * hub_vel.x - slope_y * hub_vel.y);
-        // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)),
-        // world, and the heading's direction on the ground ex (ey = z x ex):
-        // worked out for the first wheel of each steer angle (all four at
-        // zero steer, both rear wheels of a tractor)
-        let (ex_x, ex_y, axle) = match heading {
-            Some((trig, ex_x, ex_y, axle)) if trig == steer[i] => (ex_x, ex_y, axle),
-            _ => {
-                let (sin_s, cos_s) = steer[i];
-                let (col_x, col_y) = (rot.column(0), rot.column(1));
-                let along = col_x * cos_s + col_y * sin_s;
-                let scale = 1.0 / along.xy().norm();
-                let (ex_x, ex_y) = (along.x * scale, along.y * scale);
-                let axle = col_y * cos_s - col_x * sin_s;
-                heading = Some((steer[i], ex_x, ex_y, axle));
-                (ex_x, ex_y, axle)
-            }
-        };
-        // slip from the wheel centre's velocity (Pacejka's V_c); the force acts at the contact
-        let ck = ContactKinematics {
-            deflection,
-            deflection_rate,
-            vx: hub_vel.x * ex_x + hub_vel.y * ex_y,
-            vy: hub_vel.y * ex_x - hub_vel.x * ex_y,
-            omega: omega_wheels[i],
-            slip_state: y[SLIP + i],
-            lateral_state: y[LAT + i],
-        };
-        let tf: TireForces = tires[i].stage_forces(&ck, &mut memo[i]);
-        // The horizontal forces: traction and rolling resistance along
-        // ex, the side force along ey.
-        let along = tf.traction + tf.rolling;
-        let (hx, hy) = (
-            ex_x * along - ex_y * tf.lateral,
-            ex_y * along + ex_x * tf.lateral,
-        );
-        fx += hx;
-        fy += hy;
-        fz += tf.normal;
-        // Where each ground force reaches the body (the bearing carries
-        // the moments, except the one about the axle, which spins the
-        // wheel: see `assemble`), all on the vertical through the hub:
-        // - side and normal forces at the contact, hub_height below the hub;
-        // - traction on the line r_dyn below the hub, the lever it has on
-        //   the wheel (rim_torque): the slip is measured against r_dyn, so
-        //   with this lever the drive power omega tau splits exactly into
-        //   traction power Fx v and the slip loss Fx (omega r_dyn - v) >= 0.
-        //   Physically it is the force at the contact plus the forward
-        //   shift of the normal force a driven tire carries,
-        //   Fx (r_dyn - hub_height) / Fz (the same moment);
-        // - rolling resistance, the normal force's offset inside the tire
-        //   of a free-rolling wheel, as a force at the hub.
-        // A horizontal force (f_x, f_y) at height z over the centre of mass
-        // has the moment (-z f_y, z f_x, r_x f_y - r_y f_x), a vertical one
-        // f_z (r_y f_z, -r_x f_z, 0).
-        let contact_z = r.z - hub_height;
-        let traction_z = contact_z + hub_height * (1.0 - tf.r_dyn / hub_height.max(1e-6));
-        let (lx, ly) = (-ex_y * tf.lateral, ex_x * tf.lateral);
-        let (tx, ty) = (ex_x * tf.traction, ex_y * tf.traction);
-        let (rx, ry) = (ex_x * tf.rolling, ex_y * tf.rolling);
-        moment += Vec3::new(
-            r.y * tf.normal - contact_z * ly - traction_z * ty - r.z * ry,
-            contact_z * lx + traction_z * tx + r.z * rx - r.x * tf.normal,
-            r.x * hy - r.y * hx,
-        );
-        c.rim_torque[i] = -tf.traction * tf.r_dyn;
-        c.axle[i] = axle;
-        c.slip_rate[i] = tf.slip_state_rate;
-        c.lateral_rate[i] = tf.lateral_state_rate;
-        if OUTPUTS {
-            wheels[i] = WheelOutput {
-                omega: omega_wheels[i],
-                deflection: deflection.max(0.0),
-                r_dyn: tf.r_dyn,
-                hub_height,
-                hub,
-                fx: along,
-                fy: tf.lateral,
-                fz: tf.normal,
-                slip: tires[i].kinematic_slip(&ck),
-            };
-        }
+        fx += hx[i];
+        fy += hy[i];
+        fz += normal[i];
+        moment += Vec3::new(moment_x[i], moment_y[i], moment_z[i]);
     }
     c.force = Vec3::new(fx, fy, fz);
     c.moment = moment;
+    let axle = |row: usize| (s(m[(row, 1)]) * cos_s - s(m[(row, 0)]) * sin_s).to_array();
+    let axle = [axle(0), axle(1), axle(2)];
+    let (rim_torque, slip_rate, lateral_rate) = (
+        (Lanes::splat(-0.0) - tf.traction) * tf.r_dyn,
+        tf.slip_state_rate.to_array(),
+        tf.lateral_state_rate.to_array(),
+    );
+    let rim_torque = rim_torque.to_array();
+    for i in 0..WHEELS {
+        if on_ground[i] {
+            c.rim_torque[i] = rim_torque[i];
+            c.axle[i] = Vec3::new(axle[0][i], axle[1][i], axle[2][i]);
+            c.slip_rate[i] = slip_rate[i];
+            c.lateral_rate[i] = lateral_rate[i];
+        } else {
+            // no wheel, or no ground under it: its states stay at rest
+            // (nothing drives them)
+            c.rim_torque[i] = 0.0;
+            c.axle[i] = Vec3::zeros();
+            c.slip_rate[i] = -y[SLIP + i] / 0.1;
+            c.lateral_rate[i] = -y[LAT + i] / 0.1;
+        }
+    }
+    if OUTPUTS {
+        let slip = kinematic_slip(tires.radius(), &ck).to_array();
+        let (deflection, r_dyn, hub_height) = (
+            deflection.to_array(),
+            tf.r_dyn.to_array(),
+            hub_height.to_array(),
+        );
+        let (along, lateral) = (along.to_array(), tf.lateral.to_array());
+        let hub = [hub[0].to_array(), hub[1].to_array(), hub[2].to_array()];
+        for (i, (out, wheel)) in wheels.iter_mut().zip(&p.wheels).enumerate() {
+            let hub = Vec3::new(hub[0][i], hub[1][i], hub[2][i]);
+            *out = if !wheel.present {
+                WheelOutput::default()
+            } else if !on_ground[i] {
+                WheelOutput {
+                    omega: omega_wheels[i],
+                    r_dyn: wheel.tire.radius,
+                    hub_height: hub_height[i],
+                    hub,
+                    ..WheelOutput::default()
+                }
+            } else {
+                WheelOutput {
+                    omega: omega_wheels[i],
+                    deflection: deflection[i].max(0.0),
+                    r_dyn: r_dyn[i],
+                    hub_height: hub_height[i],
+                    hub,
+                    fx: along[i],
+                    fy: lateral[i],
+                    fz: normal[i],
+                    slip: slip[i],
+                }
+            };
+        }
+    }
 }
 
+#[inline]
 fn kinematics(y: &State, com: Vec3) -> Kinematics {
     // RK4's intermediate stages leave the quaternion slightly off unit length
     let raw = Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
@@ -891,10 +941,11 @@ fn kinematics(y: &State, com: Vec3) -> Kinematics {
     }
 }
 
-/// Hubs and hinge points from the centre of mass, body frame.
-fn arms(p: &ChassisParams) -> ([Vec3; WHEELS], [Vec3; 2]) {
+/// Hubs (x, y and z, wheel by wheel) and hinge points from the centre of
+/// mass, body frame.
+fn arms(p: &ChassisParams) -> (Arms, [Vec3; 2]) {
     (
-        p.wheels.each_ref().map(|w| w.position - p.com),
+        std::array::from_fn(|k| p.wheels.each_ref().map(|w| w.position[k] - p.com[k])),
         p.ports.map(|r| r - p.com),
     )
 }
