@@ -228,8 +228,10 @@ struct Parallel {
     /// coupling, without elements; empty until the first run of parallel
     /// steps).
     lanes: Vec<Lane>,
-    /// The weight of the step the lanes are allowed to take.
+    /// The weight of the step the lanes are allowed to take, and its
+    /// start and length (the caller's next step must be that one).
     weight: u32,
+    allowed: (f64, f64),
 }
 
 /// Take the lanes of `par` back if they hold the elements: the elements
@@ -612,10 +614,12 @@ impl System {
                     bounds: vec![0; threads],
                     lanes: Vec::new(),
                     weight: 0,
+                    allowed: (t, h),
                 }
             });
             let r = if par.pool.as_ref().is_some_and(Pool::lent) {
                 // the last step allowed this one on the lanes
+                debug_assert_eq!(par.allowed, (t, h), "the step the last one announced");
                 self.step_lanes(&mut par, next)
             } else if par.threads > 1 && par.governor.next_parallel() {
                 let weight = self.next_weight();
@@ -726,6 +730,7 @@ impl System {
         });
         if goes_on {
             par.weight = next_weight;
+            par.allowed = next.unwrap_or_default();
         }
         if !goes_on || done.error.is_some() || done.stop.is_some() {
             settle(par, &mut self.elements, &mut self.hinges);

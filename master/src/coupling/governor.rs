@@ -6,27 +6,29 @@
 //! run itself, and uses the faster:
 //!
 //! - **probe**: blocks of at least [`PROBE_BLOCK`] steps and
-//!   [`PROBE_MIN`] s (after one uncounted step that wakes the workers),
-//!   serial and parallel in turn, [`PROBE_PAIRS`] of
+//!   [`PROBE_MIN`] s, serial and parallel in turn, [`PROBE_PAIRS`] of
 //!   each; a block's cost is its wall time per step (everything between
-//!   steps included: coupling, recording). A parallel block whose steps
-//!   already cost [`ABORT`] times those of the serial block before it ends
-//!   at once (it has lost), so a probe where parallel is hopeless costs
-//!   little.
-//! - **run** the faster (the mean of its blocks, so a stall counts;
-//!   parallel only when it is at least [`MARGIN`] faster, since it also
-//!   takes a core from everyone else), timing blocks of [`WATCH_BLOCK`]
-//!   steps with one clock reading each; parallel steps that have cost more
-//!   since the choice than serial ones did at the probe (rare stalls the
-//!   probe missed) give way to serial ones at once. The next probe comes after [`FIRST_INTERVAL`], doubling
-//!   while the choice stays the same up to [`MAX_INTERVAL`] (back to the
-//!   first after a change; at least [`PARALLEL_INTERVAL`] while parallel
-//!   steps run, as the watch sees what would make them lose), and, when
-//!   parallel was chosen, at once when
-//!   [`WATCH_STREAK`] blocks in a row cost [`DRIFT`] times more than when
-//!   the choice was made (a competing process has started). A parallel
-//!   block that lost ends the probe: each may hold a stall of a worker
-//!   preempted in its range.
+//!   steps included: coupling, recording). A block's first step is not
+//!   counted, and a parallel block counts only once every worker has
+//!   taken a step of its own, at most [`WAKE_LIMIT`] after it starts
+//!   (workers wake slowly from their block during the serial steps). A
+//!   parallel block whose steps already cost [`ABORT`] times those of the
+//!   serial block before it ends at once (it has lost), and ends the
+//!   probe, so a probe where parallel is hopeless costs little.
+//! - **run** the faster by the median of its blocks (one stall does not
+//!   decide; parallel only when it is at least [`MARGIN`] faster, since it
+//!   also takes a core from everyone else), timing blocks of
+//!   [`WATCH_BLOCK`] steps with one clock reading each. Parallel steps
+//!   that have cost more since the choice than serial ones did at the
+//!   probe, over at least [`GIVE_WAY_WINDOW`] (stalls the probe missed,
+//!   frequent enough to matter), give way to serial ones at once.
+//! - **probe again** after [`FIRST_INTERVAL`], doubling while the choice
+//!   stays the same up to [`MAX_INTERVAL`] (back to the first after a
+//!   change; at least [`PARALLEL_INTERVAL`] while parallel steps run, as
+//!   the watch sees what would make them lose), and, when parallel was
+//!   chosen, at once when [`WATCH_STREAK`] blocks in a row cost [`DRIFT`]
+//!   times more than when the choice was made (a competing process has
+//!   started).
 //!
 //! Serial and parallel Jacobi steps compute the same numbers (each element
 //! steps from the same inputs either way), so switching changes only the
@@ -443,7 +445,10 @@ mod tests {
             // one stall of 700 us just after the first probe's choice:
             // parallel steps go on (a stall that rare costs less than
             // serial steps would)
-            ("one stall", Box::new(|k| if k == 600 { 700.0 } else { 2.2 })),
+            (
+                "one stall",
+                Box::new(|k| if k == 600 { 700.0 } else { 2.2 }),
+            ),
             // free for the first half, a competitor in the second
             (
                 "load arrives",
