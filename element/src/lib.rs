@@ -141,8 +141,15 @@ impl<P: Physics> Element<P> {
     }
 }
 
+/// The layout of an element's serialised state (`fmi2SerializeFMUstate`):
+/// change it with the fields of the chassis (`mechanics`) or of any
+/// element's physics. 2026-12-21: the tire constants, the exponentials'
+/// expansion points and the hub arms as arrays over the four wheels.
+pub const STATE_FORMAT: u32 = 20_261_221;
+
 impl<P: Physics> CoSimModel for Element<P> {
     type Vars = (ChassisVars, P::Vars);
+    const STATE_FORMAT: u32 = STATE_FORMAT;
 
     fn info() -> ModelInfo {
         P::info()

@@ -74,7 +74,9 @@ pub enum CallError {
     NotFinite { t: f64, name: String },
     #[error("the FMU state belongs to another model")]
     ForeignState,
-    #[error("the serialized state belongs to another model")]
+    #[error(
+        "the serialized state belongs to another model, or to a build of this one whose state has another layout"
+    )]
     ForeignSerializedState,
     #[error("cannot serialize the FMU state: {0}")]
     Serialize(#[source] postcard::Error),

@@ -29,6 +29,8 @@ pub struct Message {
 #[serde(bound = "")]
 pub struct Snapshot<M: CoSimModel> {
     guid: String,
+    /// [`CoSimModel::STATE_FORMAT`] of the build that took it.
+    format: u32,
     state: State,
     values: Values,
     model: Option<M>,
@@ -397,6 +399,7 @@ impl<M: CoSimModel> Instance<M> {
     pub fn to_snapshot(&self) -> Snapshot<M> {
         Snapshot {
             guid: self.def.guid.clone(),
+            format: M::STATE_FORMAT,
             state: self.state,
             values: self.values.clone(),
             model: self.model.clone(),
@@ -407,7 +410,10 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     pub fn restore(&mut self, snap: &Snapshot<M>) -> CallResult {
-        if snap.guid != self.def.guid || snap.values.0.len() != self.values.0.len() {
+        if snap.guid != self.def.guid
+            || snap.format != M::STATE_FORMAT
+            || snap.values.0.len() != self.values.0.len()
+        {
             return Err(CallError::ForeignState);
         }
         self.state = snap.state;
@@ -425,7 +431,7 @@ impl<M: CoSimModel> Instance<M> {
 
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, CallError> {
         let snap: Snapshot<M> = postcard::from_bytes(bytes).map_err(CallError::Deserialize)?;
-        if snap.guid != self.def.guid {
+        if snap.guid != self.def.guid || snap.format != M::STATE_FORMAT {
             return Err(CallError::ForeignSerializedState);
         }
         Ok(snap)

@@ -74,6 +74,12 @@ pub trait CoSimModel: Clone + Send + Serialize + DeserializeOwned + 'static {
     /// Value references of the variables the model uses, made by [`CoSimModel::declare`].
     type Vars: Send + Sync + 'static;
 
+    /// The layout of the model's serialised state: a model changes it when
+    /// its state's fields change, so a state serialised by another build
+    /// (same interface, so the same GUID) is refused instead of read as
+    /// something else (the format is not self-describing).
+    const STATE_FORMAT: u32 = 0;
+
     fn info() -> ModelInfo;
 
     /// Register every variable in the table.

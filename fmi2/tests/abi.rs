@@ -938,6 +938,21 @@ fn deserialize_garbage_is_an_error() {
         assert!(s.is_null(), "no state made from garbage");
         assert_eq!(f.reset(), OK);
     }
+    // a state of another build: the same interface (GUID), another
+    // layout of the model's state (CoSimModel::STATE_FORMAT), read as
+    // postcard lays it out: the GUID's length and bytes, then the format
+    let f = Fmu::ready("other-build", None);
+    let mut good: Fmi2FmuState = std::ptr::null_mut();
+    assert_eq!(f.get_state(&mut good), OK);
+    let (_, mut bytes) = f.serialize(good);
+    let guid_len = usize::from(bytes[0]);
+    assert!(guid_len < 128, "one-byte length");
+    assert_eq!(bytes[1 + guid_len], 0, "the test model's format, 0");
+    bytes[1 + guid_len] = 1;
+    let st = f.deserialize(&bytes, &mut s);
+    assert_error_naming(&f, st, "fmi2DeSerializeFMUstate");
+    assert!(s.is_null(), "no state made from another build's");
+    assert_eq!(f.free_state(&mut good), OK);
     // a truncated real state
     let f = Fmu::ready("truncated", None);
     let mut good: Fmi2FmuState = std::ptr::null_mut();
