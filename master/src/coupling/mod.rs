@@ -2,8 +2,9 @@
 //! explicit coupling ([`stability`]), placing followers so every hinge
 //! closes ([`placement`]), and the Jacobi / Gauss-Seidel fixed-step
 //! algorithms ([`algorithm`]) on each element's resolved buffers
-//! ([`ElementRt`]), Jacobi's steps on several threads ([`worker`]) when
-//! the [`governor`] finds them faster.
+//! ([`ElementRt`]), Jacobi's steps on several threads ([`worker`]), each
+//! coupling and stepping its own lane of the elements (`lane`), when the
+//! [`governor`] finds them faster.
 
 pub mod algorithm;
 mod element;
