@@ -145,7 +145,8 @@ impl<P: Physics> Element<P> {
 /// change it with the fields of the chassis (`mechanics`) or of any
 /// element's physics. 2026-12-21: the tire constants, the exponentials'
 /// expansion points and the hub arms as arrays over the four wheels.
-pub const STATE_FORMAT: u32 = 20_261_221;
+/// 2026-12-22: the chassis's `free_wheels` (a spin map without drivetrain).
+pub const STATE_FORMAT: u32 = 20_261_222;
 
 impl<P: Physics> CoSimModel for Element<P> {
     type Vars = (ChassisVars, P::Vars);

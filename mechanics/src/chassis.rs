@@ -212,6 +212,9 @@ pub struct Chassis {
     spin_mass_inv: Matrix4<f64>,
     /// `spin_mass_inv * G^T`: spin accelerations per rim torque.
     spin_gain: Matrix4<f64>,
+    /// G is the identity and `spin_gain` diagonal (every wheel on its own
+    /// bearing, no drivetrain): the spin products are taken wheel by wheel.
+    free_wheels: bool,
     /// Hubs and hinge points from the centre of mass (body frame), m.
     wheel_arms: Arms,
     port_arms: [Vec3; 2],
@@ -300,6 +303,8 @@ impl Chassis {
                 * params.spin.g;
         let spin_mass_inv = m.try_inverse().ok_or(ChassisError::SpinMass)?;
         let spin_gain = spin_mass_inv * params.spin.g.transpose();
+        let free_wheels = params.spin.g == Matrix4::identity()
+            && (0..WHEELS).all(|i| (0..WHEELS).all(|j| i == j || spin_gain[(i, j)] == 0.0));
         for (i, w) in params.wheels.iter().enumerate() {
             let t = &w.tire;
             let positive = [
@@ -331,6 +336,7 @@ impl Chassis {
             inertia_inv,
             spin_mass_inv,
             spin_gain,
+            free_wheels,
             wheel_arms,
             port_arms,
             yaw: 0.0,
@@ -564,7 +570,11 @@ impl Chassis {
             self.normalize();
         }
         self.tire_memo = memo;
-        if !self.y.as_slice().iter().all(|v| v.is_finite()) {
+        // v - v is 0 for a finite v and NaN otherwise, and a NaN stays in
+        // the sum: a pass of vector subtractions, not a test per entry
+        #[allow(clippy::eq_op)]
+        let nonfinite = (self.y - self.y).sum() != 0.0;
+        if nonfinite {
             return Err(ChassisError::Diverged);
         }
         self.refresh_outputs(&steer, inputs.steer);
@@ -691,9 +701,19 @@ impl Chassis {
         // two, what is left on the body is -I_w w' about the axle
         // (tau = I_w w' + r Fx). Counting both tau and the contact moment
         // would transfer the drive torque's pitch moment twice.
-        let q_dot = drive + self.spin_gain * c.rim_torque;
+        // Free wheels: the products without their terms in zeros (which
+        // change no more than the sign of a zero sum).
+        let q_dot = if self.free_wheels {
+            Vector4::from_fn(|i, _| drive[i] + self.spin_gain[(i, i)] * c.rim_torque[i])
+        } else {
+            drive + self.spin_gain * c.rim_torque
+        };
         if p.ground_contact {
-            let omega_dot = p.spin.g * q_dot;
+            let omega_dot = if self.free_wheels {
+                q_dot
+            } else {
+                p.spin.g * q_dot
+            };
             for i in 0..WHEELS {
                 moment -= c.axle[i] * (p.wheels[i].tire.spin_inertia * omega_dot[i]);
             }
