@@ -146,22 +146,26 @@ pub struct Kinematics {
 
 impl Kinematics {
     /// Body to world rotation matrix.
+    #[inline]
     pub fn matrix(&self) -> &Mat3 {
         &self.matrix
     }
 
     /// World position of a body point given relative to the reference point.
+    #[inline]
     pub fn point(&self, r: &Vec3) -> Vec3 {
         self.position + self.matrix * (r - self.com)
     }
 
     /// World velocity of a body point given relative to the reference point.
+    #[inline]
     pub fn point_velocity(&self, r: &Vec3) -> Vec3 {
         self.velocity + self.angular_velocity.cross(&(self.matrix * (r - self.com)))
     }
 
     /// World position and velocity of a body point given relative to the
     /// reference point (`point` and `point_velocity`, the arm rotated once).
+    #[inline]
     pub fn point_state(&self, r: &Vec3) -> (Vec3, Vec3) {
         let arm = self.matrix * (r - self.com);
         (
@@ -171,6 +175,7 @@ impl Kinematics {
     }
 
     /// Speed along the body's heading (x axis projected on the ground), m/s.
+    #[inline]
     pub fn forward_speed(&self) -> f64 {
         let x = self.matrix.column(0);
         let heading = Vec3::new(x.x, x.y, 0.0);
@@ -349,6 +354,7 @@ impl Chassis {
         })
     }
 
+    #[inline]
     pub fn params(&self) -> &ChassisParams {
         &self.params
     }
@@ -489,6 +495,7 @@ impl Chassis {
         Ok(())
     }
 
+    #[inline]
     pub fn kinematics(&self) -> Kinematics {
         // the ground contact of the current state has them (between steps)
         match self.contact_steer {
@@ -498,10 +505,12 @@ impl Chassis {
     }
 
     /// Roll, pitch (Z-Y-X) and continuous yaw, rad.
+    #[inline]
     pub fn euler(&self) -> (f64, f64, f64) {
         (self.roll_pitch.0, self.roll_pitch.1, self.yaw)
     }
 
+    #[inline]
     pub fn wheels(&self) -> &[WheelOutput; WHEELS] {
         &self.wheels
     }
@@ -512,6 +521,7 @@ impl Chassis {
     }
 
     /// World position, velocity of hinge point `i` (0 = D_hf, 1 = D_hr).
+    #[inline]
     pub fn port(&self, i: usize) -> (Vec3, Vec3) {
         let kin = self.kinematics();
         let r = self.params.ports[i];
