@@ -3,7 +3,7 @@
 
 use approx::assert_relative_eq;
 use mechanics::chassis::WHEELS;
-use mechanics::math::{Mat3, Vec3};
+use mechanics::math::{Mat3, Matrix4, Vec3, Vector4};
 use mechanics::{
     Chassis, ChassisError, ChassisParams, Ground, Inputs, SpinMap, Tire, WheelSpec, Wrench,
 };
@@ -246,4 +246,45 @@ fn a_restored_state_steps_as_the_original() {
             .iter()
             .all(|w| w.fy.abs() > 500.0 && w.fz > 10_000.0)
     );
+}
+
+#[test]
+fn free_wheels_step_as_the_general_spin_map_does() {
+    // Free wheels (G = I) take the spin products wheel by wheel, without
+    // the terms in zeros; the general products are the truth they shortcut.
+    // The same four free wheels with their coordinates swapped pairwise
+    // (G a permutation: omega = G q, drive torques G^T tau) take the general
+    // path and are the same machine, so over a driven, steered second the
+    // motion must be the same to the bit (the products differ only in the
+    // zeros they add).
+    let swap = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0, //
+        1.0, 0.0, 0.0, 0.0, //
+        0.0, 0.0, 0.0, 1.0, //
+        0.0, 0.0, 1.0, 0.0,
+    );
+    let tau = Vector4::new(3_000.0, -1_000.0, 2_000.0, 500.0);
+    let run = |g: Matrix4<f64>| {
+        let mut p = box_body(true, 3e3);
+        p.spin = SpinMap {
+            g,
+            inertia: Vector4::zeros(),
+        };
+        let mut c = Chassis::new(p).unwrap();
+        c.place(0.0, 0.0, 0.3, 2.0, 0.0);
+        let inputs = Inputs {
+            steer: [0.1, 0.12, 0.0, 0.0],
+            spin_torque: g.transpose() * tau,
+            ..Inputs::default()
+        };
+        for _ in 0..1000 {
+            c.step(1e-3, &inputs, |_| Wrench::default()).unwrap();
+        }
+        (c.kinematics(), *c.wheels())
+    };
+    let ((free, free_wheels), (swapped, swapped_wheels)) = (run(Matrix4::identity()), run(swap));
+    assert_eq!(free.position, swapped.position);
+    assert_eq!(free.velocity, swapped.velocity);
+    assert_eq!(free.angular_velocity, swapped.angular_velocity);
+    assert_eq!(free_wheels, swapped_wheels);
 }
