@@ -146,22 +146,26 @@ pub struct Kinematics {
 
 impl Kinematics {
     /// Body to world rotation matrix.
+    #[inline]
     pub fn matrix(&self) -> &Mat3 {
         &self.matrix
     }
 
     /// World position of a body point given relative to the reference point.
+    #[inline]
     pub fn point(&self, r: &Vec3) -> Vec3 {
         self.position + self.matrix * (r - self.com)
     }
 
     /// World velocity of a body point given relative to the reference point.
+    #[inline]
     pub fn point_velocity(&self, r: &Vec3) -> Vec3 {
         self.velocity + self.angular_velocity.cross(&(self.matrix * (r - self.com)))
     }
 
     /// World position and velocity of a body point given relative to the
     /// reference point (`point` and `point_velocity`, the arm rotated once).
+    #[inline]
     pub fn point_state(&self, r: &Vec3) -> (Vec3, Vec3) {
         let arm = self.matrix * (r - self.com);
         (
@@ -171,6 +175,7 @@ impl Kinematics {
     }
 
     /// Speed along the body's heading (x axis projected on the ground), m/s.
+    #[inline]
     pub fn forward_speed(&self) -> f64 {
         let x = self.matrix.column(0);
         let heading = Vec3::new(x.x, x.y, 0.0);
@@ -212,6 +217,9 @@ pub struct Chassis {
     spin_mass_inv: Matrix4<f64>,
     /// `spin_mass_inv * G^T`: spin accelerations per rim torque.
     spin_gain: Matrix4<f64>,
+    /// G is the identity and `spin_gain` diagonal (every wheel on its own
+    /// bearing, no drivetrain): the spin products are taken wheel by wheel.
+    free_wheels: bool,
     /// Hubs and hinge points from the centre of mass (body frame), m.
     wheel_arms: Arms,
     port_arms: [Vec3; 2],
@@ -300,6 +308,8 @@ impl Chassis {
                 * params.spin.g;
         let spin_mass_inv = m.try_inverse().ok_or(ChassisError::SpinMass)?;
         let spin_gain = spin_mass_inv * params.spin.g.transpose();
+        let free_wheels = params.spin.g == Matrix4::identity()
+            && (0..WHEELS).all(|i| (0..WHEELS).all(|j| i == j || spin_gain[(i, j)] == 0.0));
         for (i, w) in params.wheels.iter().enumerate() {
             let t = &w.tire;
             let positive = [
@@ -331,6 +341,7 @@ impl Chassis {
             inertia_inv,
             spin_mass_inv,
             spin_gain,
+            free_wheels,
             wheel_arms,
             port_arms,
             yaw: 0.0,
@@ -343,6 +354,7 @@ impl Chassis {
         })
     }
 
+    #[inline]
     pub fn params(&self) -> &ChassisParams {
         &self.params
     }
@@ -483,6 +495,7 @@ impl Chassis {
         Ok(())
     }
 
+    #[inline]
     pub fn kinematics(&self) -> Kinematics {
         // the ground contact of the current state has them (between steps)
         match self.contact_steer {
@@ -492,10 +505,12 @@ impl Chassis {
     }
 
     /// Roll, pitch (Z-Y-X) and continuous yaw, rad.
+    #[inline]
     pub fn euler(&self) -> (f64, f64, f64) {
         (self.roll_pitch.0, self.roll_pitch.1, self.yaw)
     }
 
+    #[inline]
     pub fn wheels(&self) -> &[WheelOutput; WHEELS] {
         &self.wheels
     }
@@ -506,6 +521,7 @@ impl Chassis {
     }
 
     /// World position, velocity of hinge point `i` (0 = D_hf, 1 = D_hr).
+    #[inline]
     pub fn port(&self, i: usize) -> (Vec3, Vec3) {
         let kin = self.kinematics();
         let r = self.params.ports[i];
@@ -564,7 +580,11 @@ impl Chassis {
             self.normalize();
         }
         self.tire_memo = memo;
-        if !self.y.as_slice().iter().all(|v| v.is_finite()) {
+        // v - v is 0 for a finite v and NaN otherwise, and a NaN stays in
+        // the sum: a pass of vector subtractions, not a test per entry
+        #[allow(clippy::eq_op)]
+        let nonfinite = (self.y - self.y).sum() != 0.0;
+        if nonfinite {
             return Err(ChassisError::Diverged);
         }
         self.refresh_outputs(&steer, inputs.steer);
@@ -691,9 +711,19 @@ impl Chassis {
         // two, what is left on the body is -I_w w' about the axle
         // (tau = I_w w' + r Fx). Counting both tau and the contact moment
         // would transfer the drive torque's pitch moment twice.
-        let q_dot = drive + self.spin_gain * c.rim_torque;
+        // Free wheels: the products without their terms in zeros (which
+        // change no more than the sign of a zero sum).
+        let q_dot = if self.free_wheels {
+            Vector4::from_fn(|i, _| drive[i] + self.spin_gain[(i, i)] * c.rim_torque[i])
+        } else {
+            drive + self.spin_gain * c.rim_torque
+        };
         if p.ground_contact {
-            let omega_dot = p.spin.g * q_dot;
+            let omega_dot = if self.free_wheels {
+                q_dot
+            } else {
+                p.spin.g * q_dot
+            };
             for i in 0..WHEELS {
                 moment -= c.axle[i] * (p.wheels[i].tire.spin_inertia * omega_dot[i]);
             }
