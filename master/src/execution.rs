@@ -424,6 +424,11 @@ impl Execution {
         // (check refuses it unless every FMU can vary its step)
         let (n_full, last) = run.step_plan();
         let n_steps = n_full + u64::from(last.is_some());
+        // the length of step n (from 0): h, the last one maybe shorter
+        let step_len = |n: u64| match last {
+            Some(rest) if n == n_full => rest,
+            _ => h,
+        };
         let time_after = move |done: u64| {
             if done > n_full {
                 run.stop
@@ -492,10 +497,7 @@ impl Execution {
                     break;
                 }
                 let t = end;
-                let hn = match last {
-                    Some(rest) if n == n_full => rest,
-                    _ => h,
-                };
+                let hn = step_len(n);
                 // the step after this one when nothing is recorded between
                 // (a run of parallel steps goes on without a hand-back)
                 let after = n + 1;
@@ -505,13 +507,7 @@ impl Execution {
                         .interrupt
                         .as_ref()
                         .is_some_and(|f| f.load(Ordering::Relaxed)))
-                .then(|| {
-                    let hn = match last {
-                        Some(rest) if after == n_full => rest,
-                        _ => h,
-                    };
-                    (time_after(after), hn)
-                });
+                .then(|| (time_after(after), step_len(after)));
                 let stepped = match run.algorithm {
                     Algorithm::Jacobi => self.system.step_jacobi(t, hn, parallel, next),
                     Algorithm::GaussSeidel => self.system.step_gauss_seidel(t, hn),

@@ -62,6 +62,7 @@ pub(super) struct PortSlot {
 }
 
 /// One hinge at run time.
+#[derive(Clone)]
 pub struct HingeRt {
     pub name: String,
     pub law: HingeLaw,
@@ -90,6 +91,14 @@ pub(super) struct SignalRt {
 }
 
 impl HingeRt {
+    /// Take `other`'s record (last wrench, largest gap and when): the same
+    /// hinge's, kept elsewhere meanwhile.
+    pub(super) fn take_record(&mut self, other: &HingeRt) {
+        self.last = other.last;
+        self.max_gap = other.max_gap;
+        self.max_gap_time = other.max_gap_time;
+    }
+
     /// Keep `w`, computed at `t`, as the hinge's last wrench, and its gap if
     /// the largest so far.
     pub(super) fn note(&mut self, w: HingeWrench, t: f64) {
@@ -245,13 +254,18 @@ fn settle(par: &mut Parallel, elements: &mut Vec<Box<ElementRt>>, hinges: &mut [
     par.lanes = pool.settle();
     for lane in &mut par.lanes {
         for (k, record) in lane.hinge_records() {
-            let h = &mut hinges[k];
-            h.last = record.last;
-            h.max_gap = record.max_gap;
-            h.max_gap_time = record.max_gap_time;
+            hinges[k].take_record(record);
         }
         elements.append(&mut lane.elements);
     }
+}
+
+/// The weight of the next of `steps` Jacobi steps, counted: [`SAMPLE_EVERY`]
+/// for the sampled ones, 0 for the others.
+fn count_step(steps: &mut u64) -> u32 {
+    let sampled = steps.is_multiple_of(u64::from(SAMPLE_EVERY));
+    *steps += 1;
+    if sampled { SAMPLE_EVERY } else { 0 }
 }
 
 /// A new split is taken only when its costliest range costs this much
@@ -580,15 +594,9 @@ impl System {
         }
     }
 
-    /// The weight of the next Jacobi step (see [`SAMPLE_EVERY`]), counting it.
+    /// The weight of the next Jacobi step, counting it.
     fn next_weight(&mut self) -> u32 {
-        let weight = if self.steps.is_multiple_of(u64::from(SAMPLE_EVERY)) {
-            SAMPLE_EVERY
-        } else {
-            0
-        };
-        self.steps += 1;
-        weight
+        count_step(&mut self.steps)
     }
 
     /// One Jacobi macro step from `t` (outputs at `t` already read).
@@ -631,7 +639,10 @@ impl System {
                     let weight = self.next_weight();
                     self.step_serial(t, h, weight)
                 });
-                par.governor.step_done();
+                // one thread (one CPU): nothing to choose, nothing to time
+                if par.threads > 1 {
+                    par.governor.step_done();
+                }
                 r
             };
             self.parallel = Some(par);
@@ -719,12 +730,7 @@ impl System {
                 return None;
             }
             goes_on = true;
-            let weight = if steps.is_multiple_of(u64::from(SAMPLE_EVERY)) {
-                SAMPLE_EVERY
-            } else {
-                0
-            };
-            *steps += 1;
+            let weight = count_step(steps);
             next_weight = weight;
             Some(StepOrder { t, h, weight })
         });

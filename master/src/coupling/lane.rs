@@ -185,15 +185,7 @@ impl Lane {
                 let (set_from, set_to) = (range.contains(&h.from.elem), range.contains(&h.to.elem));
                 (set_from || set_to).then(|| LaneHinge {
                     index,
-                    hinge: HingeRt {
-                        name: h.name.clone(),
-                        law: h.law,
-                        from: h.from,
-                        to: h.to,
-                        last: h.last,
-                        max_gap: h.max_gap,
-                        max_gap_time: h.max_gap_time,
-                    },
+                    hinge: h.clone(),
                     owner: set_from,
                     set_from,
                     set_to,
@@ -223,10 +215,7 @@ impl Lane {
     /// Take the records of the hinges this lane checks from the system's.
     pub(super) fn refresh_records(&mut self, hinges: &[HingeRt]) {
         for lh in self.hinges.iter_mut().filter(|h| h.owner) {
-            let h = &hinges[lh.index];
-            lh.hinge.last = h.last;
-            lh.hinge.max_gap = h.max_gap;
-            lh.hinge.max_gap_time = h.max_gap_time;
+            lh.hinge.take_record(&hinges[lh.index]);
         }
     }
 
@@ -248,17 +237,22 @@ impl Lane {
         self.outcome = Some(self.run(board, k, t, h, weight));
     }
 
+    /// The outputs at the start of a step reading set `parity`.
+    fn outputs<'a>(&'a self, board: &'a Board, parity: usize) -> Outputs<'a> {
+        Outputs {
+            first: self.first,
+            own: &self.elements,
+            board,
+            parity,
+        }
+    }
+
     fn run(&mut self, board: &Board, k: u64, t: f64, h: f64, weight: u32) -> LaneOutcome {
         let parity = (k % 2) as usize;
         for j in 0..self.hinges.len() {
             // the wrench from the outputs (borrowed), then into the inputs
             let w = {
-                let src = Outputs {
-                    first: self.first,
-                    own: &self.elements,
-                    board,
-                    parity,
-                };
+                let src = self.outputs(board, parity);
                 let law = &self.hinges[j].hinge.law;
                 let n = if law.kind == HingeKind::Rigid { 13 } else { 6 };
                 let (mut a, mut b) = ([0.0; 13], [0.0; 13]);
@@ -292,13 +286,7 @@ impl Lane {
                 to_elem,
                 dst,
             } = self.conns[c];
-            let v = Outputs {
-                first: self.first,
-                own: &self.elements,
-                board,
-                parity,
-            }
-            .get(from_elem, src);
+            let v = self.outputs(board, parity).get(from_elem, src);
             self.elements[to_elem - self.first].inputs.put(dst, v);
         }
         for s in &self.signals {

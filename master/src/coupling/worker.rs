@@ -205,6 +205,17 @@ impl Shared {
         true
     }
 
+    /// The main thread waits until `done()` (see [`wait`]).
+    fn main_wait(&self, done: impl Fn() -> bool) {
+        wait(
+            done,
+            SPIN_ONLY,
+            &self.main_blocked,
+            &self.main_lock,
+            &self.main_wake,
+        );
+    }
+
     /// Wake whoever is blocked (but lane `except`'s worker).
     fn wake_all(&self, except: usize) {
         for (i, l) in self.lanes.iter().enumerate() {
@@ -413,18 +424,12 @@ impl Pool {
         let k = self.next;
         let mut done = PoolStep::default();
         if !s.ready(k) {
-            wait(
-                || {
-                    s.ready(k)
-                        || s.lanes
-                            .iter()
-                            .any(|l| l.hot.status.load(Ordering::SeqCst) == DEAD)
-                },
-                SPIN_ONLY,
-                &s.main_blocked,
-                &s.main_lock,
-                &s.main_wake,
-            );
+            s.main_wait(|| {
+                s.ready(k)
+                    || s.lanes
+                        .iter()
+                        .any(|l| l.hot.status.load(Ordering::SeqCst) == DEAD)
+            });
         }
         s.try_run(0, k);
         self.next = k + 1;
@@ -447,13 +452,7 @@ impl Pool {
                 .all(|l| l.hot.done.load(Ordering::SeqCst) > k)
         };
         if !all_done() {
-            wait(
-                all_done,
-                SPIN_ONLY,
-                &s.main_blocked,
-                &s.main_lock,
-                &s.main_wake,
-            );
+            s.main_wait(all_done);
         }
         let mut first: Option<(Rank, StepError)> = None;
         for (j, slot) in s.lanes.iter().enumerate() {
