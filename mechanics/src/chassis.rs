@@ -18,7 +18,7 @@ use crate::GRAVITY;
 use crate::ground::Ground;
 use crate::integrator::{rk4_step, substeps};
 use crate::math::{Mat3, Matrix4, Quat, SVector, Vec3, Vector4};
-use crate::tire::{ContactLanes, ExpMemo, Lanes, Tire, TireLanes, TireModel, kinematic_slip};
+use crate::tire::{ContactLanes, ExpMemo, Lanes, Tire, TireLanes, TireModel, kinematic_slip, neg};
 use nalgebra::{Quaternion, Rotation3};
 use serde::{Deserialize, Serialize};
 use wide::CmpGt;
@@ -826,8 +826,8 @@ fn ground_contact<const OUTPUTS: bool>(
     ];
     // No ground under a lane: no deflection, so no contact.
     let deflection = on_ground_mask.blend(tires.radius() - hub_height, s(-1.0));
-    let deflection_rate = Lanes::splat(-0.0)
-        - (hub_vel[2] - Lanes::new(slope_x) * hub_vel[0] - Lanes::new(slope_y) * hub_vel[1]);
+    let deflection_rate =
+        neg(hub_vel[2] - Lanes::new(slope_x) * hub_vel[0] - Lanes::new(slope_y) * hub_vel[1]);
     // wheel heading (body (cos, sin, 0)) and axle (body (-sin, cos, 0)),
     // world, and the heading's direction on the ground ex (ey = z x ex)
     let (sin_s, cos_s) = (Lanes::new(steer.0), Lanes::new(steer.1));
@@ -870,7 +870,7 @@ fn ground_contact<const OUTPUTS: bool>(
     let contact_z = r[2] - hub_height;
     let traction_z =
         contact_z + hub_height * (Lanes::ONE - tf.r_dyn / hub_height.fast_max(s(1e-6)));
-    let (lx, ly) = ((Lanes::splat(-0.0) - ex_y) * tf.lateral, ex_x * tf.lateral);
+    let (lx, ly) = (neg(ex_y) * tf.lateral, ex_x * tf.lateral);
     let (tx, ty) = (ex_x * tf.traction, ex_y * tf.traction);
     let (rx, ry) = (ex_x * tf.rolling, ex_y * tf.rolling);
     let moment_x = r[1] * tf.normal - contact_z * ly - traction_z * ty - r[2] * ry;
@@ -896,7 +896,7 @@ fn ground_contact<const OUTPUTS: bool>(
     let axle = |row: usize| (s(m[(row, 1)]) * cos_s - s(m[(row, 0)]) * sin_s).to_array();
     let axle = [axle(0), axle(1), axle(2)];
     let (rim_torque, slip_rate, lateral_rate) = (
-        (Lanes::splat(-0.0) - tf.traction) * tf.r_dyn,
+        neg(tf.traction) * tf.r_dyn,
         tf.slip_state_rate.to_array(),
         tf.lateral_state_rate.to_array(),
     );

@@ -344,7 +344,7 @@ fn max_const(x: Lanes, c: f64) -> Lanes {
 
 /// -x (`wide`'s negation is 0 - x, which loses the sign of a zero).
 #[inline(always)]
-fn neg(x: Lanes) -> Lanes {
+pub(crate) fn neg(x: Lanes) -> Lanes {
     Lanes::splat(-0.0) - x
 }
 
