@@ -13,8 +13,11 @@
 //! end) the main thread takes the lanes back ([`Pool::settle`]).
 //!
 //! Whoever claims a lane's step runs it: its worker, or the main thread
-//! when its own lane is done and a worker has not claimed its step yet (a
-//! worker whose CPU is taken costs that step nothing).
+//! when its own lane is done and a worker has not claimed its step within
+//! [`STEAL_AFTER`] (a worker whose CPU is taken costs that step little).
+//! The main thread touches no line a worker writes every step but the
+//! worker's progress, so a worker's step never waits for a line to come
+//! back (a crossing between the cores here costs ~0.2 us).
 //!
 //! Waiting is a short spin (a worker: twice its last step's time, up to
 //! [`SPIN`]; the main thread [`SPIN_ONLY`]), then spinning with the CPU
@@ -44,6 +47,12 @@ pub const SPIN: Duration = Duration::from_micros(50);
 /// Within [`SPIN`], how long it only spins; then it yields its CPU
 /// between looks.
 pub const SPIN_ONLY: Duration = Duration::from_micros(10);
+/// How long the main thread, its own lane's step done, waits for a worker
+/// to claim its step before it runs that step itself. Longer than a
+/// worker on a free core takes to see a step is ready (< 1 us here),
+/// short beside a step (~1-2 us) and a worker woken from its block
+/// (10-100 us).
+const STEAL_AFTER: Duration = Duration::from_micros(2);
 
 /// The most threads parallel steps may use in this process (0: no limit
 /// beyond the CPUs). Set by the analyses, whose cases already fill the
@@ -103,6 +112,7 @@ struct Hot {
 struct LaneSlot {
     hot: CachePadded<Hot>,
     cold: CachePadded<Cold>,
+    sleep: CachePadded<Sleep>,
 }
 
 /// What only the lane's stepper touches each step.
@@ -110,12 +120,41 @@ struct Cold {
     lane: Mutex<Lane>,
     /// Steps claimed (being run or done).
     claimed: AtomicU64,
-    /// Its worker is blocked on `wake`.
-    blocked: AtomicBool,
     /// Its worker has taken a step since the lanes were lent.
     running: AtomicBool,
+}
+
+/// How a worker blocks. Apart from the lines written every step: whoever
+/// moves a counter reads `blocked` then, and a line the other core wrote
+/// last costs a crossing (~0.2 us here) on the path to the next step.
+struct Sleep {
+    /// Its worker is blocked on `wake`.
+    blocked: AtomicBool,
     lock: Mutex<()>,
     wake: Condvar,
+}
+
+impl Sleep {
+    fn new() -> Sleep {
+        Sleep {
+            blocked: AtomicBool::new(false),
+            lock: Mutex::new(()),
+            wake: Condvar::new(),
+        }
+    }
+}
+
+/// Whom a lane's step wakes when it is done.
+#[derive(Clone, Copy)]
+enum Wake {
+    /// Nobody: lane 0's step (the main thread's allowance of the next
+    /// step, which every waiting worker needs too, wakes them).
+    None,
+    /// All but the lane's own worker (which ran it).
+    Others,
+    /// Everyone: the main thread ran a worker's step, and that worker now
+    /// waits for the next.
+    All,
 }
 
 /// What a step is: from `t` by `h`, timed with `weight` (see
@@ -131,9 +170,8 @@ pub struct StepOrder {
 struct Shared {
     lanes: Vec<LaneSlot>,
     board: Board,
-    main_blocked: AtomicBool,
-    main_lock: Mutex<()>,
-    main_wake: Condvar,
+    /// How the main thread blocks.
+    main_sleep: CachePadded<Sleep>,
     exit: AtomicBool,
 }
 
@@ -179,14 +217,18 @@ impl Shared {
         self.wake_all(usize::MAX);
     }
 
-    /// Claim step `k` of lane `j` and run it.
-    fn try_run(&self, j: usize, k: u64) -> bool {
+    /// Claim step `k` of lane `j` and run it; then wake whoever waits for
+    /// it ([`Wake`]).
+    fn try_run(&self, j: usize, k: u64, wake: Wake) -> bool {
         let slot = &self.lanes[j];
-        if slot
-            .cold
-            .claimed
-            .compare_exchange(k, k + 1, Ordering::SeqCst, Ordering::SeqCst)
-            .is_err()
+        // a look first: the exchange takes the line from the core that
+        // claimed the step, which then waits for it back
+        if slot.cold.claimed.load(Ordering::SeqCst) != k
+            || slot
+                .cold
+                .claimed
+                .compare_exchange(k, k + 1, Ordering::SeqCst, Ordering::SeqCst)
+                .is_err()
         {
             return false;
         }
@@ -201,7 +243,11 @@ impl Shared {
         };
         slot.hot.status.store(status, Ordering::SeqCst);
         slot.hot.done.store(k + 1, Ordering::SeqCst);
-        self.wake_all(j);
+        match wake {
+            Wake::None => {}
+            Wake::Others => self.wake_all(j),
+            Wake::All => self.wake_all(usize::MAX),
+        }
         true
     }
 
@@ -210,23 +256,23 @@ impl Shared {
         wait(
             done,
             SPIN_ONLY,
-            &self.main_blocked,
-            &self.main_lock,
-            &self.main_wake,
+            &self.main_sleep.blocked,
+            &self.main_sleep.lock,
+            &self.main_sleep.wake,
         );
     }
 
     /// Wake whoever is blocked (but lane `except`'s worker).
     fn wake_all(&self, except: usize) {
         for (i, l) in self.lanes.iter().enumerate() {
-            if i != except && l.cold.blocked.load(Ordering::SeqCst) {
-                let _guard = relock(&l.cold.lock);
-                l.cold.wake.notify_one();
+            if i != except && l.sleep.blocked.load(Ordering::SeqCst) {
+                let _guard = relock(&l.sleep.lock);
+                l.sleep.wake.notify_one();
             }
         }
-        if self.main_blocked.load(Ordering::SeqCst) {
-            let _guard = relock(&self.main_lock);
-            self.main_wake.notify_one();
+        if self.main_sleep.blocked.load(Ordering::SeqCst) {
+            let _guard = relock(&self.main_sleep.lock);
+            self.main_sleep.wake.notify_one();
         }
     }
 }
@@ -288,7 +334,7 @@ impl Drop for DeathNotice<'_> {
 
 fn work(shared: &Shared, j: usize) {
     let _notice = DeathNotice(shared, j);
-    let slot = &shared.lanes[j].cold;
+    let (slot, sleep) = (&shared.lanes[j].cold, &shared.lanes[j].sleep);
     // the next step comes about as long after the last as that one took
     // (the other lanes step meanwhile): spin that long, twice over,
     // before yielding the CPU
@@ -306,19 +352,23 @@ fn work(shared: &Shared, j: usize) {
                 go || exit()
             },
             spin_only,
-            &slot.blocked,
-            &slot.lock,
-            &slot.wake,
+            &sleep.blocked,
+            &sleep.lock,
+            &sleep.wake,
         );
         if exit() {
             return;
         }
-        let started = Instant::now();
-        if let Some(k) = ready.get()
-            && shared.try_run(j, k)
-        {
-            slot.running.store(true, Ordering::Relaxed);
-            spin_only = (started.elapsed() * 2).clamp(SPIN_ONLY, SPIN);
+        let Some(k) = ready.get() else { continue };
+        // the step's time on every 16th (a clock read is ~30 ns here)
+        let started = k.is_multiple_of(16).then(Instant::now);
+        if shared.try_run(j, k, Wake::Others) {
+            if !slot.running.load(Ordering::Relaxed) {
+                slot.running.store(true, Ordering::Relaxed);
+            }
+            if let Some(started) = started {
+                spin_only = (started.elapsed() * 2).clamp(SPIN_ONLY, SPIN);
+            }
         }
     }
 }
@@ -331,6 +381,8 @@ pub struct Pool {
     next: u64,
     /// The lanes hold the elements.
     lent: bool,
+    /// Every worker has taken a step of its own since the lend.
+    running: bool,
 }
 
 /// What one parallel step gave.
@@ -352,18 +404,14 @@ impl Pool {
             cold: CachePadded::new(Cold {
                 lane: Mutex::new(Lane::default()),
                 claimed: AtomicU64::new(0),
-                blocked: AtomicBool::new(false),
                 running: AtomicBool::new(false),
-                lock: Mutex::new(()),
-                wake: Condvar::new(),
             }),
+            sleep: CachePadded::new(Sleep::new()),
         };
         let shared = Arc::new(Shared {
             lanes: (0..=workers).map(|_| lane()).collect(),
             board,
-            main_blocked: AtomicBool::new(false),
-            main_lock: Mutex::new(()),
-            main_wake: Condvar::new(),
+            main_sleep: CachePadded::new(Sleep::new()),
             exit: AtomicBool::new(false),
         });
         let mut threads = Vec::with_capacity(workers);
@@ -384,6 +432,7 @@ impl Pool {
             threads,
             next: 0,
             lent: false,
+            running: false,
         }
     }
 
@@ -411,6 +460,7 @@ impl Pool {
             slot.hot.status.store(OK, Ordering::SeqCst);
         }
         self.lent = true;
+        self.running = self.threads() == 1;
         self.shared.allow(self.next, order);
     }
 
@@ -431,20 +481,23 @@ impl Pool {
                         .any(|l| l.hot.status.load(Ordering::SeqCst) == DEAD)
             });
         }
-        s.try_run(0, k);
+        // lane 0's step: nobody waits for its outcome alone (a worker
+        // waits for the next step to be allowed too), so the wake comes
+        // with the allowance
+        s.try_run(0, k, Wake::None);
         self.next = k + 1;
+        // every worker has taken a step of its own since the lend (read
+        // until it is so: a line each worker writes)
+        if !self.running {
+            self.running = s.lanes[1..]
+                .iter()
+                .all(|l| l.cold.running.load(Ordering::Relaxed));
+        }
         // the next step may start on the workers now: a lane takes it only
         // once every lane has done this one without a halt
-        // every worker has taken a step of its own since the lend
-        let running = s.lanes[1..]
-            .iter()
-            .all(|l| l.cold.running.load(Ordering::Relaxed));
-        if let Some(order) = then(running) {
-            s.allow(k + 1, order);
-        }
-        // a lane whose worker has not claimed its step (its CPU is taken)
-        for j in 1..s.lanes.len() {
-            s.try_run(j, k);
+        match then(self.running) {
+            Some(order) => s.allow(k + 1, order),
+            None => s.wake_all(0),
         }
         let all_done = || {
             s.lanes
@@ -452,7 +505,21 @@ impl Pool {
                 .all(|l| l.hot.done.load(Ordering::SeqCst) > k)
         };
         if !all_done() {
-            s.main_wait(all_done);
+            // a lane whose worker has not claimed its step within
+            // STEAL_AFTER (its CPU is taken, or it is waking) is run here
+            let waiting = Instant::now();
+            let mut spins = 0u32;
+            let stealing = |spins: u32| spins.is_multiple_of(16) && waiting.elapsed() > STEAL_AFTER;
+            while !(all_done() || stealing(spins)) {
+                spins += 1;
+                std::hint::spin_loop();
+            }
+            if !all_done() {
+                for j in 1..s.lanes.len() {
+                    s.try_run(j, k, Wake::All);
+                }
+                s.main_wait(all_done);
+            }
         }
         let mut first: Option<(Rank, StepError)> = None;
         for (j, slot) in s.lanes.iter().enumerate() {
