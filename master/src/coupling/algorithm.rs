@@ -716,8 +716,9 @@ impl System {
         par: &mut Parallel,
         next: Option<(f64, f64)>,
     ) -> Result<Duration, StepError> {
-        let sampled = par.weight > 0;
-        let start = Instant::now();
+        // the clock only on sampled steps (a read costs ~50 ns here, on
+        // the path every lane waits for)
+        let start = (par.weight > 0).then(Instant::now);
         let Parallel { governor, pool, .. } = par;
         let pool = pool.as_mut().expect("lent to a pool");
         let steps = &mut self.steps;
@@ -747,11 +748,7 @@ impl System {
         if let Some(stop) = done.stop {
             StopRequest::keep_earliest(&mut self.stop_request, stop.element, stop.time);
         }
-        Ok(if sampled {
-            start.elapsed() * SAMPLE_EVERY
-        } else {
-            Duration::ZERO
-        })
+        Ok(start.map_or(Duration::ZERO, |s| s.elapsed() * SAMPLE_EVERY))
     }
 
     /// Set, step and read every element here, in order; the stepping phase
