@@ -10,13 +10,22 @@
 //! with nothing recorded, `--repeat` times (the fastest counts), in turn:
 //! serial, parallel as `parallel="true"` runs it (the governor chooses),
 //! and every step parallel (what the governor saves).
+//!
+//! With the CPUs free, the table starts with what the machine gives two
+//! threads at that moment, the ceiling of any two-thread step: two
+//! independent serial runs of the 2-element chain at once against one
+//! alone, and a round trip between two threads through shared memory
+//! (on a virtual machine both change from minute to minute with the
+//! host's load and where it places the virtual CPUs).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::time::Duration;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 use clap::{Args, ValueEnum};
+use crossbeam_utils::CachePadded;
 
 use master::coupling::ParallelPolicy;
 use master::execution::{Execution, RunOptions};
@@ -125,6 +134,78 @@ fn fastest(path: &Path, steps: u64, repeat: u32) -> Result<[Summary; 3], Failure
     Ok([s, g, a])
 }
 
+/// What two threads get from the machine now (see the module's doc).
+struct Capacity {
+    /// us per step of the serial chain alone, and of each of two at once.
+    alone: f64,
+    together: f64,
+    /// us for a value to go to another thread and one to come back.
+    round_trip: f64,
+}
+
+impl Capacity {
+    /// The most a step on two threads can gain: each thread does half
+    /// the step's work at the speed of two at once.
+    fn ceiling(&self) -> f64 {
+        2.0 * self.alone / self.together
+    }
+}
+
+/// The chain in `path` (2 elements) alone and two at once, in turn, the
+/// fastest of `repeat` each; then the round trip.
+fn capacity(path: &Path, steps: u64, repeat: u32) -> Result<Capacity, Failure> {
+    let (mut alone, mut together) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..repeat.max(1) {
+        alone = alone.min(us_per_step(&run(path, steps, Mode::Serial)?));
+        let (mine, other) = std::thread::scope(|scope| {
+            let other = scope.spawn(|| run(path, steps, Mode::Serial).map(|s| us_per_step(&s)));
+            let mine = run(path, steps, Mode::Serial).map(|s| us_per_step(&s));
+            (mine, other.join())
+        });
+        let other = other.map_err(|_| Failure::new("the second run's thread panicked".into()))?;
+        together = together.min(mine?.max(other?));
+    }
+    Ok(Capacity {
+        alone,
+        together,
+        round_trip: round_trip(),
+    })
+}
+
+/// The fastest of three: two threads pass a counter back and forth 10^5
+/// times through two cache lines.
+fn round_trip() -> f64 {
+    const TRIPS: u64 = 100_000;
+    let (ping, pong) = (
+        CachePadded::new(AtomicU64::new(0)),
+        CachePadded::new(AtomicU64::new(0)),
+    );
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        ping.store(0, Ordering::SeqCst);
+        pong.store(0, Ordering::SeqCst);
+        let start = Instant::now();
+        std::thread::scope(|scope| {
+            scope.spawn(|| {
+                for i in 1..=TRIPS {
+                    while ping.load(Ordering::Acquire) != i {
+                        std::hint::spin_loop();
+                    }
+                    pong.store(i, Ordering::Release);
+                }
+            });
+            for i in 1..=TRIPS {
+                ping.store(i, Ordering::Release);
+                while pong.load(Ordering::Acquire) != i {
+                    std::hint::spin_loop();
+                }
+            }
+        });
+        best = best.min(start.elapsed().as_secs_f64() * 1e6 / TRIPS as f64);
+    }
+    best
+}
+
 fn us_per_step(s: &Summary) -> f64 {
     s.wall.as_secs_f64() * 1e6 / s.steps.max(1) as f64
 }
@@ -150,15 +231,32 @@ impl Drop for Competitor {
     }
 }
 
-/// The table of one condition, measured here.
-fn table(a: &ChainsArgs, repeat: u32, label: &str) -> Result<(), Failure> {
+/// The table of one condition, measured here; with the CPUs free
+/// (`free`), what two threads get first.
+fn table(a: &ChainsArgs, repeat: u32, label: &str, free: bool) -> Result<(), Failure> {
     let dir = tempfile::tempdir().map_err(|e| Failure::new(e.to_string()))?;
+    let layout = |n: usize| -> Result<PathBuf, Failure> {
+        let path = dir.path().join(format!("chain{n}.xml"));
+        std::fs::write(&path, chain_layout(n)).map_err(|e| Failure::new(e.to_string()))?;
+        Ok(path)
+    };
     outln!(
         "chains, {label}: {} CPU(s) for this process, {} macro steps of 1 ms per run, best of {}",
         master::coupling::worker::cpus(),
         a.chain_steps,
         repeat.max(1)
     )?;
+    if free && master::coupling::worker::cpus() > 1 {
+        let c = capacity(&layout(2)?, a.chain_steps, repeat)?;
+        outln!(
+            "two threads now: two serial N = 2 runs at once {:.2} us/step each, one alone {:.2} \
+             (a two-thread step gains at most {:.2}x); a round trip between two threads {:.3} us",
+            c.together,
+            c.alone,
+            c.ceiling(),
+            c.round_trip
+        )?;
+    }
     outln!(
         "{:>3}  {:>10}  {:>10}  {:>6}  {:>22}  {:>13}  {:>6}",
         "N",
@@ -180,9 +278,7 @@ fn table(a: &ChainsArgs, repeat: u32, label: &str) -> Result<(), Failure> {
         "s/p"
     )?;
     for n in SIZES {
-        let path = dir.path().join(format!("chain{n}.xml"));
-        std::fs::write(&path, chain_layout(n)).map_err(|e| Failure::new(e.to_string()))?;
-        let [serial, governed, always] = fastest(&path, a.chain_steps, repeat)?;
+        let [serial, governed, always] = fastest(&layout(n)?, a.chain_steps, repeat)?;
         let (s, g, w) = (
             us_per_step(&serial),
             us_per_step(&governed),
@@ -206,7 +302,7 @@ fn table(a: &ChainsArgs, repeat: u32, label: &str) -> Result<(), Failure> {
 /// `master bench --chains`.
 pub fn cmd_chains(a: &ChainsArgs, repeat: u32) -> Result<(), Failure> {
     if a.only == [Condition::PinnedChild] {
-        return table(a, repeat, "pinned to one CPU (taskset)");
+        return table(a, repeat, "pinned to one CPU (taskset)", false);
     }
     let all = [Condition::Free, Condition::Pinned, Condition::Load];
     let conditions: Vec<Condition> = if a.only.is_empty() {
@@ -223,12 +319,12 @@ pub fn cmd_chains(a: &ChainsArgs, repeat: u32) -> Result<(), Failure> {
     outln!()?;
     for c in conditions {
         match c {
-            Condition::Free => table(a, repeat, "CPUs free")?,
+            Condition::Free => table(a, repeat, "CPUs free", true)?,
             Condition::PinnedChild => {}
             Condition::Load => {
                 let _competitor = Competitor::start()?;
                 std::thread::sleep(Duration::from_millis(100));
-                table(a, repeat, "beside one CPU-bound process")?;
+                table(a, repeat, "beside one CPU-bound process", false)?;
             }
             Condition::Pinned => {
                 // this bench again, under taskset: the affinity covers every
