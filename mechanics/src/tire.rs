@@ -587,7 +587,9 @@ where
 /// most 0.02); the library's `tanh` only for the lanes between that and 19.1.
 #[inline(always)]
 pub fn tanh_lanes(x: Lanes, reach: f64) -> Lanes {
-    let polynomial = tanh_polynomial(x);
+    // With no reach the polynomial serves only x = +-0, where it is x
+    // itself: not worked out (the rolling fade's, at every stage)
+    let polynomial = if reach > 0.0 { tanh_polynomial(x) } else { x };
     let a = x.abs();
     let saturated = a.cmp_gt(Lanes::splat(19.1));
     let out = saturated.blend(signum(x), polynomial);
