@@ -97,6 +97,13 @@ pub unsafe fn guard<M: CoSimModel>(
     // reference while the call runs.
     let component = unsafe { &mut *(c as *mut Component<M>) };
     let outcome = catch_unwind(AssertUnwindSafe(|| f(&mut component.instance)));
+    // the common case: done, nothing to log
+    if let Ok(Ok(status)) = outcome
+        && !component.instance.has_messages()
+        && !component.instance.log_all()
+    {
+        return status.raw();
+    }
     let mut messages = component.instance.take_messages();
     let status = match outcome {
         Ok(Ok(status)) => status,

@@ -52,8 +52,11 @@ pub struct Instance<M: CoSimModel> {
     /// Which log categories are on, in the order of [`LOG_CATEGORIES`].
     categories: [bool; LOG_CATEGORIES.len()],
     outbox: Vec<Message>,
+    /// The messages of the step under way (kept: no new one each step).
+    log: Log,
 }
 
+#[inline]
 fn expect_state(call: &str, state: State, allowed: &[State]) -> Result<(), CallError> {
     if allowed.contains(&state) {
         Ok(())
@@ -83,6 +86,7 @@ impl<M: CoSimModel> Instance<M> {
             dirty: false,
             categories: [logging_on; LOG_CATEGORIES.len()],
             outbox: Vec::new(),
+            log: Log::default(),
         }
     }
 
@@ -326,23 +330,11 @@ impl<M: CoSimModel> Instance<M> {
         {
             return Err(CallError::PastStop { end: t + h, stop });
         }
-        let model = self.model.as_mut().ok_or(CallError::NoModel)?;
-        let mut log = Log::default();
-        let result = model.do_step(&self.def.vars, &mut self.values, t, h, &mut log);
-        for text in log.events {
-            self.outbox.push(Message {
-                status: Status::Ok,
-                category: "logEvents",
-                text,
-            });
-        }
-        let warned = !log.warnings.is_empty();
-        for text in log.warnings {
-            self.outbox.push(Message {
-                status: Status::Warning,
-                category: "logStatusWarning",
-                text,
-            });
+        let model = self.model.as_mut().ok_or_else(|| CallError::NoModel)?;
+        let result = model.do_step(&self.def.vars, &mut self.values, t, h, &mut self.log);
+        let warned = !self.log.warnings.is_empty();
+        if warned || !self.log.events.is_empty() {
+            self.take_log();
         }
         result.map_err(|source| CallError::Step { t, source })?;
         // a branch-free pass over the outputs' runs of the values; only if
@@ -371,6 +363,30 @@ impl<M: CoSimModel> Instance<M> {
         }
         self.time = t + h;
         Ok(if warned { Status::Warning } else { Status::Ok })
+    }
+
+    /// A step's messages into the outbox (out of line: most steps have none).
+    #[cold]
+    fn take_log(&mut self) {
+        for text in self.log.events.drain(..) {
+            self.outbox.push(Message {
+                status: Status::Ok,
+                category: "logEvents",
+                text,
+            });
+        }
+        for text in self.log.warnings.drain(..) {
+            self.outbox.push(Message {
+                status: Status::Warning,
+                category: "logStatusWarning",
+                text,
+            });
+        }
+    }
+
+    /// Whether a call left messages for the logger.
+    pub fn has_messages(&self) -> bool {
+        !self.outbox.is_empty()
     }
 
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
