@@ -16,11 +16,17 @@ pub fn rk4_step<const N: usize>(
     h: f64,
     mut f: impl FnMut(&SVector<f64, N>) -> SVector<f64, N>,
 ) -> SVector<f64, N> {
+    // Each combination in one pass over the entries, the arithmetic and
+    // its order those of the vector expressions `y + k1 * (0.5 * h)` and
+    // `y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)` (which make a
+    // pass and a temporary per operation)
+    let point = |k: &SVector<f64, N>, a: f64| SVector::from_fn(|i, _| y[i] + k[i] * a);
     let k1 = f(y);
-    let k2 = f(&(y + k1 * (0.5 * h)));
-    let k3 = f(&(y + k2 * (0.5 * h)));
-    let k4 = f(&(y + k3 * h));
-    y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
+    let k2 = f(&point(&k1, 0.5 * h));
+    let k3 = f(&point(&k2, 0.5 * h));
+    let k4 = f(&point(&k3, h));
+    let w = h / 6.0;
+    SVector::from_fn(|i, _| y[i] + (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * w)
 }
 
 /// Number of equal substeps of at most `max_step` that make up `h`.
