@@ -31,6 +31,11 @@ pub fn rk4_step<const N: usize>(
 
 /// Number of equal substeps of at most `max_step` that make up `h`.
 pub fn substeps(h: f64, max_step: f64) -> usize {
+    // (what the rounding below gives for these, without `ceil`: the
+    // usual step is max_step itself)
+    if h <= max_step {
+        return 1;
+    }
     ((h / max_step) - 1e-9).ceil().max(1.0) as usize
 }
 
