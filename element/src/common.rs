@@ -273,6 +273,8 @@ impl<const N: usize> Group<N> {
         }
     }
 
+    // (inlined: a call per group and step was 17 instructions)
+    #[inline(always)]
     fn read(&self, v: &Values) -> [f64; N] {
         match self.start {
             Some(start) => v.0[start..start + N].try_into().expect("N values"),
@@ -280,6 +282,7 @@ impl<const N: usize> Group<N> {
         }
     }
 
+    #[inline(always)]
     fn write(&self, v: &mut Values, values: [f64; N]) {
         match self.start {
             Some(start) => v.0[start..start + N].copy_from_slice(&values),
