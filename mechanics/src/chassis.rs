@@ -516,6 +516,7 @@ impl Chassis {
     }
 
     /// Spin coordinates q.
+    #[inline]
     pub fn spin(&self) -> Vector4<f64> {
         self.y.fixed_rows::<4>(SPIN).into_owned()
     }
@@ -613,6 +614,7 @@ impl Chassis {
     /// (with ground contact) every wheel it has clear of the ground by
     /// more than its tire's diameter: nothing in this model lifts a
     /// machine that high (a tire spring that explodes does).
+    #[inline]
     fn absurd(&self) -> Option<String> {
         let kin = self.kinematics();
         let v = kin.velocity.norm();
@@ -650,6 +652,7 @@ impl Chassis {
 
     /// sin and cos of each wheel's steer angle, worked out again only when
     /// the angles change.
+    #[inline]
     fn steer_trig(&mut self, inputs: &Inputs) -> SteerTrig {
         match self.steer_trig {
             Some((trig, angles)) if angles == inputs.steer => trig,
@@ -661,6 +664,7 @@ impl Chassis {
         }
     }
 
+    #[inline]
     fn normalize(&mut self) {
         let n = self.y.fixed_rows::<4>(QUAT).norm();
         self.y.fixed_rows_mut::<4>(QUAT).unscale_mut(n);
