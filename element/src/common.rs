@@ -610,14 +610,17 @@ impl ChassisVars {
         );
     }
 
+    #[inline]
     pub fn port_wrenches(&self, v: &Values) -> [Wrench; 2] {
-        self.port_inputs.each_ref().map(|group| {
+        let wrench = |group: &Group<6>| {
             let p = group.read(v);
             Wrench {
                 force: Vec3::new(p[0], p[1], p[2]),
                 moment: Vec3::new(p[3], p[4], p[5]),
             }
-        })
+        };
+        // (written out: `map` over the array is a call, not inlined)
+        [wrench(&self.port_inputs[0]), wrench(&self.port_inputs[1])]
     }
 
     /// Whether the element has its front (0) or rear (1) axle.
