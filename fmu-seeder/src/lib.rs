@@ -180,6 +180,7 @@ impl Openers {
         self.texture * (self.a + self.b * v + self.c * v * v) * self.rows
     }
 
+    #[inline]
     pub fn forces(&self, kin: &Kinematics) -> SoilForces {
         let vel = kin.point_velocity(&self.point);
         let horizontal = Vec3::new(vel.x, vel.y, 0.0);
