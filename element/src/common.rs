@@ -273,6 +273,8 @@ impl<const N: usize> Group<N> {
         }
     }
 
+    // (inlined: a call per group and step was 17 instructions)
+    #[inline(always)]
     fn read(&self, v: &Values) -> [f64; N] {
         match self.start {
             Some(start) => v.0[start..start + N].try_into().expect("N values"),
@@ -280,6 +282,7 @@ impl<const N: usize> Group<N> {
         }
     }
 
+    #[inline(always)]
     fn write(&self, v: &mut Values, values: [f64; N]) {
         match self.start {
             Some(start) => v.0[start..start + N].copy_from_slice(&values),
@@ -607,14 +610,17 @@ impl ChassisVars {
         );
     }
 
+    #[inline]
     pub fn port_wrenches(&self, v: &Values) -> [Wrench; 2] {
-        self.port_inputs.each_ref().map(|group| {
+        let wrench = |group: &Group<6>| {
             let p = group.read(v);
             Wrench {
                 force: Vec3::new(p[0], p[1], p[2]),
                 moment: Vec3::new(p[3], p[4], p[5]),
             }
-        })
+        };
+        // (written out: `map` over the array is a call, not inlined)
+        [wrench(&self.port_inputs[0]), wrench(&self.port_inputs[1])]
     }
 
     /// Whether the element has its front (0) or rear (1) axle.
