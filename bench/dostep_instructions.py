@@ -38,7 +38,9 @@ def per_object(path):
                 while not lines[j].startswith("calls="):
                     j += 1
                 calls = int(lines[j].split("=")[1].split()[0])
-                cost = int(lines[j + 1].split()[1])
+                # the cost is the line's last field (with --dump-instr=yes
+                # the position comes first as an address and a line)
+                cost = int(lines[j + 1].split()[-1])
                 key = objects.get(callee_object, "?")
                 total = totals.setdefault(key, [0, 0])
                 total[0] += calls

@@ -39,7 +39,7 @@ def per_function(path):
                     j += 1
                 total = totals.setdefault(part, [0, 0])
                 total[0] += int(lines[j].split("=")[1].split()[0])
-                total[1] += int(lines[j + 1].split()[1])
+                total[1] += int(lines[j + 1].split()[-1])
                 i = j + 2
                 continue
         i += 1
