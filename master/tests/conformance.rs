@@ -575,6 +575,61 @@ fn bench_without_recording_says_so() {
     );
 }
 
+/// `bench --chains` runs its tables end to end (what it prints, not how
+/// fast: no test times anything): with the CPUs free, first what two
+/// threads get, then a row per chain size; pinned, one CPU.
+#[test]
+fn bench_chains_prints_its_tables() {
+    let o = master(&[
+        "bench",
+        "--chains",
+        "--chain-steps",
+        "20",
+        "--repeat",
+        "1",
+        "--only",
+        "free,pinned",
+    ]);
+    let out = text(&o.stdout);
+    assert!(o.status.success(), "{}\n{out}", text(&o.stderr));
+    assert!(out.contains("chains, CPUs free"), "{out}");
+    if std::thread::available_parallelism().map_or(1, |n| n.get()) > 1 {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with("two threads now:"))
+            .unwrap_or_else(|| panic!("no line on what two threads get:\n{out}"));
+        assert!(
+            line.contains("gains at most") && line.contains("round trip"),
+            "{line}"
+        );
+    }
+    // a row per size in each table: N, then serial, governed and every
+    // step's us per step, all positive
+    for n in ["2", "4", "8", "16"] {
+        let rows: Vec<&str> = out
+            .lines()
+            .filter(|l| l.split_whitespace().next() == Some(n))
+            .collect();
+        assert!(!rows.is_empty(), "no row for N = {n}:\n{out}");
+        for row in rows {
+            let numbers: Vec<f64> = row
+                .split_whitespace()
+                .filter_map(|w| w.parse().ok())
+                .collect();
+            assert!(
+                numbers.len() >= 6 && numbers[1..].iter().all(|&x| x > 0.0),
+                "{row}"
+            );
+        }
+    }
+    if !out.contains("pinned: not measured") {
+        assert!(
+            out.contains("pinned to one CPU (taskset): 1 CPU(s)"),
+            "{out}"
+        );
+    }
+}
+
 // ---------------------------------------------------------------- item 7
 
 #[test]
