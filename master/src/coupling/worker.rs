@@ -466,9 +466,10 @@ impl Pool {
 
     /// The main thread's part of the next step: its own lane's step (once
     /// the others' outputs are in), then `then(running)` (`running`: every
-    /// worker has taken a step of its own since the lend; it gives the next step, if the
-    /// run of parallel steps goes on), then the step of any lane whose
-    /// worker has not claimed it, then the wait for every lane.
+    /// worker has taken a step of its own since the lend; it gives the
+    /// next step, if the run of parallel steps goes on), then the wait for
+    /// every lane, in which it runs the step of any lane whose worker has
+    /// not claimed it within [`STEAL_AFTER`].
     pub(super) fn step(&mut self, then: impl FnOnce(bool) -> Option<StepOrder>) -> PoolStep {
         let s = &*self.shared;
         let k = self.next;
