@@ -494,14 +494,7 @@ fn analyses_throughput(a: &BenchArgs) -> Result<(), Failure> {
             if jobs == 1 {
                 one_run(&d1)?;
             } else {
-                std::thread::scope(|scope| {
-                    let other = scope.spawn(|| one_run(&d2).map(|_| ()));
-                    let here = one_run(&d1).map(|_| ());
-                    other
-                        .join()
-                        .unwrap_or_else(|_| Err(Failure::new("a bench thread panicked".into())))
-                        .and(here)
-                })?;
+                at_once(|| one_run(&d1), || one_run(&d2))?;
             }
             Ok((jobs, started.elapsed().as_secs_f64()))
         },
@@ -524,6 +517,22 @@ fn analyses_throughput(a: &BenchArgs) -> Result<(), Failure> {
         &freqresp,
     )?;
     outln!()
+}
+
+/// `here` on this thread and `there` on another, at the same time: what
+/// this machine gives two independent runs now.
+pub(crate) fn at_once<R: Send>(
+    here: impl FnOnce() -> Result<R, Failure>,
+    there: impl FnOnce() -> Result<R, Failure> + Send,
+) -> Result<(R, R), Failure> {
+    std::thread::scope(|scope| {
+        let other = scope.spawn(there);
+        let mine = here();
+        let other = other
+            .join()
+            .unwrap_or_else(|_| Err(Failure::new("a bench thread panicked".into())));
+        Ok((mine?, other?))
+    })
 }
 
 /// Runs per second of `analysis` (returns runs and wall seconds) on one

@@ -31,6 +31,7 @@ use master::coupling::ParallelPolicy;
 use master::execution::{Execution, RunOptions};
 use master::observe::Summary;
 
+use crate::cli::bench::at_once;
 use crate::{Failure, instantiate, load};
 
 #[derive(Args, Clone)]
@@ -157,13 +158,9 @@ fn capacity(path: &Path, steps: u64, repeat: u32) -> Result<Capacity, Failure> {
     let (mut alone, mut together) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..repeat.max(1) {
         alone = alone.min(us_per_step(&run(path, steps, Mode::Serial)?));
-        let (mine, other) = std::thread::scope(|scope| {
-            let other = scope.spawn(|| run(path, steps, Mode::Serial).map(|s| us_per_step(&s)));
-            let mine = run(path, steps, Mode::Serial).map(|s| us_per_step(&s));
-            (mine, other.join())
-        });
-        let other = other.map_err(|_| Failure::new("the second run's thread panicked".into()))?;
-        together = together.min(mine?.max(other?));
+        let serial = || run(path, steps, Mode::Serial).map(|s| us_per_step(&s));
+        let (mine, other) = at_once(serial, serial)?;
+        together = together.min(mine.max(other));
     }
     Ok(Capacity {
         alone,

@@ -17,7 +17,7 @@
 //! [`STEAL_AFTER`] (a worker whose CPU is taken costs that step little).
 //! The main thread touches no line a worker writes every step but the
 //! worker's progress, so a worker's step never waits for a line to come
-//! back (a crossing between the cores here costs ~0.2 us).
+//! back (a crossing between the cores costs ~0.1-0.4 us here, as the host places them).
 //!
 //! Waiting is a short spin (a worker: twice its last step's time, up to
 //! [`SPIN`]; the main thread [`SPIN_ONLY`]), then spinning with the CPU
@@ -126,7 +126,7 @@ struct Cold {
 
 /// How a worker blocks. Apart from the lines written every step: whoever
 /// moves a counter reads `blocked` then, and a line the other core wrote
-/// last costs a crossing (~0.2 us here) on the path to the next step.
+/// last costs a crossing (~0.1-0.4 us here) on the path to the next step.
 struct Sleep {
     /// Its worker is blocked on `wake`.
     blocked: AtomicBool,
@@ -360,7 +360,7 @@ fn work(shared: &Shared, j: usize) {
             return;
         }
         let Some(k) = ready.get() else { continue };
-        // the step's time on every 16th (a clock read is ~30 ns here)
+        // the step's time on every 16th (a clock read is ~50 ns here)
         let started = k.is_multiple_of(16).then(Instant::now);
         if shared.try_run(j, k, Wake::Others) {
             if !slot.running.load(Ordering::Relaxed) {
@@ -460,7 +460,7 @@ impl Pool {
             slot.hot.status.store(OK, Ordering::SeqCst);
         }
         self.lent = true;
-        self.running = self.threads() == 1;
+        self.running = false;
         self.shared.allow(self.next, order);
     }
 
