@@ -5,11 +5,16 @@
 //! - `package --check`: the same, but fail (writing nothing into
 //!   `modelDescription/`) when a committed file differs from what the
 //!   variable table generates;
+//! - `package --cpu CPU`: the FMUs built for one CPU (`rustc -C
+//!   target-cpu`, e.g. `native`: AVX2 where the machine has it), into the
+//!   same `target/fmu`; they give the same bits as the baseline build (the
+//!   test task checks it) but may not load on an older CPU;
 //! - `demo`: package, then run the default layout (seed 000's unit) with the
 //!   master, writing `results/`;
 //! - `test`: every test: `package --check`, the cargo tests (against the
 //!   FMUs just packaged), the fmpy tests in a local Python venv (`.venv`),
-//!   and the 3D playback page in headless Chromium (tests/browser: Debian's
+//!   the default layout with FMUs built for this CPU against the baseline
+//!   ones (the same CSV, byte for byte), and the 3D playback page in headless Chromium (tests/browser: Debian's
 //!   chromium, playwright-core from npm);
 //! - `bench`: `master bench` on the default layout (steps, recording,
 //!   analyses on 1 and 2 threads), then the master against fmpy and against
@@ -84,7 +89,7 @@ impl fmt::Display for Error {
             }
             Error::Usage => write!(
                 f,
-                "usage: cargo xtask <package [--check]|demo|test|bench|seed001>"
+                "usage: cargo xtask <package [--check | --cpu CPU]|demo|test|bench|seed001>"
             ),
         }
     }
@@ -148,15 +153,31 @@ enum Committed {
 }
 
 fn package(committed: Committed) -> Result {
+    package_into(committed, None, &root().join("target/fmu"))
+}
+
+/// Build the FMU crates (for the CPU `cpu`, `rustc -C target-cpu`, in a
+/// target folder of their own, `target/cpu-<cpu>`; else for the x86-64
+/// baseline) and write the FMUs into `out_dir`.
+fn package_into(committed: Committed, cpu: Option<&str>, out_dir: &Path) -> Result {
     let mut build = cargo();
     build.args(["build", "--release"]);
     for (krate, _) in FMUS {
         build.args(["-p", krate]);
     }
+    let target = match cpu {
+        Some(cpu) => {
+            let flags = std::env::var("RUSTFLAGS").unwrap_or_default();
+            build.env("RUSTFLAGS", format!("{flags} -C target-cpu={cpu}"));
+            let target = root().join(format!("target/cpu-{cpu}"));
+            build.env("CARGO_TARGET_DIR", &target);
+            target
+        }
+        None => root().join("target"),
+    };
     run(&mut build)?;
-    let release = root().join("target/release");
-    let out_dir = root().join("target/fmu");
-    io(&out_dir, fs::create_dir_all(&out_dir))?;
+    let release = target.join("release");
+    io(out_dir, fs::create_dir_all(out_dir))?;
     let mut stale = Vec::new();
     for (krate, id) in FMUS {
         let xml = model_description(&release, id)?;
@@ -313,7 +334,54 @@ fn test() -> Result {
     run(cargo().args(["test", "--workspace"]))?;
     let python = venv_python()?;
     run(Command::new(python).args(["-m", "pytest", "tests/python", "-q"]))?;
+    same_bits_for_this_cpu()?;
     browser_test()
+}
+
+/// FMUs built for this machine's CPU (`package --cpu native`: AVX2 where
+/// it has it) give the same bits as the baseline build: the default layout
+/// run 20 s with each, every recorded value, compared byte for byte. Rust
+/// forms no fused multiply-add and reorders no sum, so only the
+/// instructions may differ, never a result; this checks that it holds for
+/// the code as it is (a `mul_add`, or a library that chooses its method by
+/// CPU feature, would show here).
+fn same_bits_for_this_cpu() -> Result {
+    let native = root().join("target/fmu-native");
+    package_into(Committed::Check, Some("native"), &native)?;
+    run(cargo().args(["build", "--release", "-q", "-p", "master"]))?;
+    let layout_path = root().join(DEFAULT_LAYOUT);
+    let layout = io(&layout_path, fs::read_to_string(&layout_path))?;
+    let native_layout = native.join("layout.xml");
+    let moved = layout.replace("../target/fmu/", &format!("{}/", native.display()));
+    io(&native_layout, fs::write(&native_layout, moved))?;
+    let master = root().join("target/release/master");
+    let mut csv = Vec::new();
+    for (layout, out) in [
+        (layout_path, native.join("baseline.csv")),
+        (native_layout, native.join("native.csv")),
+    ] {
+        run(Command::new(&master)
+            .arg("run")
+            .arg(&layout)
+            .args(["--stop", "20", "--out"])
+            .arg(&out))?;
+        csv.push(io(&out, fs::read(&out))?);
+    }
+    if csv[0] == csv[1] {
+        eprintln!(
+            "same bits: the FMUs built for this CPU and for the baseline ran the default layout to the same CSV"
+        );
+        Ok(())
+    } else {
+        Err(Error::Command {
+            command: "the default layout with FMUs built for this CPU".into(),
+            detail: format!(
+                "its CSV differs from the baseline FMUs' ({} against {})",
+                native.join("native.csv").display(),
+                native.join("baseline.csv").display()
+            ),
+        })
+    }
 }
 
 /// The playback page in headless Chromium: the release master writes the
@@ -389,6 +457,9 @@ fn main() -> ExitCode {
     let result = match args.as_slice() {
         ["package"] => package(Committed::Regenerate),
         ["package", "--check"] => package(Committed::Check),
+        ["package", "--cpu", cpu] => {
+            package_into(Committed::Check, Some(cpu), &root().join("target/fmu"))
+        }
         ["demo"] => demo(),
         ["test"] => test(),
         ["bench"] => bench(),
