@@ -14,8 +14,9 @@
 //! - `test`: every test: `package --check`, the cargo tests (against the
 //!   FMUs just packaged), the fmpy tests in a local Python venv (`.venv`),
 //!   the default layout with FMUs built for this CPU against the baseline
-//!   ones (the same CSV, byte for byte), and the 3D playback page in headless Chromium (tests/browser: Debian's
-//!   chromium, playwright-core from npm);
+//!   ones (the same CSV, byte for byte), and the 3D playback page in
+//!   headless Chromium (tests/browser: Debian's chromium, playwright-core
+//!   from npm);
 //! - `bench`: `master bench` on the default layout (steps, recording,
 //!   analyses on 1 and 2 threads), then the master against fmpy and against
 //!   libcosim on the same FMU (`bench/fmpy_compare.py`,
@@ -352,36 +353,41 @@ fn same_bits_for_this_cpu() -> Result {
     let layout_path = root().join(DEFAULT_LAYOUT);
     let layout = io(&layout_path, fs::read_to_string(&layout_path))?;
     let native_layout = native.join("layout.xml");
+    // every element moved to the native FMUs, or the check would compare
+    // the baseline with itself
     let moved = layout.replace("../target/fmu/", &format!("{}/", native.display()));
+    if moved == layout || moved.contains("target/fmu/") {
+        return Err(Error::Command {
+            command: format!("moving {DEFAULT_LAYOUT} to the FMUs built for this CPU"),
+            detail: "not every element's fmu is ../target/fmu/<id>.fmu".into(),
+        });
+    }
     io(&native_layout, fs::write(&native_layout, moved))?;
     let master = root().join("target/release/master");
+    let (baseline_csv, native_csv) = (native.join("baseline.csv"), native.join("native.csv"));
     let mut csv = Vec::new();
-    for (layout, out) in [
-        (layout_path, native.join("baseline.csv")),
-        (native_layout, native.join("native.csv")),
-    ] {
+    for (layout, out) in [(&layout_path, &baseline_csv), (&native_layout, &native_csv)] {
         run(Command::new(&master)
             .arg("run")
-            .arg(&layout)
+            .arg(layout)
             .args(["--stop", "20", "--out"])
-            .arg(&out))?;
-        csv.push(io(&out, fs::read(&out))?);
+            .arg(out))?;
+        csv.push(io(out, fs::read(out))?);
     }
-    if csv[0] == csv[1] {
-        eprintln!(
-            "same bits: the FMUs built for this CPU and for the baseline ran the default layout to the same CSV"
-        );
-        Ok(())
-    } else {
-        Err(Error::Command {
+    if csv[0] != csv[1] {
+        return Err(Error::Command {
             command: "the default layout with FMUs built for this CPU".into(),
             detail: format!(
                 "its CSV differs from the baseline FMUs' ({} against {})",
-                native.join("native.csv").display(),
-                native.join("baseline.csv").display()
+                native_csv.display(),
+                baseline_csv.display()
             ),
-        })
+        });
     }
+    eprintln!(
+        "same bits: the FMUs built for this CPU and for the baseline ran the default layout to the same CSV"
+    );
+    Ok(())
 }
 
 /// The playback page in headless Chromium: the release master writes the
