@@ -378,6 +378,40 @@ fn stop_signals_end_the_run_at_a_macro_step_with_whole_files() {
     }
 }
 
+/// A second stop signal ends the process at once, also when the run is
+/// stuck in an FMU call and cannot reach its next macro step; the rows
+/// its CSV held in memory (a fast run holds them in blocks) are written
+/// first. Without that the file would end at the row at t = 0, the only
+/// one written when it came.
+#[test]
+fn a_second_signal_ends_a_stuck_run_at_once_with_its_rows() {
+    let dir = scratch("second-signal");
+    let l = layout(&dir, fault::HANG, call::DO_STEP, 0.03, 1.0, "");
+    let out = dir.join("r.csv");
+    let child = master()
+        .args([
+            "run",
+            l.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ])
+        .spawn()
+        .unwrap();
+    // the hang comes within milliseconds of the start; the first signal
+    // asks for a stop at a macro step the run never reaches
+    std::thread::sleep(Duration::from_millis(500));
+    kill(&child, "TERM");
+    std::thread::sleep(Duration::from_millis(200));
+    kill(&child, "TERM");
+    let e = wait(child, Duration::from_secs(20));
+    assert_eq!(e.code, Some(143), "{}", e.stderr);
+    // the rows at 0, 1 ms, ..., 30 ms: the doStep from 30 ms hangs
+    let t = rows(&out);
+    assert_eq!(t.len(), 31, "{t:?}");
+    assert_eq!(*t.last().unwrap(), 0.03);
+}
+
 #[test]
 fn an_element_may_have_its_own_call_limit() {
     // the run's limit is 60 s; `bad` has 0.2 s of its own
@@ -628,15 +662,19 @@ fn a_sweep_reports_each_failing_case_in_its_row_and_finishes_the_others() {
         status(3)
     );
     assert!(status(4).contains("ended with status 3"), "{}", status(4));
-    // every per-run CSV whole, the failed ones up to the fault
+    // every per-run CSV whole, the failed ones up to the fault; `_exit()`
+    // (run 4) ends its case's process where no handler runs, so the rows
+    // its block held in memory are lost (observe/csv.rs), not the file's
+    // shape
     for k in 0..6 {
         let t = rows(&out.join(format!("runs/run_{k:03}.csv")));
         let last = *t.last().unwrap();
-        assert_eq!(
-            last,
-            if [0, 5].contains(&k) { 0.1 } else { 0.05 },
-            "run {k}"
-        );
+        if k == 4 {
+            assert!(last <= 0.05, "run {k}: {last}");
+        } else {
+            let fault = if [0, 5].contains(&k) { 0.1 } else { 0.05 };
+            assert_eq!(last, fault, "run {k}");
+        }
     }
 }
 

@@ -69,6 +69,9 @@ pub fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
         return super::bench_chains::cmd_chains(&a.chains, a.repeat);
     }
     let layout = a.layout.clone().unwrap_or_else(default_layout);
+    // as `run` does: the results file's rows then wait in blocks, which
+    // the fault handlers write out
+    master::fmu::guard::install();
     let modes = match (a.parallel, a.serial, a.isolated, a.analyses) {
         (true, ..) => vec![Mode::Parallel],
         (_, true, ..) => vec![Mode::Serial],
@@ -137,11 +140,12 @@ fn recording_cost(
         if per_row <= 5.0 { "met" } else { "NOT met" }
     )?;
     outln!(
-        "  of which CSV   {writer:.2} us per row = {:.1} ns per value (formatting + one write \
-         per row, timed around the writer; {best:.2} us per row = {:.1} ns per value in its \
+        "  of which CSV   {writer:.2} us per row = {:.1} ns per value (formatting, and one \
+         write per block of {} KiB of rows, timed around the writer; {best:.2} us per row = {:.1} ns per value in its \
          fastest {BATCH} rows); the rest is fetching the values (one fmi2GetReal per \
          element) and the hinges' forces",
         writer * 1e3 / values as f64,
+        master::observe::csv::BLOCK / 1024,
         best * 1e3 / values as f64
     )
 }
@@ -191,6 +195,7 @@ fn run_for(
     let slaves = instantiate(&resolved, &fmus, false)?;
     let mut csv = CsvObserver::create(&dir.join("bench.csv"), None)
         .map_err(|e| Failure::new(e.to_string()))?;
+    csv.note_in_fault_reports();
     let mut timed = Timed {
         inner: &mut csv,
         time: Duration::ZERO,

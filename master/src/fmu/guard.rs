@@ -20,11 +20,13 @@
 //!   the child (the isolated slave then reports the hang and the run goes
 //!   on to its end).
 //!
-//! The rows of the results CSV are on disk before each macro step's FMU
-//! calls (observe/csv.rs), so ending the process here loses nothing; the
-//! message says up to which time they go ([`note_results`],
-//! [`note_row`]). Everything a handler touches is preallocated: formatting
-//! goes into a stack buffer, text comes from leaked `'static` strings.
+//! Each of these ends first writes the rows of the results CSV that wait
+//! in memory for their block to be written ([`HeldRows`], observe/csv.rs),
+//! so ending the process here loses none; the message says up to which
+//! time they go ([`note_results`], [`note_written`]). So does a second
+//! stop signal ([`shutdown_on`]). Everything a handler touches is
+//! preallocated: formatting goes into a stack buffer, text comes from
+//! leaked `'static` strings.
 
 use std::cell::Cell;
 use std::ffi::c_int;
@@ -215,11 +217,203 @@ pub fn note_results(path: &std::path::Path) {
     NOTE_PATH.set(text);
 }
 
-/// A row up to time `t` is complete on disk.
+/// `rows` rows, the last at time `t`, are in the file.
 #[inline]
-pub fn note_row(t: f64) {
+pub fn note_written(rows: u64, t: f64) {
     NOTE_TIME.store(t.to_bits(), Ordering::Relaxed);
-    NOTE_ROWS.fetch_add(1, Ordering::Relaxed);
+    NOTE_ROWS.store(rows, Ordering::Relaxed);
+}
+
+// ---- rows not yet in the file ------------------------------------------
+
+/// The rows of the results CSV that wait in memory to be written as one
+/// block (observe/csv.rs). There is one such place per process; every end
+/// of the process that passes through this module (a crash or `exit()`
+/// inside an FMU call, a hung call, a second stop signal) writes them to
+/// the file first ([`write_held`]).
+struct Held {
+    claimed: AtomicBool,
+    fd: AtomicI32,
+    blocks: [AtomicPtr<u8>; 2],
+    /// Which block holds the rows (bit 0), the length of its whole rows
+    /// (bits 1-24) and where in the file they go (bits 25-63): one word,
+    /// so that a handler reads one consistent state.
+    state: AtomicU64,
+    rows: AtomicU64,
+    time: AtomicU64,
+}
+
+static HELD: Held = Held {
+    claimed: AtomicBool::new(false),
+    fd: AtomicI32::new(-1),
+    blocks: [const { AtomicPtr::new(std::ptr::null_mut()) }; 2],
+    state: AtomicU64::new(0),
+    rows: AtomicU64::new(0),
+    time: AtomicU64::new(0),
+};
+
+const LEN_BITS: u32 = 24;
+
+fn pack(block: usize, len: usize, at: u64) -> u64 {
+    (at << (LEN_BITS + 1)) | ((len as u64) << 1) | (block as u64 & 1)
+}
+
+fn unpack(s: u64) -> (usize, usize, u64) {
+    (
+        (s & 1) as usize,
+        ((s >> 1) & ((1 << LEN_BITS) - 1)) as usize,
+        s >> (LEN_BITS + 1),
+    )
+}
+
+/// Two blocks of memory for rows of a results file, registered with the
+/// fault handlers of this process (see [`Held`]); unregistered and freed
+/// when dropped.
+pub struct HeldRows {
+    blocks: [*mut [u8]; 2],
+}
+
+// SAFETY: the blocks are owned by this value alone (the handlers only
+// read them while it is registered).
+unsafe impl Send for HeldRows {}
+
+impl HeldRows {
+    /// The longest block.
+    pub const MAX_CAPACITY: usize = (1 << LEN_BITS) - 1;
+    /// The file offset past which rows cannot be held.
+    pub const MAX_OFFSET: u64 = (1 << (64 - LEN_BITS - 1)) - 1;
+
+    /// Two blocks of `capacity` bytes for the rows of the file open as
+    /// `fd`; `None` unless the fault handlers are installed ([`install`])
+    /// and no other file holds rows in this process.
+    pub fn new(fd: std::os::fd::BorrowedFd<'_>, capacity: usize) -> Option<HeldRows> {
+        use std::os::fd::AsRawFd;
+        if !IN_PROCESS.load(Ordering::Acquire) || capacity > Self::MAX_CAPACITY {
+            return None;
+        }
+        HELD.claimed
+            .compare_exchange(false, true, Ordering::AcqRel, Ordering::Relaxed)
+            .ok()?;
+        let blocks = [0, 1].map(|_| Box::into_raw(vec![0u8; capacity].into_boxed_slice()));
+        for (slot, &b) in HELD.blocks.iter().zip(&blocks) {
+            slot.store(b.cast(), Ordering::Relaxed);
+        }
+        HELD.state.store(0, Ordering::Relaxed);
+        HELD.rows.store(0, Ordering::Relaxed);
+        HELD.fd.store(fd.as_raw_fd(), Ordering::Release);
+        Some(HeldRows { blocks })
+    }
+
+    pub fn capacity(&self) -> usize {
+        self.blocks[0].len()
+    }
+
+    /// Block `k` from byte `from` on, to write rows into (the bytes before
+    /// `from` are rows a handler may be writing out at any time).
+    pub fn tail(&mut self, k: usize, from: usize) -> &mut [u8] {
+        // SAFETY: the block is live while self is; `&mut self` makes this
+        // the only reference the program holds into it (handlers read only
+        // what `hold` published, before `from`).
+        let block = unsafe { &mut *self.blocks[k] };
+        &mut block[from..]
+    }
+
+    /// The first `len` bytes of block `k`.
+    pub fn head(&self, k: usize, len: usize) -> &[u8] {
+        // SAFETY: as in `tail`; shared reads only.
+        let block = unsafe { &*self.blocks[k] };
+        &block[..len]
+    }
+
+    /// The first `len` bytes of block `k` are whole rows, `rows` of them,
+    /// the last at time `t`; they go to the file at offset `at`.
+    #[inline]
+    pub fn hold(&self, k: usize, len: usize, at: u64, rows: u64, t: f64) {
+        debug_assert!(len <= self.capacity() && at <= Self::MAX_OFFSET);
+        HELD.time.store(t.to_bits(), Ordering::Relaxed);
+        HELD.rows.store(rows, Ordering::Relaxed);
+        HELD.state.store(pack(k, len, at), Ordering::Release);
+    }
+}
+
+impl Drop for HeldRows {
+    fn drop(&mut self) {
+        HELD.fd.store(-1, Ordering::Release);
+        HELD.state.store(0, Ordering::Release);
+        for (slot, &b) in HELD.blocks.iter().zip(&self.blocks) {
+            slot.store(std::ptr::null_mut(), Ordering::Relaxed);
+            // SAFETY: made by Box::into_raw in `new`, freed once, here.
+            drop(unsafe { Box::from_raw(b) });
+        }
+        HELD.claimed.store(false, Ordering::Release);
+    }
+}
+
+/// Write the rows held in memory to their file (async-signal-safe: atomics
+/// and `pwrite`, at the offsets they belong at, so writing them twice
+/// writes the same bytes). Returns the number of rows and the last one's
+/// time if there were any and they are written now; `Err` if the write
+/// failed.
+fn write_held() -> Result<Option<(u64, f64)>, ()> {
+    let fd = HELD.fd.load(Ordering::Acquire);
+    if fd < 0 {
+        return Ok(None);
+    }
+    let (k, len, at) = unpack(HELD.state.load(Ordering::Acquire));
+    let ptr = HELD.blocks[k].load(Ordering::Relaxed);
+    if len == 0 || ptr.is_null() {
+        return Ok(None);
+    }
+    let mut done = 0;
+    while done < len {
+        // SAFETY: pwrite(2) from the registered block (live while fd >= 0),
+        // within the length `hold` published for it.
+        let n = unsafe {
+            libc::pwrite(
+                fd,
+                ptr.add(done).cast(),
+                len - done,
+                (at + done as u64) as libc::off_t,
+            )
+        };
+        if n > 0 {
+            done += n as usize;
+        } else if n < 0 && std::io::Error::last_os_error().kind() == std::io::ErrorKind::Interrupted
+        {
+            continue;
+        } else {
+            return Err(());
+        }
+    }
+    // written: a second call writes nothing
+    HELD.state
+        .store(pack(k, 0, at + len as u64), Ordering::Release);
+    Ok(Some((
+        HELD.rows.load(Ordering::Relaxed),
+        f64::from_bits(HELD.time.load(Ordering::Relaxed)),
+    )))
+}
+
+/// On `signal`, once `armed` is set (by the first stop signal): write the
+/// rows held in memory and end the process with `status`, at once. What
+/// `signal_hook::flag::register_conditional_shutdown` does, with the rows
+/// written first.
+pub fn shutdown_on(
+    signal: c_int,
+    status: c_int,
+    armed: std::sync::Arc<AtomicBool>,
+) -> std::io::Result<()> {
+    let action = move || {
+        if armed.load(Ordering::SeqCst) {
+            let _ = write_held();
+            // SAFETY: _exit is async-signal-safe.
+            unsafe { libc::_exit(status) }
+        }
+    };
+    // SAFETY: the action only loads atomics and calls pwrite and _exit,
+    // all async-signal-safe, and allocates nothing.
+    unsafe { signal_hook::low_level::register(signal, action) }?;
+    Ok(())
 }
 
 // ---- messages without allocation ---------------------------------------
@@ -265,17 +459,30 @@ impl Msg {
             .push(s.call.get())
     }
 
+    /// Where the results are, after writing the rows held in memory.
     fn results(&mut self) -> &mut Self {
         let path = NOTE_PATH.get();
         if path.is_empty() {
             return self;
         }
-        if NOTE_ROWS.load(Ordering::Relaxed) == 0 {
+        let mut rows = NOTE_ROWS.load(Ordering::Relaxed);
+        let mut t = f64::from_bits(NOTE_TIME.load(Ordering::Relaxed));
+        match write_held() {
+            Ok(Some((held, last))) => {
+                rows += held;
+                t = last;
+            }
+            Ok(None) => {}
+            Err(()) => {
+                self.push(b"\nthe rows held in memory could not be written to ")
+                    .push(path);
+            }
+        }
+        if rows == 0 {
             self.push(b"\n")
                 .push(path)
                 .push(b" holds the header only (no row was computed)")
         } else {
-            let t = f64::from_bits(NOTE_TIME.load(Ordering::Relaxed));
             self.push(b"\nthe results up to t = ")
                 .time(t)
                 .push(b" s are in ")

@@ -3,7 +3,8 @@
 //! the run to stop at the next macro step, with its files complete; the
 //! process then exits with 128 + the signal's number (130, 143, 129), as a
 //! shell reports a process ended by that signal. A second signal while
-//! stopping ends the process at once with the same code.
+//! stopping ends the process at once with the same code, after writing
+//! the rows the results file holds in memory (`fmu::guard::shutdown_on`).
 //!
 //! signal-hook's handlers only store into atomics (async-signal-safe);
 //! the run polls the flag once per macro step.
@@ -33,12 +34,9 @@ impl Stop {
         };
         for sig in STOP_SIGNALS {
             // order matters: the shutdown fires only if the flag was
-            // already set by an earlier signal
-            signal_hook::flag::register_conditional_shutdown(
-                sig,
-                128 + sig,
-                Arc::clone(&stop.flag),
-            )?;
+            // already set by an earlier signal; it writes the rows the
+            // results file holds in memory first
+            crate::fmu::guard::shutdown_on(sig, 128 + sig, Arc::clone(&stop.flag))?;
             signal_hook::flag::register_usize(sig, Arc::clone(&stop.signal), sig as usize)?;
             signal_hook::flag::register(sig, Arc::clone(&stop.flag))?;
         }
