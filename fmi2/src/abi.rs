@@ -20,6 +20,8 @@ use fmi2_sys::{
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
+pub mod faster;
+
 /// The C declarations this layer implements, for the export macro.
 pub use fmi2_sys as sys;
 
@@ -238,9 +240,27 @@ pub unsafe fn instantiate<M: CoSimModel>(
             instance: Instance::new(def, logging_on != 0),
             logger,
         };
+        if logging_on != 0 {
+            component
+                .logger
+                .emit(Status::Ok, "logEvents", &format!("{name}: {}", build()));
+        }
         Box::into_raw(Box::new(component)) as Fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
+}
+
+/// Which build of the FMU runs, for the log of each instance.
+fn build() -> String {
+    if cfg!(target_feature = "avx2") {
+        "runs the build for x86-64-v3 CPUs (AVX2, FMA)".into()
+    } else {
+        match faster::choice() {
+            faster::Choice::Baseline(why) => format!("runs the baseline x86-64 build ({why})"),
+            // not reached: the faster build made this instance
+            faster::Choice::Faster(_) => "runs the baseline x86-64 build".into(),
+        }
+    }
 }
 
 /// # Safety
@@ -632,6 +652,23 @@ pub unsafe fn deserialize<M: CoSimModel>(
     }
 }
 
+/// The start of every exported function (but the version and platform
+/// queries) in the baseline build: pass the call on to the faster build
+/// when this process uses it ([`faster`]). Compiled out of the faster
+/// build itself.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! forward_to_faster {
+    ($field:ident ( $($arg:expr),* )) => {
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "avx2")))]
+        if let Some(f) = $crate::abi::faster::get() {
+            // SAFETY: the same function of the faster build of this FMU,
+            // with the caller's arguments and under the caller's contract.
+            return unsafe { (f.$field)($($arg),*) };
+        }
+    };
+}
+
 /// Export every FMI 2.0 co-simulation function for a model type, plus
 /// `definition()` and `model_description_xml()` for the crate's own use.
 /// Each function is checked at compile time against its prototype in
@@ -658,69 +695,69 @@ macro_rules! export_fmu {
             #[unsafe(no_mangle)]
             pub extern "C" fn fmi2GetVersion() -> Fmi2String { abi::version() }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Component, on: Boolean, n: usize, cats: *const Fmi2String) -> RawStatus { unsafe { abi::set_debug_logging::<M>(c, on, n, cats) } }
+            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Component, on: Boolean, n: usize, cats: *const Fmi2String) -> RawStatus { $crate::forward_to_faster!(set_debug_logging(c, on, n, cats)); unsafe { abi::set_debug_logging::<M>(c, on, n, cats) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Instantiate(name: Fmi2String, ty: c_int, guid: Fmi2String, _resources: Fmi2String, functions: *const abi::sys::CallbackFunctions, _visible: Boolean, logging_on: Boolean) -> Component { unsafe { abi::instantiate::<M>(definition(), name, ty, guid, functions, logging_on) } }
+            pub unsafe extern "C" fn fmi2Instantiate(name: Fmi2String, ty: c_int, guid: Fmi2String, _resources: Fmi2String, functions: *const abi::sys::CallbackFunctions, _visible: Boolean, logging_on: Boolean) -> Component { $crate::forward_to_faster!(instantiate(name, ty, guid, _resources, functions, _visible, logging_on)); unsafe { abi::instantiate::<M>(definition(), name, ty, guid, functions, logging_on) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: Component) { unsafe { abi::free_instance::<M>(c) } }
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Component) { $crate::forward_to_faster!(free_instance(c)); unsafe { abi::free_instance::<M>(c) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: Component, tol_defined: Boolean, tol: f64, start: f64, stop_defined: Boolean, stop: f64) -> RawStatus { unsafe { abi::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop) } }
+            pub unsafe extern "C" fn fmi2SetupExperiment(c: Component, tol_defined: Boolean, tol: f64, start: f64, stop_defined: Boolean, stop: f64) -> RawStatus { $crate::forward_to_faster!(setup_experiment(c, tol_defined, tol, start, stop_defined, stop)); unsafe { abi::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::EnterInitializationMode) } }
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> RawStatus { $crate::forward_to_faster!(enter_initialization_mode(c)); unsafe { abi::transition::<M>(c, Transition::EnterInitializationMode) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::ExitInitializationMode) } }
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> RawStatus { $crate::forward_to_faster!(exit_initialization_mode(c)); unsafe { abi::transition::<M>(c, Transition::ExitInitializationMode) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Terminate(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::Terminate) } }
+            pub unsafe extern "C" fn fmi2Terminate(c: Component) -> RawStatus { $crate::forward_to_faster!(terminate(c)); unsafe { abi::transition::<M>(c, Transition::Terminate) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Reset(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::Reset) } }
+            pub unsafe extern "C" fn fmi2Reset(c: Component) -> RawStatus { $crate::forward_to_faster!(reset(c)); unsafe { abi::transition::<M>(c, Transition::Reset) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetReal(c: Component, vr: *const ValueReference, n: usize, v: *mut f64) -> RawStatus { unsafe { abi::get::<M, f64>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2GetReal(c: Component, vr: *const ValueReference, n: usize, v: *mut f64) -> RawStatus { $crate::forward_to_faster!(get_real(c, vr, n, v)); unsafe { abi::get::<M, f64>(c, vr, n, v) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetInteger(c: Component, vr: *const ValueReference, n: usize, v: *mut Integer) -> RawStatus { unsafe { abi::get::<M, CInteger>(c, vr, n, v.cast()) } }
+            pub unsafe extern "C" fn fmi2GetInteger(c: Component, vr: *const ValueReference, n: usize, v: *mut Integer) -> RawStatus { $crate::forward_to_faster!(get_integer(c, vr, n, v)); unsafe { abi::get::<M, CInteger>(c, vr, n, v.cast()) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: Component, vr: *const ValueReference, n: usize, v: *mut Boolean) -> RawStatus { unsafe { abi::get::<M, CBoolean>(c, vr, n, v.cast()) } }
+            pub unsafe extern "C" fn fmi2GetBoolean(c: Component, vr: *const ValueReference, n: usize, v: *mut Boolean) -> RawStatus { $crate::forward_to_faster!(get_boolean(c, vr, n, v)); unsafe { abi::get::<M, CBoolean>(c, vr, n, v.cast()) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetString(c: Component, _vr: *const ValueReference, n: usize, _v: *mut Fmi2String) -> RawStatus { unsafe { abi::strings::<M>(c, "fmi2GetString", n) } }
+            pub unsafe extern "C" fn fmi2GetString(c: Component, _vr: *const ValueReference, n: usize, _v: *mut Fmi2String) -> RawStatus { $crate::forward_to_faster!(get_string(c, _vr, n, _v)); unsafe { abi::strings::<M>(c, "fmi2GetString", n) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetReal(c: Component, vr: *const ValueReference, n: usize, v: *const f64) -> RawStatus { unsafe { abi::set::<M, f64>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2SetReal(c: Component, vr: *const ValueReference, n: usize, v: *const f64) -> RawStatus { $crate::forward_to_faster!(set_real(c, vr, n, v)); unsafe { abi::set::<M, f64>(c, vr, n, v) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetInteger(c: Component, vr: *const ValueReference, n: usize, v: *const Integer) -> RawStatus { unsafe { abi::set::<M, CInteger>(c, vr, n, v.cast()) } }
+            pub unsafe extern "C" fn fmi2SetInteger(c: Component, vr: *const ValueReference, n: usize, v: *const Integer) -> RawStatus { $crate::forward_to_faster!(set_integer(c, vr, n, v)); unsafe { abi::set::<M, CInteger>(c, vr, n, v.cast()) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: Component, vr: *const ValueReference, n: usize, v: *const Boolean) -> RawStatus { unsafe { abi::set::<M, CBoolean>(c, vr, n, v.cast()) } }
+            pub unsafe extern "C" fn fmi2SetBoolean(c: Component, vr: *const ValueReference, n: usize, v: *const Boolean) -> RawStatus { $crate::forward_to_faster!(set_boolean(c, vr, n, v)); unsafe { abi::set::<M, CBoolean>(c, vr, n, v.cast()) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetString(c: Component, _vr: *const ValueReference, n: usize, _v: *const Fmi2String) -> RawStatus { unsafe { abi::strings::<M>(c, "fmi2SetString", n) } }
+            pub unsafe extern "C" fn fmi2SetString(c: Component, _vr: *const ValueReference, n: usize, _v: *const Fmi2String) -> RawStatus { $crate::forward_to_faster!(set_string(c, _vr, n, _v)); unsafe { abi::strings::<M>(c, "fmi2SetString", n) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, s: *mut FmuState) -> RawStatus { unsafe { abi::get_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, s: *mut FmuState) -> RawStatus { $crate::forward_to_faster!(get_fmu_state(c, s)); unsafe { abi::get_fmu_state::<M>(c, s) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, s: FmuState) -> RawStatus { unsafe { abi::set_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, s: FmuState) -> RawStatus { $crate::forward_to_faster!(set_fmu_state(c, s)); unsafe { abi::set_fmu_state::<M>(c, s) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> RawStatus { unsafe { abi::free_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> RawStatus { $crate::forward_to_faster!(free_fmu_state(c, s)); unsafe { abi::free_fmu_state::<M>(c, s) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, s: FmuState, size: *mut usize) -> RawStatus { unsafe { abi::serialized_size::<M>(c, s, size) } }
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, s: FmuState, size: *mut usize) -> RawStatus { $crate::forward_to_faster!(serialized_fmu_state_size(c, s, size)); unsafe { abi::serialized_size::<M>(c, s, size) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Component, s: FmuState, bytes: *mut Byte, size: usize) -> RawStatus { unsafe { abi::serialize::<M>(c, s, bytes.cast(), size) } }
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Component, s: FmuState, bytes: *mut Byte, size: usize) -> RawStatus { $crate::forward_to_faster!(serialize_fmu_state(c, s, bytes, size)); unsafe { abi::serialize::<M>(c, s, bytes.cast(), size) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Component, bytes: *const Byte, size: usize, s: *mut FmuState) -> RawStatus { unsafe { abi::deserialize::<M>(c, bytes.cast(), size, s) } }
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Component, bytes: *const Byte, size: usize, s: *mut FmuState) -> RawStatus { $crate::forward_to_faster!(deserialize_fmu_state(c, bytes, size, s)); unsafe { abi::deserialize::<M>(c, bytes.cast(), size, s) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: Component, _u: *const ValueReference, _nu: usize, _k: *const ValueReference, _nk: usize, _dk: *const f64, _du: *mut f64) -> RawStatus { unsafe { abi::unsupported::<M>(c, "fmi2GetDirectionalDerivative", "directional derivatives are not provided (providesDirectionalDerivative=false)") } }
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: Component, _u: *const ValueReference, _nu: usize, _k: *const ValueReference, _nk: usize, _dk: *const f64, _du: *mut f64) -> RawStatus { $crate::forward_to_faster!(get_directional_derivative(c, _u, _nu, _k, _nk, _dk, _du)); unsafe { abi::unsupported::<M>(c, "fmi2GetDirectionalDerivative", "directional derivatives are not provided (providesDirectionalDerivative=false)") } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Component, _vr: *const ValueReference, _n: usize, _o: *const Integer, _v: *const f64) -> RawStatus { unsafe { abi::unsupported::<M>(c, "fmi2SetRealInputDerivatives", "inputs are not interpolated (canInterpolateInputs=false)") } }
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Component, _vr: *const ValueReference, _n: usize, _o: *const Integer, _v: *const f64) -> RawStatus { $crate::forward_to_faster!(set_real_input_derivatives(c, _vr, _n, _o, _v)); unsafe { abi::unsupported::<M>(c, "fmi2SetRealInputDerivatives", "inputs are not interpolated (canInterpolateInputs=false)") } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Component, _vr: *const ValueReference, _n: usize, _o: *const Integer, _v: *mut f64) -> RawStatus { unsafe { abi::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder=0)") } }
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Component, _vr: *const ValueReference, _n: usize, _o: *const Integer, _v: *mut f64) -> RawStatus { $crate::forward_to_faster!(get_real_output_derivatives(c, _vr, _n, _o, _v)); unsafe { abi::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder=0)") } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DoStep(c: Component, t: f64, h: f64, _no_set_prior: Boolean) -> RawStatus { unsafe { abi::do_step::<M>(c, t, h) } }
+            pub unsafe extern "C" fn fmi2DoStep(c: Component, t: f64, h: f64, _no_set_prior: Boolean) -> RawStatus { $crate::forward_to_faster!(do_step(c, t, h, _no_set_prior)); unsafe { abi::do_step::<M>(c, t, h) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> RawStatus { unsafe { abi::transition::<M>(c, Transition::CancelStep) } }
+            pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> RawStatus { $crate::forward_to_faster!(cancel_step(c)); unsafe { abi::transition::<M>(c, Transition::CancelStep) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: StatusKind, v: *mut RawStatus) -> RawStatus { unsafe { abi::get_status::<M, RawStatus>(c, "fmi2GetStatus", kind, v, abi::do_step_status::<M>) } }
+            pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: StatusKind, v: *mut RawStatus) -> RawStatus { $crate::forward_to_faster!(get_status(c, kind, v)); unsafe { abi::get_status::<M, RawStatus>(c, "fmi2GetStatus", kind, v, abi::do_step_status::<M>) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: StatusKind, v: *mut f64) -> RawStatus { unsafe { abi::get_status::<M, f64>(c, "fmi2GetRealStatus", kind, v, abi::real_status::<M>) } }
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: StatusKind, v: *mut f64) -> RawStatus { $crate::forward_to_faster!(get_real_status(c, kind, v)); unsafe { abi::get_status::<M, f64>(c, "fmi2GetRealStatus", kind, v, abi::real_status::<M>) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, kind: StatusKind, v: *mut Integer) -> RawStatus { unsafe { abi::get_status::<M, Integer>(c, "fmi2GetIntegerStatus", kind, v, |_, _| None) } }
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, kind: StatusKind, v: *mut Integer) -> RawStatus { $crate::forward_to_faster!(get_integer_status(c, kind, v)); unsafe { abi::get_status::<M, Integer>(c, "fmi2GetIntegerStatus", kind, v, |_, _| None) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: StatusKind, v: *mut Boolean) -> RawStatus { unsafe { abi::get_status::<M, Boolean>(c, "fmi2GetBooleanStatus", kind, v, abi::boolean_status::<M>) } }
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: StatusKind, v: *mut Boolean) -> RawStatus { $crate::forward_to_faster!(get_boolean_status(c, kind, v)); unsafe { abi::get_status::<M, Boolean>(c, "fmi2GetBooleanStatus", kind, v, abi::boolean_status::<M>) } }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: Component, kind: StatusKind, v: *mut Fmi2String) -> RawStatus { unsafe { abi::get_status::<M, Fmi2String>(c, "fmi2GetStringStatus", kind, v, |_, _| None) } }
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: Component, kind: StatusKind, v: *mut Fmi2String) -> RawStatus { $crate::forward_to_faster!(get_string_status(c, kind, v)); unsafe { abi::get_status::<M, Fmi2String>(c, "fmi2GetStringStatus", kind, v, |_, _| None) } }
 
             // Each export has exactly the prototype fmi2-sys declares (a
             // function coerces to the pointer type only if it does).

@@ -1,22 +1,23 @@
 //! `cargo xtask <task>`:
 //!
-//! - `package`: build the FMU crates and write `target/fmu/<id>.fmu`, and
-//!   regenerate the committed `modelDescription/<id>.xml`;
+//! - `package`: build the FMU crates twice, for the x86-64 baseline and
+//!   for x86-64-v3 (AVX2, FMA), and write `target/fmu/<id>.fmu` with both
+//!   libraries (`binaries/linux64/<id>.so`, which passes its calls on to
+//!   `<id>.x86-64-v3.so` where the CPU can run it: fmi2/src/abi/faster.rs),
+//!   and regenerate the committed `modelDescription/<id>.xml`;
 //! - `package --check`: the same, but fail (writing nothing into
 //!   `modelDescription/`) when a committed file differs from what the
 //!   variable table generates;
-//! - `package --cpu CPU`: the FMUs built for one CPU (`rustc -C
-//!   target-cpu`, e.g. `native`: AVX2 where the machine has it), into the
-//!   same `target/fmu`; they give the same bits as the baseline build (the
-//!   test task checks it) but may not load on an older CPU;
+//! - `package --cpu CPU`: one library per FMU, built for one CPU (`rustc
+//!   -C target-cpu`, e.g. `native`), into the same `target/fmu`; the same
+//!   bits, but it may not load on an older CPU;
 //! - `demo`: package, then run the default layout (seed 000's unit) with the
 //!   master, writing `results/`;
 //! - `test`: every test: `package --check`, the cargo tests (against the
 //!   FMUs just packaged), the fmpy tests in a local Python venv (`.venv`),
-//!   the default layout with FMUs built for this CPU against the baseline
-//!   ones (the same CSV, byte for byte), and the 3D playback page in
-//!   headless Chromium (tests/browser: Debian's chromium, playwright-core
-//!   from npm);
+//!   the default layout with the FMUs' two builds (the same CSV, byte for
+//!   byte), and the 3D playback page in headless Chromium (tests/browser:
+//!   Debian's chromium, playwright-core from npm);
 //! - `bench`: `master bench` on the default layout (steps, recording,
 //!   analyses on 1 and 2 threads), then the master against fmpy and against
 //!   libcosim on the same FMU (`bench/fmpy_compare.py`,
@@ -157,10 +158,17 @@ fn package(committed: Committed) -> Result {
     package_into(committed, None, &root().join("target/fmu"))
 }
 
-/// Build the FMU crates (for the CPU `cpu`, `rustc -C target-cpu`, in a
-/// target folder of their own, `target/cpu-<cpu>`; else for the x86-64
-/// baseline) and write the FMUs into `out_dir`.
-fn package_into(committed: Committed, cpu: Option<&str>, out_dir: &Path) -> Result {
+/// The CPU of the faster build each FMU carries beside its baseline
+/// library, and that build's file name after the model identifier
+/// (fmi2/src/abi/faster.rs: the baseline library passes its calls on to
+/// it where the CPU has the features).
+const FASTER_CPU: &str = "x86-64-v3";
+const FASTER_SUFFIX: &str = ".x86-64-v3.so";
+
+/// Build the FMU crates for the CPU `cpu` (`rustc -C target-cpu`, in a
+/// target folder of their own, `target/cpu-<cpu>`), else for the x86-64
+/// baseline; returns the folder of the libraries.
+fn build_fmus(cpu: Option<&str>) -> Result<PathBuf> {
     let mut build = cargo();
     build.args(["build", "--release"]);
     for (krate, _) in FMUS {
@@ -177,7 +185,17 @@ fn package_into(committed: Committed, cpu: Option<&str>, out_dir: &Path) -> Resu
         None => root().join("target"),
     };
     run(&mut build)?;
-    let release = target.join("release");
+    Ok(target.join("release"))
+}
+
+/// Write the FMUs into `out_dir`: for the CPU `cpu` one library each;
+/// else the baseline library with the faster build beside it.
+fn package_into(committed: Committed, cpu: Option<&str>, out_dir: &Path) -> Result {
+    let release = build_fmus(cpu)?;
+    let faster = match cpu {
+        None => Some(build_fmus(Some(FASTER_CPU))?),
+        Some(_) => None,
+    };
     io(out_dir, fs::create_dir_all(out_dir))?;
     let mut stale = Vec::new();
     for (krate, id) in FMUS {
@@ -193,10 +211,16 @@ fn package_into(committed: Committed, cpu: Option<&str>, out_dir: &Path) -> Resu
             }
         }
         let lib = krate.replace('-', "_");
-        let library = release.join(format!("lib{lib}.so"));
-        let binary = io(&library, fs::read(&library))?;
+        let read = |folder: &Path| {
+            let library = folder.join(format!("lib{lib}.so"));
+            io(&library, fs::read(&library))
+        };
+        let mut binaries = vec![(format!("{id}.so"), read(&release)?)];
+        if let Some(folder) = &faster {
+            binaries.push((format!("{id}{FASTER_SUFFIX}"), read(folder)?));
+        }
         let fmu = out_dir.join(format!("{id}.fmu"));
-        write_fmu(&fmu, id, &xml, &binary)?;
+        write_fmu(&fmu, &xml, &binaries)?;
         write_inputs(&out_dir.join(format!("{id}.inputs")), &release, &lib)?;
         eprintln!("wrote {}", fmu.display());
     }
@@ -229,7 +253,9 @@ fn model_description(release: &Path, id: &str) -> Result<String> {
     })
 }
 
-fn write_fmu(path: &Path, id: &str, xml: &str, binary: &[u8]) -> Result {
+/// The archive: the modelDescription and `binaries` (file name, bytes) in
+/// `binaries/linux64/`.
+fn write_fmu(path: &Path, xml: &str, binaries: &[(String, Vec<u8>)]) -> Result {
     let tmp = path.with_extension(format!("fmu.{}.tmp", std::process::id()));
     let file = io(&tmp, fs::File::create(&tmp))?;
     let mut zip = zip::ZipWriter::new(file);
@@ -243,9 +269,11 @@ fn write_fmu(path: &Path, id: &str, xml: &str, binary: &[u8]) -> Result {
     zip.start_file("modelDescription.xml", file_options)
         .map_err(zip_err)?;
     io(&tmp, zip.write_all(xml.as_bytes()))?;
-    zip.start_file(format!("binaries/linux64/{id}.so"), exec_options)
-        .map_err(zip_err)?;
-    io(&tmp, zip.write_all(binary))?;
+    for (name, binary) in binaries {
+        zip.start_file(format!("binaries/linux64/{name}"), exec_options)
+            .map_err(zip_err)?;
+        io(&tmp, zip.write_all(binary))?;
+    }
     zip.finish().map_err(zip_err)?;
     // rename last, so a reader never sees a half-written archive
     io(path, fs::rename(&tmp, path))
@@ -335,57 +363,102 @@ fn test() -> Result {
     run(cargo().args(["test", "--workspace"]))?;
     let python = venv_python()?;
     run(Command::new(python).args(["-m", "pytest", "tests/python", "-q"]))?;
-    same_bits_for_this_cpu()?;
+    same_bits_from_both_builds()?;
     browser_test()
 }
 
-/// FMUs built for this machine's CPU (`package --cpu native`: AVX2 where
-/// it has it) give the same bits as the baseline build: the default layout
-/// run 20 s with each, every recorded value, compared byte for byte. Rust
-/// forms no fused multiply-add and reorders no sum, so only the
-/// instructions may differ, never a result; this checks that it holds for
-/// the code as it is (a `mul_add`, or a library that chooses its method by
-/// CPU feature, would show here).
-fn same_bits_for_this_cpu() -> Result {
-    let native = root().join("target/fmu-native");
-    package_into(Committed::Check, Some("native"), &native)?;
+/// The two builds in each FMU (fmi2/src/abi/faster.rs) give the same
+/// bits: the default layout run 20 s with the faster build and with the
+/// baseline one (`SOWING_FMI_BASELINE=1`), every recorded value compared
+/// byte for byte. Rust forms no fused multiply-add and reorders no sum, so
+/// only the instructions may differ, never a result; this checks that it
+/// holds for the code as it is (a `mul_add`, or a library that chooses its
+/// method by CPU feature, would show here). Each FMU's log says which
+/// build ran; a run that did not use the build it was meant to fails (on
+/// a CPU without x86-64-v3 the check says it could compare nothing).
+fn same_bits_from_both_builds() -> Result {
     run(cargo().args(["build", "--release", "-q", "-p", "master"]))?;
-    let layout_path = root().join(DEFAULT_LAYOUT);
-    let layout = io(&layout_path, fs::read_to_string(&layout_path))?;
-    let native_layout = native.join("layout.xml");
-    // every element moved to the native FMUs, or the check would compare
-    // the baseline with itself
-    let moved = layout.replace("../target/fmu/", &format!("{}/", native.display()));
-    if moved == layout || moved.contains("target/fmu/") {
-        return Err(Error::Command {
-            command: format!("moving {DEFAULT_LAYOUT} to the FMUs built for this CPU"),
-            detail: "not every element's fmu is ../target/fmu/<id>.fmu".into(),
-        });
-    }
-    io(&native_layout, fs::write(&native_layout, moved))?;
     let master = root().join("target/release/master");
-    let (baseline_csv, native_csv) = (native.join("baseline.csv"), native.join("native.csv"));
+    let dir = root().join("target/same-bits");
+    io(&dir, fs::create_dir_all(&dir))?;
+    let faster_cpu = {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            has!("avx2")
+                && has!("fma")
+                && has!("bmi1")
+                && has!("bmi2")
+                && has!("lzcnt")
+                && has!("movbe")
+                && has!("f16c")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        false
+    };
+    let runs = [
+        ("1", "baseline.csv", "runs the baseline x86-64 build"),
+        (
+            "0",
+            "faster.csv",
+            if faster_cpu {
+                "runs the build for x86-64-v3 CPUs"
+            } else {
+                "runs the baseline x86-64 build"
+            },
+        ),
+    ];
     let mut csv = Vec::new();
-    for (layout, out) in [(&layout_path, &baseline_csv), (&native_layout, &native_csv)] {
-        run(Command::new(&master)
-            .arg("run")
-            .arg(layout)
-            .args(["--stop", "20", "--out"])
-            .arg(out))?;
-        csv.push(io(out, fs::read(out))?);
+    for (baseline, name, build) in runs {
+        let out = dir.join(name);
+        let mut command = Command::new(&master);
+        command
+            .args([
+                "run",
+                DEFAULT_LAYOUT,
+                "--stop",
+                "20",
+                "--log",
+                "-q",
+                "--out",
+            ])
+            .arg(&out)
+            .env("SOWING_FMI_BASELINE", baseline);
+        let command_text = format!("SOWING_FMI_BASELINE={baseline} {command:?}");
+        let output = command.output().map_err(|e| Error::Command {
+            command: command_text.clone(),
+            detail: e.to_string(),
+        })?;
+        let log = String::from_utf8_lossy(&output.stderr);
+        let ran = log.matches(build).count();
+        if !output.status.success() || ran != 3 {
+            return Err(Error::Command {
+                command: command_text,
+                detail: format!(
+                    "{} with {ran} of the 3 FMUs saying \"{build}\":\n{log}",
+                    output.status
+                ),
+            });
+        }
+        csv.push(io(&out, fs::read(&out))?);
+    }
+    if !faster_cpu {
+        eprintln!(
+            "same bits: not compared, this CPU lacks x86-64-v3 (both runs used the baseline build)"
+        );
+        return Ok(());
     }
     if csv[0] != csv[1] {
         return Err(Error::Command {
-            command: "the default layout with FMUs built for this CPU".into(),
+            command: "the default layout with the FMUs' faster build".into(),
             detail: format!(
-                "its CSV differs from the baseline FMUs' ({} against {})",
-                native_csv.display(),
-                baseline_csv.display()
+                "its CSV differs from the baseline build's ({})",
+                dir.display()
             ),
         });
     }
     eprintln!(
-        "same bits: the FMUs built for this CPU and for the baseline ran the default layout to the same CSV"
+        "same bits: the FMUs' x86-64-v3 and baseline builds ran the default layout to the same CSV"
     );
     Ok(())
 }
