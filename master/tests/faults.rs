@@ -313,23 +313,20 @@ fn a_log_flood_and_a_hostile_format_do_no_harm() {
     assert_eq!(rows(&out).len(), 101);
 }
 
+/// `master run LAYOUT --out OUT -q`, to spawn.
+fn run_to(layout: &Path, out: &Path) -> Command {
+    let mut c = master();
+    c.arg("run").arg(layout).arg("--out").arg(out).arg("-q");
+    c
+}
+
 /// Start a slow run (1 ms of sleep per step of `bad`), with `dir/tmp` as
 /// its TMPDIR, and wait until its CSV has rows.
 fn slow_run(dir: &Path, out: &Path) -> Child {
     let l = layout(dir, fault::SLOW, call::DO_STEP, 0.0, 100.0, "");
     let tmp = dir.join("tmp");
     std::fs::create_dir_all(&tmp).unwrap();
-    let child = master()
-        .env("TMPDIR", &tmp)
-        .args([
-            "run",
-            l.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-        ])
-        .spawn()
-        .unwrap();
+    let child = run_to(&l, out).env("TMPDIR", &tmp).spawn().unwrap();
     let started = Instant::now();
     while std::fs::read_to_string(out).map_or(0, |t| t.lines().count()) < 20 {
         assert!(started.elapsed() < Duration::from_secs(20), "no rows");
@@ -388,16 +385,7 @@ fn a_second_signal_ends_a_stuck_run_at_once_with_its_rows() {
     let dir = scratch("second-signal");
     let l = layout(&dir, fault::HANG, call::DO_STEP, 0.03, 1.0, "");
     let out = dir.join("r.csv");
-    let child = master()
-        .args([
-            "run",
-            l.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-        ])
-        .spawn()
-        .unwrap();
+    let child = run_to(&l, &out).spawn().unwrap();
     // the hang comes within milliseconds of the start; the first signal
     // asks for a stop at a macro step the run never reaches
     std::thread::sleep(Duration::from_millis(500));

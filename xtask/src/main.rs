@@ -381,35 +381,9 @@ fn same_bits_from_both_builds() -> Result {
     let master = root().join("target/release/master");
     let dir = root().join("target/same-bits");
     io(&dir, fs::create_dir_all(&dir))?;
-    let faster_cpu = {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::is_x86_feature_detected as has;
-            has!("avx2")
-                && has!("fma")
-                && has!("bmi1")
-                && has!("bmi2")
-                && has!("lzcnt")
-                && has!("movbe")
-                && has!("f16c")
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        false
-    };
-    let runs = [
-        ("1", "baseline.csv", "runs the baseline x86-64 build"),
-        (
-            "0",
-            "faster.csv",
-            if faster_cpu {
-                "runs the build for x86-64-v3 CPUs"
-            } else {
-                "runs the baseline x86-64 build"
-            },
-        ),
-    ];
-    let mut csv = Vec::new();
-    for (baseline, name, build) in runs {
+    // the default layout for 20 s with `SOWING_FMI_BASELINE=baseline`: its
+    // CSV, and how many FMUs said each of `builds` in their log
+    let run_with = |baseline: &str, name: &str, builds: &[&str]| -> Result<(Vec<u8>, Vec<usize>)> {
         let out = dir.join(name);
         let mut command = Command::new(&master);
         command
@@ -429,26 +403,39 @@ fn same_bits_from_both_builds() -> Result {
             command: command_text.clone(),
             detail: e.to_string(),
         })?;
-        let log = String::from_utf8_lossy(&output.stderr);
-        let ran = log.matches(build).count();
-        if !output.status.success() || ran != 3 {
+        if !output.status.success() {
             return Err(Error::Command {
                 command: command_text,
-                detail: format!(
-                    "{} with {ran} of the 3 FMUs saying \"{build}\":\n{log}",
-                    output.status
-                ),
+                detail: format!("failed ({})", output.status),
             });
         }
-        csv.push(io(&out, fs::read(&out))?);
+        let log = String::from_utf8_lossy(&output.stderr);
+        let said = builds.iter().map(|b| log.matches(b).count()).collect();
+        Ok((io(&out, fs::read(&out))?, said))
+    };
+    let wrong_build = |what: &str| Error::Command {
+        command: format!("the default layout with {what}"),
+        detail: "not every FMU's log says it ran that build".into(),
+    };
+    let forced = "runs the baseline x86-64 build (SOWING_FMI_BASELINE is set)";
+    let (baseline, said) = run_with("1", "baseline.csv", &[forced])?;
+    if said != [3] {
+        return Err(wrong_build("SOWING_FMI_BASELINE=1"));
     }
-    if !faster_cpu {
-        eprintln!(
-            "same bits: not compared, this CPU lacks x86-64-v3 (both runs used the baseline build)"
-        );
-        return Ok(());
+    // the one reason to run the baseline without being asked to is the CPU
+    let builds = ["runs the build for x86-64-v3 CPUs", "(this CPU lacks"];
+    let (faster, said) = run_with("0", "faster.csv", &builds)?;
+    match said[..] {
+        [3, 0] => {}
+        [0, 3] => {
+            eprintln!(
+                "same bits: not compared, this CPU lacks x86-64-v3 (both runs used the baseline build)"
+            );
+            return Ok(());
+        }
+        _ => return Err(wrong_build("the FMUs' faster build")),
     }
-    if csv[0] != csv[1] {
+    if baseline != faster {
         return Err(Error::Command {
             command: "the default layout with the FMUs' faster build".into(),
             detail: format!(

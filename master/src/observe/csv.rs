@@ -18,10 +18,10 @@
 //! stop signal write them out before the process ends, and the end of the
 //! run and a stop at a macro step write them as usual. Only what the
 //! process cannot see, SIGKILL (the OOM killer) or an FMU calling
-//! `_exit()`, loses the rows of the block in memory, at most the last
-//! [`BLOCK_AGE`]; isolating that FMU (`--isolate`) keeps even those, as the
-//! master then lives on. An observer not registered so writes every row at
-//! once.
+//! `_exit()`, loses the rows of the block in memory: at most one block,
+//! rows that came within [`BLOCK_AGE`] of each other; isolating that FMU
+//! (`--isolate`) keeps even those, as the master then lives on. An
+//! observer not registered so writes every row at once.
 //!
 //! If a write fails (a full disk, a file size limit), the file is cut back
 //! to the last whole row and the error says which time that row has. The
