@@ -386,9 +386,15 @@ fn a_second_signal_ends_a_stuck_run_at_once_with_its_rows() {
     let l = layout(&dir, fault::HANG, call::DO_STEP, 0.03, 1.0, "");
     let out = dir.join("r.csv");
     let child = run_to(&l, &out).spawn().unwrap();
-    // the hang comes within milliseconds of the start; the first signal
-    // asks for a stop at a macro step the run never reaches
-    std::thread::sleep(Duration::from_millis(500));
+    // the row at t = 0 is written when it comes (the header and it: two
+    // lines); the hang comes 30 fast steps later. The first signal asks
+    // for a stop at a macro step the run never reaches
+    let started = Instant::now();
+    while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) < 2 {
+        assert!(started.elapsed() < Duration::from_secs(20), "no row");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_millis(300));
     kill(&child, "TERM");
     std::thread::sleep(Duration::from_millis(200));
     kill(&child, "TERM");

@@ -182,7 +182,12 @@ pub fn enter(callee: &Callee, call: &'static str, time: f64) -> InCall {
         s.limit_ms.store(ms, Ordering::Relaxed);
         s.child.store(callee.child as i32, Ordering::Relaxed);
         s.timed_out.store(false, Ordering::Relaxed);
-        s.seq.fetch_add(1, Ordering::Relaxed);
+        // only this thread writes its slot: a load and a store, not a
+        // locked read-modify-write (some 20 cycles a call)
+        s.seq.store(
+            s.seq.load(Ordering::Relaxed).wrapping_add(1),
+            Ordering::Relaxed,
+        );
         s.active.store(true, Ordering::Release);
     }
     InCall { slot }
