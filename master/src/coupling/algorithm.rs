@@ -148,9 +148,48 @@ pub(super) fn put_wrench(inputs: &mut [f64], w: &HingeWrench, sign: f64, rigid: 
     }
 }
 
+#[derive(Clone, Copy)]
 enum ColumnRt {
     Var(usize, Slot),
     Hinge(usize, HingeQuantity),
+}
+
+/// The recorded columns in order, in runs: columns that are consecutive
+/// Real values of one element's recorded buffer are one copy (the default
+/// layout's 105 columns are 32 runs: 24 of 1 to 7 values of an element,
+/// 8 hinge quantities), the others one column each.
+#[derive(Clone, Copy)]
+enum ColumnRun {
+    Reals {
+        element: usize,
+        from: usize,
+        len: usize,
+    },
+    One(ColumnRt),
+}
+
+/// [`ColumnRun`]s of `columns`.
+fn column_runs(columns: &[ColumnRt]) -> Vec<ColumnRun> {
+    let mut runs: Vec<ColumnRun> = Vec::new();
+    for &c in columns {
+        if let ColumnRt::Var(e, Slot::Real(i)) = c {
+            if let Some(ColumnRun::Reals { element, from, len }) = runs.last_mut()
+                && *element == e
+                && *from + *len == i
+            {
+                *len += 1;
+            } else {
+                runs.push(ColumnRun::Reals {
+                    element: e,
+                    from: i,
+                    len: 1,
+                });
+            }
+        } else {
+            runs.push(ColumnRun::One(c));
+        }
+    }
+    runs
 }
 
 /// Why a step failed.
@@ -196,7 +235,7 @@ pub struct System {
     pub hinges: Vec<HingeRt>,
     conns: Vec<ConnRt>,
     signals: Vec<SignalRt>,
-    columns: Vec<ColumnRt>,
+    columns: Vec<ColumnRun>,
     /// Per element, for Gauss-Seidel: (hinge, true if the element is `from`).
     hinges_of: Vec<Vec<(usize, bool)>>,
     conns_into: Vec<Vec<usize>>,
@@ -403,7 +442,7 @@ impl System {
                 dst,
             });
         }
-        let columns = columns
+        let columns: Vec<ColumnRt> = columns
             .iter()
             .map(|c| match c {
                 Column::Var { id, .. } => {
@@ -414,6 +453,7 @@ impl System {
                 } => ColumnRt::Hinge(*hinge, *quantity),
             })
             .collect();
+        let columns = column_runs(&columns);
         for e in &mut elements {
             e.allocate();
         }
@@ -834,22 +874,33 @@ impl System {
         for k in 0..self.hinges.len() {
             self.compute_hinge(k, t);
         }
-        for (c, out) in self.columns.iter().zip(row.iter_mut()) {
-            *out = match *c {
-                ColumnRt::Var(e, slot) => self.elements[e].recorded.get(slot),
-                ColumnRt::Hinge(k, q) => {
-                    let w = &self.hinges[k].last;
-                    match q {
-                        HingeQuantity::Fx => w.f[0],
-                        HingeQuantity::Fy => w.f[1],
-                        HingeQuantity::Fz => w.f[2],
-                        HingeQuantity::Mx => w.m[0],
-                        HingeQuantity::My => w.m[1],
-                        HingeQuantity::Mz => w.m[2],
-                        HingeQuantity::Gap => w.gap,
-                    }
+        let mut at = 0;
+        for run in &self.columns {
+            match *run {
+                ColumnRun::Reals { element, from, len } => {
+                    let values = &self.elements[element].recorded.real.values;
+                    row[at..at + len].copy_from_slice(&values[from..from + len]);
+                    at += len;
                 }
-            };
+                ColumnRun::One(c) => {
+                    row[at] = match c {
+                        ColumnRt::Var(e, slot) => self.elements[e].recorded.get(slot),
+                        ColumnRt::Hinge(k, q) => {
+                            let w = &self.hinges[k].last;
+                            match q {
+                                HingeQuantity::Fx => w.f[0],
+                                HingeQuantity::Fy => w.f[1],
+                                HingeQuantity::Fz => w.f[2],
+                                HingeQuantity::Mx => w.m[0],
+                                HingeQuantity::My => w.m[1],
+                                HingeQuantity::Mz => w.m[2],
+                                HingeQuantity::Gap => w.gap,
+                            }
+                        }
+                    };
+                    at += 1;
+                }
+            }
         }
         Ok(())
     }
@@ -877,6 +928,37 @@ pub(super) fn finite(e: &ElementRt) -> Result<(), StepError> {
 #[cfg(test)]
 mod tests {
     use super::split;
+    use super::{ColumnRt, ColumnRun, HingeQuantity, Slot, column_runs};
+
+    /// Consecutive Real slots of one element make one run; anything else
+    /// (another element, a gap, a hinge, an Integer) starts a new one, and
+    /// the runs cover the columns in order.
+    #[test]
+    fn column_runs_join_consecutive_reals_of_one_element() {
+        let columns = [
+            ColumnRt::Var(0, Slot::Real(0)),
+            ColumnRt::Var(0, Slot::Real(1)),
+            ColumnRt::Var(0, Slot::Real(2)),
+            ColumnRt::Var(1, Slot::Real(3)),
+            ColumnRt::Hinge(0, HingeQuantity::Fx),
+            ColumnRt::Var(1, Slot::Real(4)),
+            ColumnRt::Var(1, Slot::Real(6)),
+            ColumnRt::Var(1, Slot::Integer(0)),
+            ColumnRt::Var(1, Slot::Real(7)),
+        ];
+        let runs: Vec<String> = column_runs(&columns)
+            .iter()
+            .map(|r| match r {
+                ColumnRun::Reals { element, from, len } => format!("{element}:{from}+{len}"),
+                ColumnRun::One(ColumnRt::Hinge(..)) => "hinge".into(),
+                ColumnRun::One(ColumnRt::Var(..)) => "var".into(),
+            })
+            .collect();
+        assert_eq!(
+            runs,
+            ["0:0+3", "1:3+1", "hinge", "1:4+1", "1:6+1", "var", "1:7+1"]
+        );
+    }
 
     /// The ranges of the parallel steps: contiguous, non-empty, covering
     /// every element, the costliest as cheap as a contiguous split allows
