@@ -183,7 +183,7 @@ pub fn enter(callee: &Callee, call: &'static str, time: f64) -> InCall {
         s.child.store(callee.child as i32, Ordering::Relaxed);
         s.timed_out.store(false, Ordering::Relaxed);
         // only this thread writes its slot: a load and a store, not a
-        // locked read-modify-write (some 20 cycles a call)
+        // locked read-modify-write per call
         s.seq.store(
             s.seq.load(Ordering::Relaxed).wrapping_add(1),
             Ordering::Relaxed,
@@ -342,6 +342,8 @@ impl HeldRows {
 }
 
 impl Drop for HeldRows {
+    /// Unregistered before freed. A run drops its CSV after its last FMU
+    /// call, so no handler is writing from the blocks then.
     fn drop(&mut self) {
         HELD.fd.store(-1, Ordering::Release);
         HELD.state.store(0, Ordering::Release);
