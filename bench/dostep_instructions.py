@@ -4,6 +4,10 @@
         target/release/master bench --serial --repeat 1 --stop 20 --no-record
     python3 bench/dostep_instructions.py cg.out
 
+The FMUs run their x86-64-v3 build where the CPU has it; valgrind does not
+know every AVX instruction, so if it stops a run with SIGILL, count the
+baseline build (`SOWING_FMI_BASELINE=1 valgrind ...`).
+
 callgrind counts instructions, which a busy machine does not disturb (wall
 times on a shared machine vary by tens of per cent). The FMUs' shared-library
 functions have the same names, so callgrind_annotate merges them; this reads
