@@ -10,8 +10,9 @@
 //! - the **crash handlers** ([`install`]) run on the faulting thread: inside
 //!   an in-process FMU call they write "element 'E': fmi2DoStep crashed at
 //!   t = T s: SIGSEGV (...)" and where the results are, then `_exit(1)`;
-//!   outside one (a fault of the master itself) they hand the signal on to
-//!   the previous handler (Rust's stack-overflow report, or the default);
+//!   outside one (a fault of the master itself) they write the held rows
+//!   (below) and hand the signal on to the previous handler (Rust's
+//!   stack-overflow report, or the default);
 //! - an **`atexit` hook** does the same for an FMU that calls `exit()`
 //!   (`_exit()` and `quick_exit()` skip it: only isolation catches those);
 //! - the **watchdog** thread samples every slot every 50 ms: a call that
@@ -558,9 +559,12 @@ extern "C" fn on_fault(sig: c_int, info: *mut libc::siginfo_t, ctx: *mut libc::c
             .results()
             .die();
     }
-    // Not inside an FMU call: a fault of the master itself. Hand it to the
-    // handler that was there before (Rust's stack-overflow report), or
-    // restore the default action and let the fault happen again.
+    // Not inside an FMU call: a fault of the master itself. The rows held
+    // in memory go out first (whole rows only: what was published), then
+    // the signal to the handler that was there before (Rust's
+    // stack-overflow report), or the default action, letting the fault
+    // happen again.
+    let _ = write_held();
     let Some(k) = FAULTS.iter().position(|&f| f == sig) else {
         return;
     };

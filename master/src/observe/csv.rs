@@ -14,8 +14,9 @@
 //! The rows waiting in a block are registered with the fault handlers of
 //! the process (`fmu::guard::HeldRows`, after
 //! [`CsvObserver::note_in_fault_reports`] in a process that installed
-//! them): a crash or `exit()` inside an FMU call, a hung call and a second
-//! stop signal write them out before the process ends, and the end of the
+//! them): a crash or `exit()` inside an FMU call, a hung call, a second
+//! stop signal and a crash of the master's own code write them out before
+//! the process ends, and the end of the
 //! run and a stop at a macro step write them as usual. Only what the
 //! process cannot see, SIGKILL (the OOM killer) or an FMU calling
 //! `_exit()`, loses the rows of the block in memory: at most one block,
