@@ -155,7 +155,7 @@ enum Committed {
 }
 
 fn package(committed: Committed) -> Result {
-    package_into(committed, None, &root().join("target/fmu"))
+    package_for(committed, None)
 }
 
 /// The CPU of the faster build each FMU carries beside its baseline
@@ -188,9 +188,10 @@ fn build_fmus(cpu: Option<&str>) -> Result<PathBuf> {
     Ok(target.join("release"))
 }
 
-/// Write the FMUs into `out_dir`: for the CPU `cpu` one library each;
+/// Write the FMUs into `target/fmu`: for the CPU `cpu` one library each;
 /// else the baseline library with the faster build beside it.
-fn package_into(committed: Committed, cpu: Option<&str>, out_dir: &Path) -> Result {
+fn package_for(committed: Committed, cpu: Option<&str>) -> Result {
+    let out_dir = &root().join("target/fmu");
     let release = build_fmus(cpu)?;
     let faster = match cpu {
         None => Some(build_fmus(Some(FASTER_CPU))?),
@@ -523,9 +524,7 @@ fn main() -> ExitCode {
     let result = match args.as_slice() {
         ["package"] => package(Committed::Regenerate),
         ["package", "--check"] => package(Committed::Check),
-        ["package", "--cpu", cpu] => {
-            package_into(Committed::Check, Some(cpu), &root().join("target/fmu"))
-        }
+        ["package", "--cpu", cpu] => package_for(Committed::Check, Some(cpu)),
         ["demo"] => demo(),
         ["test"] => test(),
         ["bench"] => bench(),
