@@ -10,7 +10,7 @@
 //! (the crate denies unsafe code elsewhere), to be reviewed as a whole.
 
 use crate::error::{CallError, CallResult};
-use crate::instance::{Instance, Message, Snapshot, State, Status};
+use crate::instance::{Instance, Message, Scalar, Snapshot, State, Status};
 use crate::model::{CoSimModel, Definition};
 use crate::table::VarType;
 use fmi2_sys::{
@@ -354,24 +354,24 @@ pub unsafe fn transition<M: CoSimModel>(c: Fmi2Component, which: Transition) -> 
 }
 
 /// The C element types of the getters and setters.
-pub trait CValue: Copy {
-    const TYPE: VarType;
+pub trait CValue: Scalar {
     const CALL_GET: &'static str;
     const CALL_SET: &'static str;
-    fn to_f64(self) -> f64;
-    fn from_f64(v: f64) -> Self;
 }
 
-impl CValue for f64 {
+impl Scalar for f64 {
     const TYPE: VarType = VarType::Real;
-    const CALL_GET: &'static str = "fmi2GetReal";
-    const CALL_SET: &'static str = "fmi2SetReal";
     fn to_f64(self) -> f64 {
         self
     }
     fn from_f64(v: f64) -> Self {
         v
     }
+}
+
+impl CValue for f64 {
+    const CALL_GET: &'static str = "fmi2GetReal";
+    const CALL_SET: &'static str = "fmi2SetReal";
 }
 
 /// fmi2Integer and fmi2Boolean are both C int; the marker picks the FMI type.
@@ -382,10 +382,8 @@ pub struct CInteger(pub c_int);
 #[repr(transparent)]
 pub struct CBoolean(pub c_int);
 
-impl CValue for CInteger {
+impl Scalar for CInteger {
     const TYPE: VarType = VarType::Integer;
-    const CALL_GET: &'static str = "fmi2GetInteger";
-    const CALL_SET: &'static str = "fmi2SetInteger";
     fn to_f64(self) -> f64 {
         f64::from(self.0)
     }
@@ -394,16 +392,24 @@ impl CValue for CInteger {
     }
 }
 
-impl CValue for CBoolean {
+impl CValue for CInteger {
+    const CALL_GET: &'static str = "fmi2GetInteger";
+    const CALL_SET: &'static str = "fmi2SetInteger";
+}
+
+impl Scalar for CBoolean {
     const TYPE: VarType = VarType::Boolean;
-    const CALL_GET: &'static str = "fmi2GetBoolean";
-    const CALL_SET: &'static str = "fmi2SetBoolean";
     fn to_f64(self) -> f64 {
         if self.0 != 0 { 1.0 } else { 0.0 }
     }
     fn from_f64(v: f64) -> Self {
         CBoolean(c_int::from(v != 0.0))
     }
+}
+
+impl CValue for CBoolean {
+    const CALL_GET: &'static str = "fmi2GetBoolean";
+    const CALL_SET: &'static str = "fmi2SetBoolean";
 }
 
 /// # Safety
@@ -419,7 +425,7 @@ pub unsafe fn get<M: CoSimModel, T: CValue>(
         guard::<M>(c, T::CALL_GET, |inst| {
             let vrs = slice(vr, nvr, "the value reference array")?;
             let out = slice_mut(value, nvr, "the value array")?;
-            inst.get(T::CALL_GET, vrs, T::TYPE, |i, v| out[i] = T::from_f64(v))
+            inst.get(T::CALL_GET, vrs, out)
         })
     }
 }
@@ -437,7 +443,7 @@ pub unsafe fn set<M: CoSimModel, T: CValue>(
         guard::<M>(c, T::CALL_SET, |inst| {
             let vrs = slice(vr, nvr, "the value reference array")?;
             let values = slice(value, nvr, "the value array")?;
-            inst.set(T::CALL_SET, vrs, T::TYPE, |i| values[i].to_f64())
+            inst.set(T::CALL_SET, vrs, values)
         })
     }
 }

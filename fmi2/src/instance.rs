@@ -61,11 +61,24 @@ fn expect_state(call: &str, state: State, allowed: &[State]) -> Result<(), CallE
     if allowed.contains(&state) {
         Ok(())
     } else {
-        Err(CallError::NotAllowed {
-            call: call.to_string(),
-            state,
-        })
+        Err(not_allowed(call, state))
     }
+}
+
+#[cold]
+fn not_allowed(call: &str, state: State) -> CallError {
+    CallError::NotAllowed {
+        call: call.to_string(),
+        state,
+    }
+}
+
+/// A value of one FMI type as the getters and setters pass it (every
+/// value is kept as an `f64`: an `i32` is exact in one, Booleans are 0/1).
+pub trait Scalar: Copy {
+    const TYPE: VarType;
+    fn to_f64(self) -> f64;
+    fn from_f64(v: f64) -> Self;
 }
 
 /// Relative tolerance on communication points: the master and the FMU may sum
@@ -218,87 +231,86 @@ impl<M: CoSimModel> Instance<M> {
         Ok(Status::Ok)
     }
 
-    /// Read variables of type `ty`; `out(i, value)` receives the i-th value.
-    pub fn get(
-        &mut self,
-        call: &str,
-        vrs: &[u32],
-        ty: VarType,
-        mut out: impl FnMut(usize, f64),
-    ) -> CallResult {
-        expect_state(
-            call,
+    /// Read variables of `T`'s type into `out` (as long as `vrs`).
+    pub fn get<T: Scalar>(&mut self, call: &str, vrs: &[u32], out: &mut [T]) -> CallResult {
+        if !matches!(
             self.state,
-            &[
-                State::InitializationMode,
-                State::StepComplete,
-                State::Terminated,
-                State::Error,
-            ],
-        )?;
+            State::InitializationMode | State::StepComplete | State::Terminated | State::Error
+        ) {
+            return Err(not_allowed(call, self.state));
+        }
         if self.dirty && self.state == State::InitializationMode {
             self.rebuild_model()?;
         }
         let access = &self.def.access;
-        for (i, &vr) in vrs.iter().enumerate() {
-            match (access.get(vr as usize), self.values.0.get(vr as usize)) {
-                (Some(a), Some(&v)) if a.ty == ty => out(i, v),
+        let values = &self.values.0;
+        for (&vr, out) in vrs.iter().zip(out) {
+            match (access.get(vr as usize), values.get(vr as usize)) {
+                (Some(a), Some(&v)) if a.ty == T::TYPE => *out = T::from_f64(v),
+                // the error that names it
                 _ => {
-                    // the error that names it
-                    self.variable(vr, ty)?;
+                    return Err(self
+                        .variable(vr, T::TYPE)
+                        .err()
+                        .unwrap_or(CallError::UnknownVr(vr)));
                 }
             }
         }
         Ok(Status::Ok)
     }
 
-    /// Write variables of type `ty`; `value(i)` gives the i-th value.
-    pub fn set(
-        &mut self,
-        call: &str,
-        vrs: &[u32],
-        ty: VarType,
-        value: impl Fn(usize) -> f64,
-    ) -> CallResult {
+    /// Write variables of `T`'s type from `values` (as long as `vrs`).
+    pub fn set<T: Scalar>(&mut self, call: &str, vrs: &[u32], values: &[T]) -> CallResult {
+        let ty = T::TYPE;
         let phase = match self.state {
             State::Instantiated => SetPhase::Instantiated,
             State::InitializationMode => SetPhase::Initialization,
             State::StepComplete => SetPhase::Stepping,
-            state => {
-                return Err(CallError::NotAllowed {
-                    call: call.to_string(),
-                    state,
-                });
-            }
+            state => return Err(not_allowed(call, state)),
         };
         // Check everything first, so a rejected call changes nothing: the
         // packed access table for all, the full variable for the error
         let access = &self.def.access;
-        let all_fine = vrs.iter().enumerate().all(|(i, &vr)| {
-            access
-                .get(vr as usize)
-                .is_some_and(|a| a.ty == ty && a.settable[phase as usize] && a.accepts(value(i)))
-        });
-        for (i, &vr) in vrs.iter().enumerate().filter(|_| !all_fine) {
-            let var = self.variable(vr, ty)?;
-            if !var.settable(phase) {
-                return Err(CallError::NotSettable {
-                    name: var.name.clone(),
-                    causality: var.causality,
-                    variability: var.variability,
-                    ty,
-                    state: self.state,
-                });
-            }
-            var.check(value(i))?;
+        let mut all_fine = true;
+        let mut parameters = false;
+        for (&vr, &v) in vrs.iter().zip(values) {
+            let Some(a) = access.get(vr as usize) else {
+                all_fine = false;
+                break;
+            };
+            parameters |= a.parameter;
+            all_fine &= a.ty == ty && a.settable[phase as usize] && a.accepts(v.to_f64());
         }
-        for (i, &vr) in vrs.iter().enumerate() {
-            let v = value(i);
-            let slot = &mut self.values.0[vr as usize];
-            if *slot != v && access[vr as usize].parameter {
-                self.dirty = true;
+        if !all_fine {
+            for (&vr, &v) in vrs.iter().zip(values) {
+                let var = self.variable(vr, ty)?;
+                if !var.settable(phase) {
+                    return Err(CallError::NotSettable {
+                        name: var.name.clone(),
+                        causality: var.causality,
+                        variability: var.variability,
+                        ty,
+                        state: self.state,
+                    });
+                }
+                var.check(v.to_f64())?;
             }
-            *slot = v;
+        }
+        let slots = &mut self.values.0;
+        if parameters {
+            // a changed parameter rebuilds the model before it is used
+            for (&vr, &v) in vrs.iter().zip(values) {
+                let (slot, v) = (&mut slots[vr as usize], v.to_f64());
+                if *slot != v && access[vr as usize].parameter {
+                    self.dirty = true;
+                }
+                *slot = v;
+            }
+        } else {
+            // the inputs of a step: every one checked above
+            for (&vr, &v) in vrs.iter().zip(values) {
+                slots[vr as usize] = v.to_f64();
+            }
         }
         Ok(Status::Ok)
     }

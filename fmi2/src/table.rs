@@ -231,7 +231,7 @@ pub struct Access {
     /// [`Variable::settable`] in each [`SetPhase`], in declaration order.
     pub settable: [bool; 3],
     pub parameter: bool,
-    /// The bounds, -inf / +inf where there is none.
+    /// The bounds, -f64::MAX / f64::MAX where there is none.
     pub min: f64,
     pub max: f64,
 }
@@ -246,14 +246,17 @@ impl Access {
                 v.settable(SetPhase::Stepping),
             ],
             parameter: v.causality == Causality::Parameter,
-            min: v.min.unwrap_or(f64::NEG_INFINITY),
-            max: v.max.unwrap_or(f64::INFINITY),
+            min: v.min.unwrap_or(f64::NEG_INFINITY).max(-f64::MAX),
+            max: v.max.unwrap_or(f64::INFINITY).min(f64::MAX),
         }
     }
 
-    /// The value passes [`Variable::check`] (finite, within the bounds).
+    /// The value passes [`Variable::check`] (finite, within the bounds):
+    /// the bounds are finite, so two comparisons also refuse the
+    /// infinities and NaN.
+    #[inline]
     pub fn accepts(&self, value: f64) -> bool {
-        value.is_finite() && value >= self.min && value <= self.max
+        value >= self.min && value <= self.max
     }
 }
 
@@ -493,7 +496,19 @@ mod tests {
             SetPhase::Initialization,
             SetPhase::Stepping,
         ];
-        let values = [-1e300, -3.0, -2.0, 0.0, 1.0, 5.0, 10.0, 11.0, f64::NAN];
+        let values = [
+            -f64::MAX,
+            -1e300,
+            -3.0,
+            -2.0,
+            0.0,
+            1.0,
+            5.0,
+            10.0,
+            11.0,
+            f64::MAX,
+            f64::NAN,
+        ];
         for v in &vars {
             let a = Access::of(v);
             assert_eq!(a.ty, v.ty);

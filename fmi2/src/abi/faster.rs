@@ -57,7 +57,9 @@ pub enum Choice {
     Baseline(&'static str),
 }
 
-/// The decision of this process (made at the first call).
+/// The decision of this process (made at the first call). Inlined into
+/// every exported function: once made, it is one load and a compare.
+#[inline]
 pub fn choice() -> &'static Choice {
     static CHOICE: OnceLock<Choice> = OnceLock::new();
     // no panic may leave an exported function: one here keeps the baseline

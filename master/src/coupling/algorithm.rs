@@ -24,6 +24,7 @@
 
 use std::time::{Duration, Instant};
 
+use super::clock;
 use super::element::{ElementRt, Slot};
 use super::governor::{Governor, ParallelPolicy};
 use super::hinge::{HingeLaw, HingeWrench, PortState};
@@ -788,7 +789,9 @@ impl System {
         if let Some(stop) = done.stop {
             StopRequest::keep_earliest(&mut self.stop_request, stop.element, stop.time);
         }
-        Ok(start.map_or(Duration::ZERO, |s| s.elapsed() * SAMPLE_EVERY))
+        Ok(start.map_or(Duration::ZERO, |s| {
+            clock::less_readings(s.elapsed(), 1) * SAMPLE_EVERY
+        }))
     }
 
     /// Set, step and read every element here, in order; the stepping phase
@@ -846,7 +849,9 @@ impl System {
             let stepping = e.step_time - before;
             phase += stepping;
             let stop = e.after_step(stepped).map_err(|x| StepError::slave(e, x))?;
-            self.exchange_time += set.elapsed().saturating_sub(stepping);
+            // the interval holds its own reading and the two of the timed
+            // step, of which `stepping` already has one taken off
+            self.exchange_time += clock::less_readings(set.elapsed().saturating_sub(stepping), 3);
             finite(&self.elements[i])?;
             if let Some(ts) = stop {
                 StopRequest::keep_earliest(&mut self.stop_request, i, ts);
@@ -870,7 +875,7 @@ impl System {
                 });
             }
         }
-        self.exchange_time += read.elapsed();
+        self.exchange_time += clock::less_readings(read.elapsed(), 1);
         for k in 0..self.hinges.len() {
             self.compute_hinge(k, t);
         }

@@ -6,6 +6,7 @@
 
 use std::time::{Duration, Instant};
 
+use super::clock;
 use crate::resolved::VarType;
 use crate::slave::{Slave, SlaveError, SlaveResult, Status};
 
@@ -306,7 +307,7 @@ impl ElementRt {
         let r = self.slave.do_step(t, h);
         let t2 = Instant::now();
         let stop = self.after_step(r)?;
-        let mut dt = (t2 - t1).as_secs_f64();
+        let mut dt = clock::less_readings(t2 - t1, 1).as_secs_f64();
         if self.cost > 0.0 && dt > OUTLIER * self.cost {
             dt = self.cost;
         } else {
@@ -316,7 +317,8 @@ impl ElementRt {
         self.step_time += counted;
         Ok(Stepped {
             step: counted,
-            exchange: ((t1 - t0) + t2.elapsed()) * weight,
+            exchange: (clock::less_readings(t1 - t0, 1) + clock::less_readings(t2.elapsed(), 1))
+                * weight,
             stop,
         })
     }
@@ -360,7 +362,7 @@ impl ElementRt {
     pub(super) fn timed_step(&mut self, t: f64, h: f64) -> Result<(), SlaveError> {
         let t0 = Instant::now();
         let r = self.slave.do_step(t, h);
-        let dt = t0.elapsed();
+        let dt = clock::less_readings(t0.elapsed(), 1);
         self.step_time += dt;
         self.note_cost(dt.as_secs_f64());
         r

@@ -4,9 +4,11 @@
 //! algorithms ([`algorithm`]) on each element's resolved buffers
 //! ([`ElementRt`]), Jacobi's steps on several threads ([`worker`]), each
 //! coupling and stepping its own lane of the elements (`lane`), when the
-//! [`governor`] finds them faster.
+//! [`governor`] finds them faster. The timed intervals have the clock's
+//! own cost taken off ([`clock`]).
 
 pub mod algorithm;
+mod clock;
 mod element;
 pub mod governor;
 pub mod hinge;

@@ -203,6 +203,7 @@ impl FmuSlave {
     }
 
     /// A call refused by the master before it reached the FMU.
+    #[cold]
     pub(super) fn refuse(&self, call: &str, reason: impl Into<String>) -> SlaveError {
         SlaveError::refused(&self.name, call, reason)
     }
@@ -229,27 +230,34 @@ impl FmuSlave {
         let in_call = guard::enter(&self.callee, call, self.time);
         let raw = f(self.component.0.as_ptr(), &self.binding.functions);
         drop(in_call);
+        match Status::from_raw(raw) {
+            Some(s) if s.is_success() => Ok(s),
+            _ => Err(self.failed(call, raw, mark)),
+        }
+    }
+
+    /// The error of a call that returned `raw`, not fmi2OK / fmi2Warning,
+    /// quoting what the FMU logged since `mark`; after fmi2Fatal no call
+    /// reaches the FMU again. Out of line: the path of every call stays
+    /// short.
+    #[cold]
+    #[inline(never)]
+    fn failed(&self, call: &'static str, raw: RawStatus, mark: u64) -> SlaveError {
+        let log = self.sink.quote_since(mark);
         let cause = match Status::from_raw(raw) {
-            Some(s) if s.is_success() => return Ok(s),
             Some(status) => {
                 if status == Status::Fatal {
                     self.binding.fatal.store(true, Ordering::Release);
                 }
-                CallError::Status {
-                    status,
-                    log: self.sink.quote_since(mark),
-                }
+                CallError::Status { status, log }
             }
-            None => CallError::NotAStatus {
-                raw,
-                log: self.sink.quote_since(mark),
-            },
+            None => CallError::NotAStatus { raw, log },
         };
-        Err(SlaveError {
+        SlaveError {
             instance: self.name.clone(),
             call: call.to_string(),
             cause,
-        })
+        }
     }
 
     /// A call that takes only the instance.
