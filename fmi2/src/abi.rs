@@ -412,8 +412,12 @@ impl CValue for CBoolean {
     const CALL_SET: &'static str = "fmi2SetBoolean";
 }
 
+/// Out of line, as [`set`] and [`do_step`]: the exported function of a
+/// call made every step is then the choice of build and a jump.
+///
 /// # Safety
 /// `vr` and `value` must be null or arrays of `nvr` elements.
+#[inline(never)]
 pub unsafe fn get<M: CoSimModel, T: CValue>(
     c: Fmi2Component,
     vr: *const u32,
@@ -432,6 +436,7 @@ pub unsafe fn get<M: CoSimModel, T: CValue>(
 
 /// # Safety
 /// `vr` and `value` must be null or arrays of `nvr` elements.
+#[inline(never)]
 pub unsafe fn set<M: CoSimModel, T: CValue>(
     c: Fmi2Component,
     vr: *const u32,
@@ -480,6 +485,7 @@ pub unsafe fn unsupported<M: CoSimModel>(
 
 /// # Safety
 /// `c` as for [`guard`].
+#[inline(never)]
 pub unsafe fn do_step<M: CoSimModel>(c: Fmi2Component, t: f64, h: f64) -> RawStatus {
     // SAFETY: forwarded contract.
     unsafe { guard::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h)) }
@@ -665,11 +671,21 @@ pub unsafe fn deserialize<M: CoSimModel>(
 #[doc(hidden)]
 #[macro_export]
 macro_rules! forward_to_faster {
-    ($field:ident ( $($arg:expr),* )) => {
+    // fmi2Instantiate makes the choice (once per process)
+    (instantiate ( $($arg:expr),* )) => {
         #[cfg(all(target_arch = "x86_64", not(target_feature = "avx2")))]
         if let Some(f) = $crate::abi::faster::get() {
             // SAFETY: the same function of the faster build of this FMU,
             // with the caller's arguments and under the caller's contract.
+            return unsafe { (f.instantiate)($($arg),*) };
+        }
+    };
+    // every other call has a component, so fmi2Instantiate chose already:
+    // one load and a jump, no call into the choice
+    ($field:ident ( $($arg:expr),* )) => {
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "avx2")))]
+        if let Some(f) = $crate::abi::faster::chosen() {
+            // SAFETY: as above.
             return unsafe { (f.$field)($($arg),*) };
         }
     };

@@ -17,6 +17,7 @@
 use std::ffi::{CStr, c_void};
 use std::path::PathBuf;
 use std::sync::OnceLock;
+use std::sync::atomic::{AtomicPtr, Ordering};
 
 /// The file name of the faster build, after the model identifier.
 pub const SUFFIX: &str = ".x86-64-v3.so";
@@ -57,24 +58,46 @@ pub enum Choice {
     Baseline(&'static str),
 }
 
-/// The decision of this process (made at the first call). Inlined into
-/// every exported function: once made, it is one load and a compare.
-#[inline]
+/// The faster build's table once it is chosen; null before and for the
+/// baseline.
+static CHOSEN: AtomicPtr<Faster> = AtomicPtr::new(std::ptr::null_mut());
+
+/// The decision of this process, made at its first fmi2Instantiate.
 pub fn choice() -> &'static Choice {
     static CHOICE: OnceLock<Choice> = OnceLock::new();
-    // no panic may leave an exported function: one here keeps the baseline
     CHOICE.get_or_init(|| {
-        std::panic::catch_unwind(choose).unwrap_or(Choice::Baseline("choosing the build failed"))
+        // no panic may leave an exported function: one here keeps the baseline
+        let choice = std::panic::catch_unwind(choose)
+            .unwrap_or(Choice::Baseline("choosing the build failed"));
+        if let Choice::Faster(f) = &choice {
+            // the box moves into CHOICE, its contents stay where they are
+            CHOSEN.store(
+                std::ptr::from_ref::<Faster>(f).cast_mut(),
+                Ordering::Release,
+            );
+        }
+        choice
     })
 }
 
-/// The faster build's functions, if this library passes its calls on.
-#[inline]
+/// The faster build's functions, if this library passes its calls on
+/// (choosing first if no one has yet).
 pub fn get() -> Option<&'static Faster> {
     match choice() {
         Choice::Faster(f) => Some(f),
         Choice::Baseline(_) => None,
     }
+}
+
+/// As [`get`], for the calls that take a component: fmi2Instantiate,
+/// which made it, chose already (and the host's hand-over of the component
+/// to another thread orders that before this load).
+#[inline]
+pub fn chosen() -> Option<&'static Faster> {
+    let f = CHOSEN.load(Ordering::Acquire);
+    // SAFETY: null, or the table boxed in CHOICE, which lives as long as
+    // the process and is never written again.
+    unsafe { f.as_ref() }
 }
 
 fn choose() -> Choice {
