@@ -150,6 +150,14 @@ impl Capacity {
     fn ceiling(&self) -> f64 {
         2.0 * self.alone / self.together
     }
+
+    /// The most a two-thread step of the 2-element chain can gain when
+    /// each step also waits one round trip between the threads (the order
+    /// out, the done back): half the serial step, at the speed of two at
+    /// once, plus the round trip.
+    fn ceiling_with_round_trip(&self) -> f64 {
+        self.alone / (self.together / 2.0 + self.round_trip)
+    }
 }
 
 /// The chain in `path` (2 elements) alone and two at once, in turn, the
@@ -247,11 +255,13 @@ fn table(a: &ChainsArgs, repeat: u32, label: &str, free: bool) -> Result<(), Fai
         let c = capacity(&layout(2)?, a.chain_steps, repeat)?;
         outln!(
             "two threads now: two serial N = 2 runs at once {:.2} us/step each, one alone {:.2} \
-             (a two-thread step gains at most {:.2}x); a round trip between two threads {:.3} us",
+             (a two-thread step gains at most {:.2}x); a round trip between two threads {:.3} us \
+             (with one a step, N = 2 gains at most {:.2}x)",
             c.together,
             c.alone,
             c.ceiling(),
-            c.round_trip
+            c.round_trip,
+            c.ceiling_with_round_trip()
         )?;
     }
     outln!(
