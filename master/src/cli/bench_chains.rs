@@ -16,7 +16,8 @@
 //! independent serial runs of the 2-element chain at once against one
 //! alone, and a round trip between two threads through shared memory
 //! (on a virtual machine both change from minute to minute with the
-//! host's load and where it places the virtual CPUs).
+//! host's load and where it places the virtual CPUs), and what the two
+//! leave for N = 2 when every step also waits one round trip.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
