@@ -87,7 +87,8 @@ def main():
         if abs(d) >= 1:
             rows.append((d, key))
     rows.sort(reverse=True)
-    print("the master's functions, self instructions per macro step:")
+    print("the master's functions, self instructions per macro step (libm's and libc's")
+    print("include the FMUs' calls into them, which the figures above count inside the FMUs):")
     for d, (ob, fn) in rows[:25]:
         print(f"  {d:7.0f}  {fn[:110]}  [{ob.split('/')[-1]}]")
 

@@ -375,6 +375,12 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
             "NOT met"
         }
     )?;
+    if !parallel {
+        outln!(
+            "clock reading     {:.1} ns, taken off each interval the split above times (the readings themselves are the master's)",
+            master::coupling::clock::reading().as_secs_f64() * 1e9
+        )?;
+    }
     if no_record {
         outln!("recorded          nothing (--no-record)")?;
     } else {

@@ -8,7 +8,7 @@
 //! own cost taken off ([`clock`]).
 
 pub mod algorithm;
-mod clock;
+pub mod clock;
 mod element;
 pub mod governor;
 pub mod hinge;
