@@ -21,7 +21,9 @@
 //!   [`WATCH_BLOCK`] steps with one clock reading each. Parallel steps
 //!   that have cost more since the choice than serial ones did at the
 //!   probe, over at least [`GIVE_WAY_WINDOW`] (stalls the probe missed,
-//!   frequent enough to matter), give way to serial ones at once.
+//!   frequent enough to matter), give way to serial ones at once, until a
+//!   probe [`GIVE_WAY_PAUSE`] later (doubling while they keep giving way),
+//!   so one long stall does not cost the rest of the parallel period.
 //! - **probe again** after [`FIRST_INTERVAL`], doubling while the choice
 //!   stays the same up to [`MAX_INTERVAL`] (back to the first after a
 //!   change; at least [`PARALLEL_INTERVAL`] while parallel steps run, as
@@ -63,6 +65,13 @@ pub const DRIFT: f64 = 1.3;
 /// milliseconds of them; stalls frequent enough to matter show within it.
 pub const GIVE_WAY_WINDOW: f64 = 0.02;
 pub const FIRST_INTERVAL: Duration = Duration::from_millis(20);
+/// Serial steps after parallel ones gave way, before the next probe:
+/// one long stall (the host took a worker's CPU for tens of
+/// milliseconds) then costs this much serial running, not the rest of
+/// the parallel period. Doubled each time parallel steps give way again
+/// before their period ends (stalls that keep coming), up to
+/// [`MAX_INTERVAL`].
+pub const GIVE_WAY_PAUSE: Duration = Duration::from_millis(50);
 /// The least time to the next probe while parallel steps run: what would
 /// make serial ones better (a competing process, stalls) makes parallel
 /// ones dearer, which the watch sees at once.
@@ -112,6 +121,8 @@ pub struct Governor {
     streak: u32,
     /// Parallel steps gave way to serial ones since the last probe.
     gave_way: bool,
+    /// The serial steps after the next give-way ([`GIVE_WAY_PAUSE`]).
+    pause: Duration,
     interval: Duration,
     until: Option<Instant>,
     /// Steps run in parallel, and serially, so far.
@@ -150,6 +161,7 @@ impl Governor {
             run_steps: 0,
             streak: 0,
             gave_way: false,
+            pause: GIVE_WAY_PAUSE,
             interval: FIRST_INTERVAL,
             until: None,
             parallel_steps: 0,
@@ -284,6 +296,11 @@ impl Governor {
                     // and the probes that would choose parallel again come
                     // less often, as when serial won
                     self.gave_way = true;
+                    // the next probe after a pause, not at the end of the
+                    // parallel period: a stall that came once is gone then
+                    let soon = now + self.pause;
+                    self.until = Some(self.until.map_or(soon, |u| u.min(soon)));
+                    self.pause = (self.pause * 2).min(MAX_INTERVAL);
                     return;
                 }
                 // parallel steps that got dearer: a competing process has
@@ -303,6 +320,10 @@ impl Governor {
 
     fn decide(&mut self, now: Instant) {
         self.probes += 1;
+        if self.chosen_parallel && !self.gave_way {
+            // parallel steps ran their whole period: stalls, if any, went
+            self.pause = GIVE_WAY_PAUSE;
+        }
         let serial = median(&self.serial_costs);
         let parallel = median(&self.parallel_costs);
         let choose_parallel = parallel < MARGIN * serial;
@@ -449,6 +470,21 @@ mod tests {
                 "one stall",
                 Box::new(|k| if k == 600 { 700.0 } else { 2.2 }),
             ),
+            // one stall of 30 ms (the host took the worker's CPU for a
+            // while) soon after the first probe's choice: it makes the
+            // parallel steps give way, and the next probe, soon after,
+            // finds them fast again
+            (
+                "one long stall",
+                Box::new(|k| if k == 600 { 30_000.0 } else { 2.2 }),
+            ),
+            // a stall of 30 ms every 25 000 steps (55 ms of them): a host
+            // that keeps taking the worker's CPU for a while; parallel
+            // steps still win on average (3.4 us against 4)
+            (
+                "long stalls that keep coming",
+                Box::new(|k| if k % 25_000 == 600 { 30_000.0 } else { 2.2 }),
+            ),
             // free for the first half, a competitor in the second
             (
                 "load arrives",
@@ -489,7 +525,7 @@ mod tests {
                 100.0 * (t / b - 1.0),
                 100.0 * share
             );
-            if *name == "free" || *name == "one stall" {
+            if *name == "free" || *name == "one stall" || *name == "one long stall" {
                 assert!(share > 0.9, "{name}: only {:.0} % parallel", 100.0 * share);
             }
             if *name == "beside a competitor" {
