@@ -757,7 +757,7 @@ impl System {
         par: &mut Parallel,
         next: Option<(f64, f64)>,
     ) -> Result<Duration, StepError> {
-        // the clock only on sampled steps (a read costs ~50 ns here, on
+        // the clock only on sampled steps (a read costs ~30 ns here, on
         // the path every lane waits for)
         let start = (par.weight > 0).then(Instant::now);
         let Parallel { governor, pool, .. } = par;

@@ -360,7 +360,7 @@ fn work(shared: &Shared, j: usize) {
             return;
         }
         let Some(k) = ready.get() else { continue };
-        // the step's time on every 16th (a clock read is ~50 ns here)
+        // the step's time on every 16th (a clock read is ~30 ns here)
         let started = k.is_multiple_of(16).then(Instant::now);
         if shared.try_run(j, k, Wake::Others) {
             if !slot.running.load(Ordering::Relaxed) {
