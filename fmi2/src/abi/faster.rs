@@ -7,12 +7,13 @@
 //! the two builds' results byte for byte).
 //!
 //! The baseline library, `<id>.so`, is what FMI tools load. At its first
-//! call it decides, once per process, whether to pass its calls on: where
-//! the CPU has every x86-64-v3 feature, the faster build is beside it and
-//! `SOWING_FMI_BASELINE` is not set, it loads that library and every
-//! `fmi2*` call of the process goes there (instances included: a
-//! component always belongs to the library that made it). The faster
-//! build itself is compiled without this step (`target_feature = "avx2"`).
+//! fmi2Instantiate it decides, once per process, whether to pass its calls
+//! on: where the CPU has every x86-64-v3 feature, the faster build is
+//! beside it and `SOWING_FMI_BASELINE` is not set, it loads that library
+//! and every `fmi2*` call of the process goes there (instances included: a
+//! component always belongs to the library that made it; the calls that
+//! take one read the choice with one load, [`chosen`]). The faster build
+//! itself is compiled without this step (`target_feature = "avx2"`).
 
 use std::ffi::{CStr, c_void};
 use std::path::PathBuf;
