@@ -159,11 +159,10 @@ fn package(committed: Committed) -> Result {
 }
 
 /// The CPU of the faster build each FMU carries beside its baseline
-/// library, and that build's file name after the model identifier
-/// (fmi2/src/abi/faster.rs: the baseline library passes its calls on to
-/// it where the CPU has the features).
+/// library, as `<id>.<cpu>.so` (fmi2/src/abi/faster.rs, `SUFFIX`: the
+/// baseline library passes its calls on to it where the CPU has the
+/// features).
 const FASTER_CPU: &str = "x86-64-v3";
-const FASTER_SUFFIX: &str = ".x86-64-v3.so";
 
 /// Build the FMU crates for the CPU `cpu` (`rustc -C target-cpu`, in a
 /// target folder of their own, `target/cpu-<cpu>`), else for the x86-64
@@ -218,7 +217,7 @@ fn package_for(committed: Committed, cpu: Option<&str>) -> Result {
         };
         let mut binaries = vec![(format!("{id}.so"), read(&release)?)];
         if let Some(folder) = &faster {
-            binaries.push((format!("{id}{FASTER_SUFFIX}"), read(folder)?));
+            binaries.push((format!("{id}.{FASTER_CPU}.so"), read(folder)?));
         }
         let fmu = out_dir.join(format!("{id}.fmu"));
         write_fmu(&fmu, &xml, &binaries)?;
