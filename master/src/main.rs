@@ -15,13 +15,14 @@ use cli::animate::{AnimateArgs, cmd_animate, print_page};
 use cli::bench::{BenchArgs, cmd_bench};
 use master::analysis::AnalysisError;
 use master::animate::{AnimateObserver, RecordPlan, Scene};
+use master::coupling::worker::threads_available;
 use master::execution::{Execution, RunOptions};
 use master::fmu;
 use master::import::FmuSet;
 use master::layout::{Algorithm, Layout, LayoutError};
 use master::observe::decimate::Decimate;
 use master::observe::plot::{PlotObserver, plot_columns};
-use master::observe::{CsvObserver, Observer, PlotFormat};
+use master::observe::{CsvObserver, CsvWriter, Observer, PlotFormat, writer};
 use master::resolved::Resolved;
 use master::slave::Slave;
 use master::supervise::{Stop, output};
@@ -437,7 +438,13 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     let mut csv =
         CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?;
     csv.note_in_fault_reports();
-    let mut csv = Decimate::new(csv, csv_keep);
+    let step_threads = if resolved.layout.run.parallel {
+        threads_available()
+    } else {
+        1
+    };
+    let on_thread = writer::thread_wanted(threads_available(), step_threads);
+    let mut csv = Decimate::new(CsvWriter::new(csv, on_thread), csv_keep);
     let mut exec = Execution::new(resolved, slaves, &extra);
 
     let options = RunOptions {
@@ -460,7 +467,12 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     if !a.quiet {
         eprint!("{summary}");
         let rows = csv.inner().rows();
-        eprintln!("results     {} ({rows} rows)", out.display());
+        let how = if csv.inner().on_thread() {
+            ", written by a thread of their own"
+        } else {
+            ""
+        };
+        eprintln!("results     {} ({rows} rows{how})", out.display());
         if let Some(p) = &plotter {
             for f in &p.inner().written {
                 eprintln!("plot        {}", f.display());

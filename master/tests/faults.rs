@@ -138,10 +138,23 @@ fn wait(mut child: Child, limit: Duration) -> Ended {
 }
 
 fn run(args: &[&str]) -> Ended {
-    wait(
-        master().args(args).spawn().unwrap(),
-        Duration::from_secs(60),
-    )
+    run_writing(None, args)
+}
+
+/// The two ways the CSV is written (`MASTER_CSV_THREAD`): in the run's
+/// thread, and formatted on a writer thread of its own (what a run with a
+/// CPU to spare does). Every case that checks that no row is lost runs
+/// with both: a writer thread's queue holds rows a block does not yet.
+const CSV_WRITERS: [&str; 2] = ["0", "1"];
+
+/// `run` with the CSV written as `csv_thread` says (`None`: as the
+/// machine decides).
+fn run_writing(csv_thread: Option<&str>, args: &[&str]) -> Ended {
+    let mut c = master();
+    if let Some(w) = csv_thread {
+        c.env("MASTER_CSV_THREAD", w);
+    }
+    wait(c.args(args).spawn().unwrap(), Duration::from_secs(60))
 }
 
 /// The CSV's rows: every one whole (a number per column); returns the
@@ -165,7 +178,19 @@ fn rows(csv: &Path) -> Vec<f64> {
 }
 
 fn run_faulty(name: &str, fault: i32, call: i32, at: f64, more: &[&str]) -> (Ended, PathBuf) {
-    let dir = scratch(name);
+    run_faulty_writing(None, name, fault, call, at, more)
+}
+
+fn run_faulty_writing(
+    csv_thread: Option<&str>,
+    name: &str,
+    fault: i32,
+    call: i32,
+    at: f64,
+    more: &[&str],
+) -> (Ended, PathBuf) {
+    let name = format!("{name}-csv{}", csv_thread.unwrap_or("auto"));
+    let dir = scratch(&name);
     let l = layout(&dir, fault, call, at, 0.1, "");
     let out = dir.join("r.csv");
     let mut args = vec![
@@ -176,7 +201,7 @@ fn run_faulty(name: &str, fault: i32, call: i32, at: f64, more: &[&str]) -> (End
         "-q",
     ];
     args.extend_from_slice(more);
-    (run(&args), out)
+    (run_writing(csv_thread, &args), out)
 }
 
 #[test]
@@ -187,8 +212,17 @@ fn crashes_inside_do_step_are_named_and_keep_every_row() {
         (fault::SIGFPE, "SIGFPE"),
         (fault::STACK_OVERFLOW, "SIGSEGV"),
     ] {
-        let (e, out) = run_faulty(&format!("crash-{f}"), f, call::DO_STEP, 0.05, &[]);
-        assert_eq!(e.code, Some(1), "fault {f}: {}", e.stderr);
+        for w in CSV_WRITERS {
+            crash_keeps_every_row(f, what, w);
+        }
+    }
+}
+
+fn crash_keeps_every_row(f: i32, what: &str, w: &str) {
+    {
+        let (e, out) =
+            run_faulty_writing(Some(w), &format!("crash-{f}"), f, call::DO_STEP, 0.05, &[]);
+        assert_eq!(e.code, Some(1), "fault {f}, writer {w}: {}", e.stderr);
         let expected = format!("element 'bad': fmi2DoStep crashed at t = 0.05 s: {what}");
         assert!(e.stderr.contains(&expected), "fault {f}: {}", e.stderr);
         let path = out.display().to_string();
@@ -200,32 +234,36 @@ fn crashes_inside_do_step_are_named_and_keep_every_row() {
         );
         // the rows at 0, 1 ms, ..., 50 ms, all whole
         let t = rows(&out);
-        assert_eq!(t.len(), 51, "fault {f}");
+        assert_eq!(t.len(), 51, "fault {f}, writer {w}");
         assert_eq!(*t.last().unwrap(), 0.05);
     }
 }
 
 #[test]
 fn exit_inside_an_fmu_is_an_error_not_success() {
-    let (e, out) = run_faulty("exit", fault::EXIT, call::DO_STEP, 0.02, &[]);
-    assert_eq!(e.code, Some(1), "{}", e.stderr);
-    assert!(
-        e.stderr.contains(
-            "element 'bad': fmi2DoStep ended the process (the FMU called exit()) at t = 0.02 s"
-        ),
-        "{}",
-        e.stderr
-    );
-    assert_eq!(rows(&out).len(), 21);
+    for w in CSV_WRITERS {
+        let (e, out) = run_faulty_writing(Some(w), "exit", fault::EXIT, call::DO_STEP, 0.02, &[]);
+        assert_eq!(e.code, Some(1), "{}", e.stderr);
+        assert!(
+            e.stderr.contains(
+                "element 'bad': fmi2DoStep ended the process (the FMU called exit()) at t = 0.02 s"
+            ),
+            "{}",
+            e.stderr
+        );
+        assert_eq!(rows(&out).len(), 21, "writer {w}");
+    }
 }
 
 #[test]
 fn a_hang_is_caught_by_the_watchdog() {
-    for (c, name, t) in [
-        (call::DO_STEP, "fmi2DoStep", "0.03"),
-        (call::TERMINATE, "fmi2Terminate", "0.1"),
+    for (c, name, t, w) in [
+        (call::DO_STEP, "fmi2DoStep", "0.03", "0"),
+        (call::DO_STEP, "fmi2DoStep", "0.03", "1"),
+        (call::TERMINATE, "fmi2Terminate", "0.1", "1"),
     ] {
-        let (e, out) = run_faulty(
+        let (e, out) = run_faulty_writing(
+            Some(w),
             &format!("hang-{c}"),
             fault::HANG,
             c,
@@ -238,7 +276,7 @@ fn a_hang_is_caught_by_the_watchdog() {
         assert!(e.stderr.contains(&expected), "{}", e.stderr);
         assert!(e.stderr.contains(&format!("at t = {t} s")), "{}", e.stderr);
         let n = rows(&out).len();
-        assert_eq!(n, if c == call::DO_STEP { 31 } else { 101 });
+        assert_eq!(n, if c == call::DO_STEP { 31 } else { 101 }, "writer {w}");
     }
 }
 
@@ -382,10 +420,19 @@ fn stop_signals_end_the_run_at_a_macro_step_with_whole_files() {
 /// one written when it came.
 #[test]
 fn a_second_signal_ends_a_stuck_run_at_once_with_its_rows() {
-    let dir = scratch("second-signal");
+    for w in CSV_WRITERS {
+        second_signal_keeps_the_rows(w);
+    }
+}
+
+fn second_signal_keeps_the_rows(w: &str) {
+    let dir = scratch(&format!("second-signal-csv{w}"));
     let l = layout(&dir, fault::HANG, call::DO_STEP, 0.03, 1.0, "");
     let out = dir.join("r.csv");
-    let child = run_to(&l, &out).spawn().unwrap();
+    let child = run_to(&l, &out)
+        .env("MASTER_CSV_THREAD", w)
+        .spawn()
+        .unwrap();
     // the row at t = 0 is written when it comes (the header and it: two
     // lines); the hang comes 30 fast steps later. The first signal asks
     // for a stop at a macro step the run never reaches
@@ -402,7 +449,7 @@ fn a_second_signal_ends_a_stuck_run_at_once_with_its_rows() {
     assert_eq!(e.code, Some(143), "{}", e.stderr);
     // the rows at 0, 1 ms, ..., 30 ms: the doStep from 30 ms hangs
     let t = rows(&out);
-    assert_eq!(t.len(), 31, "{t:?}");
+    assert_eq!(t.len(), 31, "writer {w}: {t:?}");
     assert_eq!(*t.last().unwrap(), 0.03);
 }
 
@@ -492,7 +539,13 @@ fn results_never_overwrite_an_input() {
 
 #[test]
 fn a_file_size_limit_leaves_whole_rows_and_the_true_time() {
-    let dir = scratch("fsize");
+    for w in CSV_WRITERS {
+        file_size_limit(w);
+    }
+}
+
+fn file_size_limit(w: &str) {
+    let dir = scratch(&format!("fsize-csv{w}"));
     // the unpacked folder: nothing to extract under the limit
     let l = layout_of(&faulty().0, &dir, 0, 0, 0.0, 10.0, "");
     let out = dir.join("r.csv");
@@ -500,6 +553,7 @@ fn a_file_size_limit_leaves_whole_rows_and_the_true_time() {
     let child = Command::new("prlimit")
         .args(["--fsize=4000", env!("CARGO_BIN_EXE_master"), "run"])
         .args([l.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"])
+        .env("MASTER_CSV_THREAD", w)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()

@@ -10,10 +10,11 @@ use std::time::{Duration, Instant};
 use clap::Args;
 
 use master::analysis::{self, CaseHost, Combine, FreqOptions, SetAxis, SweepOptions};
+use master::coupling::worker::threads_available;
 use master::execution::{Execution, RunOptions};
 use master::import::FmuSet;
 use master::layout::{Layout, VarRef};
-use master::observe::{CsvObserver, Observer, Summary};
+use master::observe::{CsvObserver, CsvWriter, Observer, Summary, writer};
 
 use crate::{Failure, instantiate, load};
 
@@ -120,6 +121,7 @@ fn recording_cost(
     rec: &Summary,
     writer: Writer,
     columns: usize,
+    on_thread: bool,
     unrec: &Summary,
     repeat: u32,
 ) -> Result<(), Failure> {
@@ -139,13 +141,19 @@ fn recording_cost(
         unrec.real_time_factor(),
         if per_row <= 5.0 { "met" } else { "NOT met" }
     )?;
+    let what = if on_thread {
+        "copying the row into the writer thread's queue".to_string()
+    } else {
+        format!(
+            "formatting, and one write per block of {} KiB of rows",
+            master::observe::csv::BLOCK / 1024
+        )
+    };
     outln!(
-        "  of which CSV   {writer:.2} us per row = {:.1} ns per value (formatting, and one \
-         write per block of {} KiB of rows, timed around the writer; {best:.2} us per row = {:.1} ns per value in its \
-         fastest {BATCH} rows); the rest is fetching the values (one fmi2GetReal per \
-         element) and the hinges' forces",
+        "  of which CSV   {writer:.2} us per row = {:.1} ns per value ({what}, timed around \
+         the writer; {best:.2} us per row = {:.1} ns per value in its fastest {BATCH} rows); \
+         the rest is fetching the values (one fmi2GetReal per element) and the hinges' forces",
         writer * 1e3 / values as f64,
-        master::observe::csv::BLOCK / 1024,
         best * 1e3 / values as f64
     )
 }
@@ -158,13 +166,23 @@ fn default_layout() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
 }
 
+/// What a bench run records.
+#[derive(Clone, Copy, PartialEq)]
+enum Record {
+    Nothing,
+    /// The layout's columns to a CSV file, formatted in the run's thread.
+    InRunThread,
+    /// The same, formatted and written by a thread of their own.
+    OnWriterThread,
+}
+
 /// One run of the layout at the bench's stop time and step; `record`: the
 /// layout's columns to a CSV file in `dir`.
 fn run_once(
     path: &Path,
     a: &BenchArgs,
     mode: Mode,
-    record: bool,
+    record: Record,
     dir: &Path,
 ) -> Result<Run, Failure> {
     run_for(path, a.stop, a.step, mode, record, dir)
@@ -177,7 +195,7 @@ fn run_for(
     stop: f64,
     step: f64,
     mode: Mode,
-    record: bool,
+    record: Record,
     dir: &Path,
 ) -> Result<Run, Failure> {
     let (mut resolved, mut fmus) = load(path, |l| {
@@ -188,7 +206,7 @@ fn run_for(
             l.run.parallel = true;
         }
     })?;
-    if !record {
+    if record == Record::Nothing {
         resolved.columns.clear();
     }
     fmus.isolate_all = mode == Mode::Isolated;
@@ -196,6 +214,7 @@ fn run_for(
     let mut csv = CsvObserver::create(&dir.join("bench.csv"), None)
         .map_err(|e| Failure::new(e.to_string()))?;
     csv.note_in_fault_reports();
+    let mut csv = CsvWriter::new(csv, record == Record::OnWriterThread);
     let mut timed = Timed {
         inner: &mut csv,
         time: Duration::ZERO,
@@ -204,7 +223,11 @@ fn run_for(
         best_batch: f64::INFINITY,
     };
     let mut exec = Execution::new(resolved, slaves, &[]);
-    let mut observers: Vec<&mut dyn Observer> = if record { vec![&mut timed] } else { Vec::new() };
+    let mut observers: Vec<&mut dyn Observer> = if record == Record::Nothing {
+        Vec::new()
+    } else {
+        vec![&mut timed]
+    };
     let options = RunOptions {
         interrupt: None,
         progress: std::io::stderr().is_terminal(),
@@ -220,6 +243,7 @@ fn run_for(
             best_batch: timed.best_batch,
         },
         values: timed.values,
+        on_thread: csv.on_thread(),
     })
 }
 
@@ -273,6 +297,8 @@ struct Run {
     writer: Writer,
     /// Values per row after `time`.
     values: usize,
+    /// The rows went to a writer thread.
+    on_thread: bool,
 }
 
 /// The CSV writer's time in a run.
@@ -300,17 +326,36 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
     // serial and recording: an unrecorded run after each recorded one, so
     // that the difference (what recording costs) is taken in one session
     let paired = mode == Mode::Serial && !no_record;
-    let (mut best, mut unrecorded) = (None, None);
+    // a serial run with a CPU to spare records as `master run` does, on a
+    // writer thread, and is compared with the rows formatted in its own
+    // thread, run in turn
+    let threaded = paired && writer::thread_wanted(threads_available(), 1);
+    let record = match (no_record, threaded) {
+        (true, _) => Record::Nothing,
+        (false, true) => Record::OnWriterThread,
+        (false, false) => Record::InRunThread,
+    };
+    let (mut best, mut unrecorded, mut in_run_thread) = (None, None, None);
     for _ in 0..repeat.max(1) {
-        keep_best(&mut best, run_once(path, a, mode, !no_record, tmp.path())?);
+        keep_best(&mut best, run_once(path, a, mode, record, tmp.path())?);
         if paired {
-            keep_best(&mut unrecorded, run_once(path, a, mode, false, tmp.path())?);
+            keep_best(
+                &mut unrecorded,
+                run_once(path, a, mode, Record::Nothing, tmp.path())?,
+            );
+        }
+        if threaded {
+            keep_best(
+                &mut in_run_thread,
+                run_once(path, a, mode, Record::InRunThread, tmp.path())?,
+            );
         }
     }
     let Some(Run {
         summary: s,
         writer,
         values,
+        on_thread,
     }) = best
     else {
         return Err(Failure::new("no run".into()));
@@ -384,10 +429,30 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
     if no_record {
         outln!("recorded          nothing (--no-record)")?;
     } else {
-        outln!("recorded          {} rows", s.rows)?;
+        outln!(
+            "recorded          {} rows{}",
+            s.rows,
+            if on_thread {
+                " (formatted and written by a thread of their own, as `master run` does with a CPU to spare)"
+            } else {
+                ""
+            }
+        )?;
     }
     if let Some(u) = &unrecorded {
-        recording_cost(&s, writer, values, &u.summary, repeat.max(1))?;
+        recording_cost(&s, writer, values, on_thread, &u.summary, repeat.max(1))?;
+    }
+    if let Some(h) = &in_run_thread {
+        let (a, b) = (s.real_time_factor(), h.summary.real_time_factor());
+        outln!(
+            "writer thread     {a:.1}x real time against {b:.1}x with the rows formatted in the \
+             run's thread = {:.2}x (best of {} each, run in turn; master overhead {:.3} against \
+             {:.3} us per step)",
+            a / b,
+            repeat.max(1),
+            us(s.overhead()),
+            h.summary.overhead().as_secs_f64() * 1e6 / h.summary.steps.max(1) as f64
+        )?;
     }
     for h in &s.hinges {
         outln!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3)?;
@@ -491,7 +556,16 @@ fn analyses_throughput(a: &BenchArgs) -> Result<(), Failure> {
     for d in [&d1, &d2] {
         std::fs::create_dir_all(d).map_err(|e| Failure::new(e.to_string()))?;
     }
-    let one_run = |d: &Path| run_for(&path, a.sweep_stop, a.step, Mode::Serial, true, d);
+    let one_run = |d: &Path| {
+        run_for(
+            &path,
+            a.sweep_stop,
+            a.step,
+            Mode::Serial,
+            Record::InRunThread,
+            d,
+        )
+    };
     throughput(
         &format!(
             "reference         the layout for {} s in this process, one run and two at once \

@@ -23,7 +23,9 @@
 //!
 //! Each of these ends first writes the rows of the results CSV that wait
 //! in memory for their block to be written ([`HeldRows`], observe/csv.rs),
-//! so ending the process here loses none; the message says up to which
+//! after asking the writer thread, if there is one, to write those in its
+//! queue ([`spawn_writer`], observe/writer.rs), so ending the process here
+//! loses none; the message says up to which
 //! time they go ([`note_results`], [`note_written`]). So does a second
 //! stop signal ([`shutdown_on`]). Everything a handler touches is
 //! preallocated: formatting goes into a stack buffer, text comes from
@@ -363,6 +365,7 @@ impl Drop for HeldRows {
 /// time if there were any and they are written now; `Err` if the write
 /// failed.
 fn write_held() -> Result<Option<(u64, f64)>, ()> {
+    drain_writer();
     let fd = HELD.fd.load(Ordering::Acquire);
     if fd < 0 {
         return Ok(None);
@@ -400,6 +403,126 @@ fn write_held() -> Result<Option<(u64, f64)>, ()> {
         HELD.rows.load(Ordering::Relaxed),
         f64::from_bits(HELD.time.load(Ordering::Relaxed)),
     )))
+}
+
+// ---- a writer thread's queue ------------------------------------------
+
+/// A thread that formats and writes the rows of the results CSV
+/// (observe/writer.rs). Rows wait in its queue before they reach a block,
+/// so every end of the process that writes the held rows first asks it to
+/// write out its queue and waits for that, up to [`DRAIN_LIMIT_MS`]: the
+/// writer is a thread of the master's own, running while the thread that
+/// faulted, hung or took the signal is stopped in the handler.
+struct RowWriter {
+    running: AtomicBool,
+    halt: AtomicBool,
+    drained: AtomicBool,
+}
+
+static WRITER: RowWriter = RowWriter {
+    running: AtomicBool::new(false),
+    halt: AtomicBool::new(false),
+    drained: AtomicBool::new(false),
+};
+
+/// How long an ending process waits for the writer thread (it does not
+/// come when that thread is stuck, e.g. on a lock the faulting thread
+/// held; the rows in blocks are written all the same).
+const DRAIN_LIMIT_MS: u32 = 2000;
+
+thread_local! {
+    /// This thread is the writer (no destructor: read by handlers).
+    static IS_WRITER: Cell<bool> = const { Cell::new(false) };
+}
+
+/// The writer thread's mark: it is the writer while this lives.
+pub struct WriterThread(());
+
+/// Start `work` on a thread of its own as the process's writer thread
+/// (named `name`). It is registered before it starts, so an end of the
+/// process that comes first waits for it too, and it starts with the stop
+/// signals blocked (a handler may not interrupt the writer and then wait
+/// for it). `None` if there is a writer already or the fault handlers are
+/// not installed (nothing would ask for its queue).
+pub fn spawn_writer<T: Send + 'static>(
+    name: &str,
+    work: impl FnOnce(&WriterThread) -> T + Send + 'static,
+) -> Option<std::io::Result<std::thread::JoinHandle<T>>> {
+    if !IN_PROCESS.load(Ordering::Acquire) {
+        return None;
+    }
+    WRITER
+        .running
+        .compare_exchange(false, true, Ordering::AcqRel, Ordering::Relaxed)
+        .ok()?;
+    WRITER.halt.store(false, Ordering::Relaxed);
+    WRITER.drained.store(false, Ordering::Release);
+    // SAFETY: zeroed sigset_t values filled by sigemptyset/sigaddset and
+    // pthread_sigmask on this thread only; the old mask comes back below.
+    let mut old: libc::sigset_t = unsafe { std::mem::zeroed() };
+    unsafe {
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        for sig in crate::supervise::signals::STOP_SIGNALS {
+            libc::sigaddset(&mut set, sig);
+        }
+        libc::pthread_sigmask(libc::SIG_BLOCK, &set, &mut old);
+    }
+    let spawned = std::thread::Builder::new()
+        .name(name.into())
+        .spawn(move || {
+            IS_WRITER.with(|w| w.set(true));
+            let mark = WriterThread(());
+            work(&mark)
+        });
+    // SAFETY: the mask saved above, back on this thread.
+    unsafe { libc::pthread_sigmask(libc::SIG_SETMASK, &old, std::ptr::null_mut()) };
+    if spawned.is_err() {
+        WRITER.running.store(false, Ordering::Release);
+    }
+    Some(spawned)
+}
+
+impl WriterThread {
+    /// An ending process asks for the queue: write it out, then
+    /// [`WriterThread::drained`].
+    #[inline]
+    pub fn halt_asked(&self) -> bool {
+        WRITER.halt.load(Ordering::Acquire)
+    }
+
+    /// Everything the queue held is written (or failed to be).
+    pub fn drained(&self) {
+        WRITER.drained.store(true, Ordering::Release);
+    }
+}
+
+impl Drop for WriterThread {
+    fn drop(&mut self) {
+        IS_WRITER.with(|w| w.set(false));
+        WRITER.running.store(false, Ordering::Release);
+    }
+}
+
+/// Ask the writer thread, if there is one and it is not this thread, to
+/// write its queue, and wait until it has (async-signal-safe: atomics and
+/// nanosleep).
+fn drain_writer() {
+    if !WRITER.running.load(Ordering::Acquire) || IS_WRITER.with(Cell::get) {
+        return;
+    }
+    WRITER.halt.store(true, Ordering::Release);
+    let ms = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 1_000_000,
+    };
+    for _ in 0..DRAIN_LIMIT_MS {
+        if WRITER.drained.load(Ordering::Acquire) || !WRITER.running.load(Ordering::Acquire) {
+            return;
+        }
+        // SAFETY: nanosleep(2) with a valid timespec is async-signal-safe.
+        unsafe { libc::nanosleep(&ms, std::ptr::null_mut()) };
+    }
 }
 
 /// On `signal`, once `armed` is set (by the first stop signal): write the
@@ -473,9 +596,11 @@ impl Msg {
         if path.is_empty() {
             return self;
         }
+        // first: a writer thread's queue goes to the file in it
+        let held = write_held();
         let mut rows = NOTE_ROWS.load(Ordering::Relaxed);
         let mut t = f64::from_bits(NOTE_TIME.load(Ordering::Relaxed));
-        match write_held() {
+        match held {
             Ok(Some((held, last))) => {
                 rows += held;
                 t = last;
@@ -608,6 +733,11 @@ extern "C" fn on_exit() {
 /// Whether [`install`] ran: only then does the watchdog end this process
 /// for a hung in-process call (it always kills a hung host).
 static IN_PROCESS: AtomicBool = AtomicBool::new(false);
+
+/// Whether [`install`] ran in this process.
+pub fn installed() -> bool {
+    IN_PROCESS.load(Ordering::Acquire)
+}
 
 /// Start the watchdog (once per process): hung calls into FMUs hosted in
 /// child processes are ended by killing the host; hung in-process calls

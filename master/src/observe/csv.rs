@@ -22,7 +22,9 @@
 //! `_exit()`, loses the rows of the block in memory: at most one block,
 //! rows that came within [`BLOCK_AGE`] of each other; isolating that FMU
 //! (`--isolate`) keeps even those, as the master then lives on. An
-//! observer not registered so writes every row at once.
+//! observer not registered so writes every row at once. Where a CPU is
+//! spare the observer runs on a writer thread ([`super::writer`]), whose
+//! queue the handlers have written out first.
 //!
 //! If a write fails (a full disk, a file size limit), the file is cut back
 //! to the last whole row and the error says which time that row has. The
@@ -423,6 +425,22 @@ impl<W: Sink> Observer for CsvObserver<W> {
     }
 
     fn sample(&mut self, t: f64, row: &[f64]) -> io::Result<()> {
+        self.sample_at(t, row, Instant::now())
+    }
+
+    fn finish(&mut self) -> io::Result<()> {
+        self.write_block()?;
+        match self.out.as_mut() {
+            Some(out) => out.flush().map_err(|e| named(self.path.as_deref(), e)),
+            None => Ok(()),
+        }
+    }
+}
+
+impl<W: Sink> CsvObserver<W> {
+    /// [`Observer::sample`] of a row that came at `now` (a writer thread
+    /// passes on when the run recorded it).
+    pub fn sample_at(&mut self, t: f64, row: &[f64], now: Instant) -> io::Result<()> {
         if self.out.is_none() {
             return Err(io::Error::other("the CSV file is closed"));
         }
@@ -442,7 +460,6 @@ impl<W: Sink> Observer for CsvObserver<W> {
             end = put_f64(text, end + 1, &mut buf, v);
         }
         text[end] = b'\n';
-        let now = Instant::now();
         if self.pending == 0 {
             self.block_since = now;
         }
@@ -464,12 +481,29 @@ impl<W: Sink> Observer for CsvObserver<W> {
         Ok(())
     }
 
-    fn finish(&mut self) -> io::Result<()> {
-        self.write_block()?;
-        match self.out.as_mut() {
-            Some(out) => out.flush().map_err(|e| named(self.path.as_deref(), e)),
-            None => Ok(()),
+    /// Write the block if its first row came [`BLOCK_AGE`] before `now`
+    /// (a writer thread between rows: the file stays current while the
+    /// run is inside a long step).
+    pub fn write_if_old(&mut self, now: Instant) -> io::Result<()> {
+        if self.pending > 0 && now.duration_since(self.block_since) >= self.block_age {
+            self.write_block()?;
         }
+        Ok(())
+    }
+
+    /// The columns after `time` a row has in the file (known once the
+    /// header is written).
+    pub fn columns(&self) -> Option<usize> {
+        self.n_columns
+    }
+
+    /// Rows wait in blocks that the fault handlers of the process write
+    /// out (`note_in_fault_reports`, the handlers installed, a regular
+    /// file).
+    pub fn holds_rows(&self) -> bool {
+        self.crash_notes
+            && crate::fmu::guard::installed()
+            && self.out.as_ref().is_some_and(|o| o.fd().is_some())
     }
 }
 

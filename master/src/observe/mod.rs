@@ -1,4 +1,5 @@
-//! Observing a run: results as CSV written as the run goes ([`csv`]), the
+//! Observing a run: results as CSV written as the run goes ([`csv`], on a
+//! thread of its own where a CPU is spare: [`writer`]), the
 //! end-of-run summary ([`summary`]), plots ([`plot`], drawn with the
 //! helpers of [`chart`]) and a progress bar ([`progress`]); [`decimate`]
 //! passes an observer every n-th row; [`reference`] draws charts with
@@ -11,12 +12,14 @@ pub mod plot;
 pub mod progress;
 pub mod reference;
 pub mod summary;
+pub mod writer;
 
 pub use self::csv::CsvObserver;
 pub use chart::{PlotError, PlotFormat};
 pub use plot::PlotObserver;
 pub use progress::Progress;
 pub use summary::{HingeSummary, StoppedBy, Summary};
+pub use writer::CsvWriter;
 
 /// An I/O failure on a named file or folder of results.
 #[derive(Debug, thiserror::Error)]
