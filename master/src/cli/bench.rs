@@ -158,6 +158,54 @@ fn recording_cost(
     )
 }
 
+/// The writer thread against the rows formatted in the run's thread: the
+/// best recorded runs of each, `with_thread` and `in_run_thread`, then
+/// both again beside a CPU-bound process (the thread must not lose where
+/// the spare CPU is taken).
+fn writer_thread_gain(
+    path: &Path,
+    a: &BenchArgs,
+    with_thread: &Summary,
+    in_run_thread: &Summary,
+    dir: &Path,
+) -> Result<(), Failure> {
+    let repeat = a.repeat.max(1);
+    let us = |s: &Summary| s.overhead().as_secs_f64() * 1e6 / s.steps.max(1) as f64;
+    let line = |what: &str, t: &Summary, h: &Summary| {
+        let (x, y) = (t.real_time_factor(), h.real_time_factor());
+        outln!(
+            "{what}{x:.1}x real time against {y:.1}x with the rows formatted in the run's thread \
+             = {:.2}x (best of {repeat} each, run in turn; master overhead {:.3} against {:.3} us \
+             per step)",
+            x / y,
+            us(t),
+            us(h)
+        )
+    };
+    line("writer thread     ", with_thread, in_run_thread)?;
+    let _competitor = super::bench_chains::Competitor::start()?;
+    std::thread::sleep(Duration::from_millis(100));
+    let (mut t, mut h) = (None, None);
+    for _ in 0..repeat {
+        keep_best(
+            &mut t,
+            run_once(path, a, Mode::Serial, Record::OnWriterThread, dir)?,
+        );
+        keep_best(
+            &mut h,
+            run_once(path, a, Mode::Serial, Record::InRunThread, dir)?,
+        );
+    }
+    let (Some(t), Some(h)) = (t, h) else {
+        return Err(Failure::new("no run".into()));
+    };
+    line("  beside load     ", &t.summary, &h.summary)?;
+    outln!(
+        "  (beside one CPU-bound process; pinned to one CPU the writer stays in the run's \
+         thread)"
+    )
+}
+
 fn default_layout() -> PathBuf {
     let rel = PathBuf::from("layouts/tractor-hopper-seeder.xml");
     if rel.exists() {
@@ -443,16 +491,7 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
         recording_cost(&s, writer, values, on_thread, &u.summary, repeat.max(1))?;
     }
     if let Some(h) = &in_run_thread {
-        let (a, b) = (s.real_time_factor(), h.summary.real_time_factor());
-        outln!(
-            "writer thread     {a:.1}x real time against {b:.1}x with the rows formatted in the \
-             run's thread = {:.2}x (best of {} each, run in turn; master overhead {:.3} against \
-             {:.3} us per step)",
-            a / b,
-            repeat.max(1),
-            us(s.overhead()),
-            h.summary.overhead().as_secs_f64() * 1e6 / h.summary.steps.max(1) as f64
-        )?;
+        writer_thread_gain(path, a, &s, &h.summary, tmp.path())?;
     }
     for h in &s.hinges {
         outln!("max hinge gap     {}: {:.3} mm", h.name, h.max_gap * 1e3)?;

@@ -217,10 +217,10 @@ fn us_per_step(s: &Summary) -> f64 {
 }
 
 /// A CPU-bound process beside the bench, ended when dropped.
-struct Competitor(Child);
+pub(crate) struct Competitor(Child);
 
 impl Competitor {
-    fn start() -> Result<Competitor, Failure> {
+    pub(crate) fn start() -> Result<Competitor, Failure> {
         Command::new("sh")
             .args(["-c", "while :; do :; done"])
             .stdin(Stdio::null())
