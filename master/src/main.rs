@@ -438,8 +438,9 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     let mut csv =
         CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?;
     csv.note_in_fault_reports();
+    // parallel steps take a thread per element, up to the CPUs
     let step_threads = if resolved.layout.run.parallel {
-        threads_available()
+        threads_available().min(resolved.layout.elements.len())
     } else {
         1
     };
