@@ -1,6 +1,7 @@
 //! `master bench`: the default layout (or another), serial and parallel
 //! Jacobi, wall time, real-time factor and the master's overhead; what a
-//! recorded row costs; the throughput of `master sweep` and `master
+//! recorded row costs, and the CSV's writer thread against formatting in
+//! the run's thread (free and beside a CPU-bound process); the throughput of `master sweep` and `master
 //! freqresp` on one and on two threads.
 
 use std::io::IsTerminal;

@@ -457,17 +457,19 @@ pub fn spawn_writer<T: Send + 'static>(
         .ok()?;
     WRITER.halt.store(false, Ordering::Relaxed);
     WRITER.drained.store(false, Ordering::Release);
-    // SAFETY: zeroed sigset_t values filled by sigemptyset/sigaddset and
-    // pthread_sigmask on this thread only; the old mask comes back below.
-    let mut old: libc::sigset_t = unsafe { std::mem::zeroed() };
-    unsafe {
-        let mut set: libc::sigset_t = std::mem::zeroed();
+    // SAFETY: zeroed sigset_t values (valid to fill in) filled by
+    // sigemptyset/sigaddset and pthread_sigmask on this thread only; the
+    // old mask comes back below.
+    let old = unsafe {
+        let (mut set, mut old): (libc::sigset_t, libc::sigset_t) =
+            (std::mem::zeroed(), std::mem::zeroed());
         libc::sigemptyset(&mut set);
         for sig in crate::supervise::signals::STOP_SIGNALS {
             libc::sigaddset(&mut set, sig);
         }
         libc::pthread_sigmask(libc::SIG_BLOCK, &set, &mut old);
-    }
+        old
+    };
     let spawned = std::thread::Builder::new()
         .name(name.into())
         .spawn(move || {
