@@ -190,8 +190,11 @@ impl CsvWriter {
 
     /// Wait for the writer thread to end and take the observer back.
     fn join(&mut self) -> io::Result<()> {
-        let Mode::Thread(r) = std::mem::replace(&mut self.mode, Mode::Lost) else {
+        if !matches!(self.mode, Mode::Thread(_)) {
             return Ok(());
+        }
+        let Mode::Thread(r) = std::mem::replace(&mut self.mode, Mode::Lost) else {
+            unreachable!()
         };
         r.queue.finish.store(true, Ordering::Release);
         r.thread.thread().unpark();
