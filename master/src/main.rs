@@ -468,10 +468,12 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     if !a.quiet {
         eprint!("{summary}");
         let rows = csv.inner().rows();
-        let how = if csv.inner().on_thread() {
-            ", written by a thread of their own"
-        } else {
-            ""
+        let how = match csv.inner().thread_busy() {
+            Some(busy) => format!(
+                ", written by a thread of their own in {:.2} ms",
+                busy.as_secs_f64() * 1e3
+            ),
+            None => String::new(),
         };
         eprintln!("results     {} ({rows} rows{how})", out.display());
         if let Some(p) = &plotter {

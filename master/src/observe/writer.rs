@@ -69,6 +69,8 @@ impl Queue {
 struct Ended {
     csv: CsvObserver,
     result: io::Result<()>,
+    /// Time spent formatting and writing rows.
+    busy: Duration,
 }
 
 struct Running {
@@ -95,6 +97,8 @@ pub struct CsvWriter {
     wants_thread: bool,
     /// One was taken.
     took_thread: bool,
+    /// The time the writer thread spent on the rows, once it ended.
+    thread_busy: Option<Duration>,
 }
 
 /// Whether a run whose parallel steps use `step_threads` of the process's
@@ -116,6 +120,7 @@ impl CsvWriter {
             mode: Mode::Here(csv),
             wants_thread: thread,
             took_thread: false,
+            thread_busy: None,
         }
     }
 
@@ -123,6 +128,13 @@ impl CsvWriter {
     /// own.
     pub fn on_thread(&self) -> bool {
         self.took_thread
+    }
+
+    /// The time the writer thread spent formatting and writing the rows
+    /// (`None` before it ended, or without one): what the run's thread
+    /// did not spend.
+    pub fn thread_busy(&self) -> Option<Duration> {
+        self.thread_busy
     }
 
     /// The observer, once the writer thread (if any) has ended.
@@ -201,6 +213,7 @@ impl CsvWriter {
         match r.thread.join() {
             Ok(ended) => {
                 self.mode = Mode::Here(ended.csv);
+                self.thread_busy = Some(ended.busy);
                 ended.result
             }
             Err(_) => Err(io::Error::other("the CSV writer thread panicked")),
@@ -254,11 +267,13 @@ impl CsvWriter {
 fn write_rows(q: &Queue, mut csv: CsvObserver, mark: &guard::WriterThread) -> Ended {
     let mut row = vec![0.0; q.width - 2];
     let mut tail = 0;
+    let mut busy = Duration::ZERO;
     let result = loop {
         let halt = mark.halt_asked();
         let finish = q.finish.load(Ordering::Acquire);
         let head = q.head.load(Ordering::Acquire);
         let mut failed = None;
+        let started = (tail < head).then(Instant::now);
         while tail < head {
             let slot = q.slot(tail);
             let at = q.base + Duration::from_nanos(slot[0].load(Ordering::Relaxed));
@@ -273,6 +288,9 @@ fn write_rows(q: &Queue, mut csv: CsvObserver, mark: &guard::WriterThread) -> En
                 break;
             }
         }
+        if let Some(t0) = started {
+            busy += t0.elapsed();
+        }
         if let Some(e) = failed {
             break Err(e);
         }
@@ -285,7 +303,10 @@ fn write_rows(q: &Queue, mut csv: CsvObserver, mark: &guard::WriterThread) -> En
             }
         }
         if finish {
-            break csv.finish();
+            let t0 = Instant::now();
+            let r = csv.finish();
+            busy += t0.elapsed();
+            break r;
         }
         if let Err(e) = csv.write_if_old(Instant::now()) {
             break Err(e);
@@ -293,7 +314,7 @@ fn write_rows(q: &Queue, mut csv: CsvObserver, mark: &guard::WriterThread) -> En
         std::thread::park_timeout(POLL);
     };
     q.ended.store(true, Ordering::Release);
-    Ended { csv, result }
+    Ended { csv, result, busy }
 }
 
 impl Observer for CsvWriter {
