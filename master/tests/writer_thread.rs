@@ -42,6 +42,8 @@ fn write(path: &Path, on_thread: bool) -> bool {
     w.finish().unwrap();
     assert_eq!(w.rows(), rows.len() as u64);
     assert_eq!(w.written_until(), Some(0.299));
+    // the thread's time on the rows is known once it ended
+    assert_eq!(w.thread_busy().is_some(), w.on_thread());
     w.on_thread()
 }
 
