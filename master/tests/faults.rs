@@ -219,24 +219,21 @@ fn crashes_inside_do_step_are_named_and_keep_every_row() {
 }
 
 fn crash_keeps_every_row(f: i32, what: &str, w: &str) {
-    {
-        let (e, out) =
-            run_faulty_writing(Some(w), &format!("crash-{f}"), f, call::DO_STEP, 0.05, &[]);
-        assert_eq!(e.code, Some(1), "fault {f}, writer {w}: {}", e.stderr);
-        let expected = format!("element 'bad': fmi2DoStep crashed at t = 0.05 s: {what}");
-        assert!(e.stderr.contains(&expected), "fault {f}: {}", e.stderr);
-        let path = out.display().to_string();
-        assert!(
-            e.stderr
-                .contains(&format!("the results up to t = 0.05 s are in {path}")),
-            "{}",
-            e.stderr
-        );
-        // the rows at 0, 1 ms, ..., 50 ms, all whole
-        let t = rows(&out);
-        assert_eq!(t.len(), 51, "fault {f}, writer {w}");
-        assert_eq!(*t.last().unwrap(), 0.05);
-    }
+    let (e, out) = run_faulty_writing(Some(w), &format!("crash-{f}"), f, call::DO_STEP, 0.05, &[]);
+    assert_eq!(e.code, Some(1), "fault {f}, writer {w}: {}", e.stderr);
+    let expected = format!("element 'bad': fmi2DoStep crashed at t = 0.05 s: {what}");
+    assert!(e.stderr.contains(&expected), "fault {f}: {}", e.stderr);
+    let path = out.display().to_string();
+    assert!(
+        e.stderr
+            .contains(&format!("the results up to t = 0.05 s are in {path}")),
+        "{}",
+        e.stderr
+    );
+    // the rows at 0, 1 ms, ..., 50 ms, all whole
+    let t = rows(&out);
+    assert_eq!(t.len(), 51, "fault {f}, writer {w}");
+    assert_eq!(*t.last().unwrap(), 0.05);
 }
 
 #[test]

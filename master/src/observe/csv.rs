@@ -300,8 +300,11 @@ impl<W: Sink> CsvObserver<W> {
         // the old blocks let go of the handlers first
         self.blocks = Blocks::None;
         let capacity = BLOCK + longest;
-        let held = match (&self.out, self.crash_notes) {
-            (Some(out), true) if self.committed + capacity as u64 <= HeldRows::MAX_OFFSET => {
+        let held = match &self.out {
+            Some(out)
+                if self.holds_rows()
+                    && self.committed + capacity as u64 <= HeldRows::MAX_OFFSET =>
+            {
                 out.fd().and_then(|fd| HeldRows::new(fd, capacity))
             }
             _ => None,
@@ -497,9 +500,9 @@ impl<W: Sink> CsvObserver<W> {
         self.n_columns
     }
 
-    /// Rows wait in blocks that the fault handlers of the process write
-    /// out (`note_in_fault_reports`, the handlers installed, a regular
-    /// file).
+    /// Rows may wait in blocks that the fault handlers of the process
+    /// write out (`note_in_fault_reports`, the handlers installed, a
+    /// regular file): what the blocks and a writer thread need.
     pub fn holds_rows(&self) -> bool {
         self.crash_notes
             && crate::fmu::guard::installed()

@@ -95,8 +95,6 @@ pub struct CsvWriter {
     /// A thread is wanted (taken at [`Observer::start`], if the observer
     /// holds its rows for the fault handlers).
     wants_thread: bool,
-    /// One was taken.
-    took_thread: bool,
     /// The time the writer thread spent on the rows, once it ended.
     thread_busy: Option<Duration>,
 }
@@ -119,7 +117,6 @@ impl CsvWriter {
         CsvWriter {
             mode: Mode::Here(csv),
             wants_thread: thread,
-            took_thread: false,
             thread_busy: None,
         }
     }
@@ -127,7 +124,7 @@ impl CsvWriter {
     /// The rows are (or were) formatted and written on a thread of their
     /// own.
     pub fn on_thread(&self) -> bool {
-        self.took_thread
+        matches!(self.mode, Mode::Thread(_)) || self.thread_busy.is_some()
     }
 
     /// The time the writer thread spent formatting and writing the rows
@@ -188,7 +185,6 @@ impl CsvWriter {
         self.mode = match spawned {
             Some(Ok(thread)) => {
                 let _ = tx.send(csv);
-                self.took_thread = true;
                 Mode::Thread(Running {
                     queue,
                     thread,
