@@ -12,9 +12,15 @@
 //! its core. Between runs of parallel steps (serial steps, recording, the
 //! end) the main thread takes the lanes back ([`Pool::settle`]).
 //!
-//! Whoever claims a lane's step runs it: its worker, or the main thread
-//! when its own lane is done and a worker has not claimed its step within
-//! [`STEAL_AFTER`] (a worker whose CPU is taken costs that step little).
+//! Whoever claims a worker's lane step runs it: its worker, or the main
+//! thread when its own lane is done and a worker has not claimed its step
+//! within [`STEAL_AFTER`] (a worker whose CPU is taken costs that step
+//! little). Lane 0 only the main thread runs: the pool holds it, with no
+//! lock or claim, and the main thread's stores on the path of a step
+//! (lane 0's progress, the allowance of the next step) are plain, with the
+//! one fence the wake needs placed where it waits for the workers anyway
+//! (a locked instruction or a fence waits for every earlier store to take
+//! its line from the core that last read it: a crossing each).
 //! The main thread touches no line a worker writes every step but the
 //! worker's progress, so a worker's step never waits for a line to come
 //! back (a crossing between the cores costs ~0.1-0.4 us here, as the host places them).
@@ -144,12 +150,10 @@ impl Sleep {
     }
 }
 
-/// Whom a lane's step wakes when it is done.
+/// Whom a worker's lane step wakes when it is done (lane 0's wakes with
+/// the allowance of the next step, [`Shared::run_own`]).
 #[derive(Clone, Copy)]
 enum Wake {
-    /// Nobody: lane 0's step (the main thread's allowance of the next
-    /// step, which every waiting worker needs too, wakes them).
-    None,
     /// All but the lane's own worker (which ran it).
     Others,
     /// Everyone: the main thread ran a worker's step, and that worker now
@@ -207,14 +211,43 @@ impl Shared {
         }
     }
 
-    /// Allow step `k`, which is `order`.
-    fn allow(&self, k: u64, order: StepOrder) {
+    /// Allow step `k`, which is `order`, without waking anyone: the
+    /// caller wakes ([`Shared::wake_all`]) when it next waits.
+    ///
+    /// The stores are plain (x86 keeps stores in order, so a worker that
+    /// sees `go` sees the order and lane 0's outputs): a fence here would
+    /// wait for each of them to take its line from the worker's cache,
+    /// which spins on it, a crossing (~0.06-0.2 us here) on the path of
+    /// every step. The fence the wake needs comes where the main thread
+    /// waits for the workers anyway.
+    fn allow_quietly(&self, k: u64, order: StepOrder) {
         let (o, i) = (self.head(), (k % 2) as usize);
         o.t[i].store(order.t.to_bits(), Ordering::Relaxed);
         o.h[i].store(order.h.to_bits(), Ordering::Relaxed);
         o.weight[i].store(order.weight, Ordering::Relaxed);
-        o.go.store(k + 1, Ordering::SeqCst);
+        o.go.store(k + 1, Ordering::Release);
+    }
+
+    /// Allow step `k`, which is `order`, and wake whoever is blocked.
+    fn allow(&self, k: u64, order: StepOrder) {
+        self.allow_quietly(k, order);
         self.wake_all(usize::MAX);
+    }
+
+    /// Lane 0's step `k` (the main thread's own lane, which no other
+    /// thread runs, so it needs neither a claim nor a lock), then its
+    /// progress for the others, stored as [`Shared::allow_quietly`]
+    /// stores: the wake comes with the allowance of the next step.
+    fn run_own(&self, lane: &mut Lane, k: u64) {
+        let order = self.order(k);
+        lane.step(&self.board, k, order.t, order.h, order.weight);
+        let status = match lane.outcome {
+            Some(LaneOutcome::Done) => OK,
+            _ => HALTED,
+        };
+        let hot = self.head();
+        hot.status.store(status, Ordering::Release);
+        hot.done.store(k + 1, Ordering::Release);
     }
 
     /// Claim step `k` of lane `j` and run it; then wake whoever waits for
@@ -244,7 +277,6 @@ impl Shared {
         slot.hot.status.store(status, Ordering::SeqCst);
         slot.hot.done.store(k + 1, Ordering::SeqCst);
         match wake {
-            Wake::None => {}
             Wake::Others => self.wake_all(j),
             Wake::All => self.wake_all(usize::MAX),
         }
@@ -262,8 +294,11 @@ impl Shared {
         );
     }
 
-    /// Wake whoever is blocked (but lane `except`'s worker).
+    /// Wake whoever is blocked (but lane `except`'s worker). A fence
+    /// first: a thread about to block sets its flag, then looks once more
+    /// at what it waits for, so one of the two sees the other's store.
     fn wake_all(&self, except: usize) {
+        std::sync::atomic::fence(Ordering::SeqCst);
         for (i, l) in self.lanes.iter().enumerate() {
             if i != except && l.sleep.blocked.load(Ordering::SeqCst) {
                 let _guard = relock(&l.sleep.lock);
@@ -373,6 +408,18 @@ fn work(shared: &Shared, j: usize) {
     }
 }
 
+/// A halted lane's failure; its stop request goes into `step`.
+fn outcome(lane: &mut Lane, step: &mut PoolStep) -> Option<(Rank, StepError)> {
+    match lane.outcome.take() {
+        Some(LaneOutcome::Stopped(st)) => {
+            StopRequest::keep_earliest(&mut step.stop, st.element, st.time);
+            None
+        }
+        Some(LaneOutcome::Failed(rank, error)) => Some((rank, error)),
+        _ => None,
+    }
+}
+
 /// The worker threads of one system and the lanes they serve.
 pub struct Pool {
     shared: Arc<Shared>,
@@ -383,6 +430,9 @@ pub struct Pool {
     lent: bool,
     /// Every worker has taken a step of its own since the lend.
     running: bool,
+    /// Lane 0, the main thread's, while the lanes are lent (only the main
+    /// thread runs it; its slot's `cold.lane` stays empty).
+    own: Lane,
 }
 
 /// What one parallel step gave.
@@ -433,6 +483,7 @@ impl Pool {
             next: 0,
             lent: false,
             running: false,
+            own: Lane::default(),
         }
     }
 
@@ -451,11 +502,15 @@ impl Pool {
     pub(super) fn lend(&mut self, lanes: Vec<Lane>, order: StepOrder) {
         debug_assert!(!self.lent && lanes.len() == self.threads());
         let parity = (self.next % 2) as usize;
-        for (slot, lane) in self.shared.lanes.iter().zip(lanes) {
+        for (j, (slot, lane)) in self.shared.lanes.iter().zip(lanes).enumerate() {
             for (k, e) in lane.elements.iter().enumerate() {
                 self.shared.board.publish(lane.first + k, parity, e);
             }
-            *relock(&slot.cold.lane) = lane;
+            if j == 0 {
+                self.own = lane;
+            } else {
+                *relock(&slot.cold.lane) = lane;
+            }
             slot.cold.running.store(false, Ordering::Relaxed);
             slot.hot.status.store(OK, Ordering::SeqCst);
         }
@@ -485,7 +540,7 @@ impl Pool {
         // lane 0's step: nobody waits for its outcome alone (a worker
         // waits for the next step to be allowed too), so the wake comes
         // with the allowance
-        s.try_run(0, k, Wake::None);
+        s.run_own(&mut self.own, k);
         self.next = k + 1;
         // every worker has taken a step of its own since the lend (read
         // until it is so: a line each worker writes)
@@ -496,16 +551,22 @@ impl Pool {
         }
         // the next step may start on the workers now: a lane takes it only
         // once every lane has done this one without a halt
-        match then(self.running) {
-            Some(order) => s.allow(k + 1, order),
-            None => s.wake_all(0),
+        if let Some(order) = then(self.running) {
+            s.allow_quietly(k + 1, order);
         }
         let all_done = || {
             s.lanes
                 .iter()
                 .all(|l| l.hot.done.load(Ordering::SeqCst) > k)
         };
-        if !all_done() {
+        // the wake after the first look at the others' progress: a worker
+        // blocked now has done this step (it waits for the next), so the
+        // wake is due only once every lane has, and the look (a line from
+        // the other core) and the fence's wait for the allowance to leave
+        // this core overlap
+        let finished = all_done();
+        s.wake_all(0);
+        if !finished && !all_done() {
             // a lane whose worker has not claimed its step within
             // STEAL_AFTER (its CPU is taken, or it is waking) is run here
             let waiting = Instant::now();
@@ -537,14 +598,8 @@ impl Pool {
                         ),
                     },
                 )),
-                _ => match relock(&slot.cold.lane).outcome.take() {
-                    Some(LaneOutcome::Stopped(st)) => {
-                        StopRequest::keep_earliest(&mut done.stop, st.element, st.time);
-                        None
-                    }
-                    Some(LaneOutcome::Failed(rank, error)) => Some((rank, error)),
-                    _ => None,
-                },
+                _ if j == 0 => outcome(&mut self.own, &mut done),
+                _ => outcome(&mut relock(&slot.cold.lane), &mut done),
             };
             if let Some((rank, error)) = failed
                 && first.as_ref().is_none_or(|(r, _)| rank < *r)
@@ -565,9 +620,12 @@ impl Pool {
         // that ends while a step is allowed (it was stopped from outside,
         // or halted) has such steps
         let allowed = s.head().go.load(Ordering::SeqCst);
+        // lane 0 is the main thread's, here: what was allowed of it is
+        // claimed and never run
+        s.head().done.store(allowed, Ordering::SeqCst);
         loop {
             let mut settled = true;
-            for l in &s.lanes {
+            for l in &s.lanes[1..] {
                 let done = l.hot.done.load(Ordering::SeqCst);
                 let claimed = l.cold.claimed.load(Ordering::SeqCst);
                 if (claimed == done && claimed >= allowed)
@@ -593,10 +651,13 @@ impl Pool {
         }
         self.next = allowed;
         self.lent = false;
-        s.lanes
-            .iter()
-            .map(|slot| std::mem::take(&mut *relock(&slot.cold.lane)))
-            .collect()
+        let mut lanes = vec![std::mem::take(&mut self.own)];
+        lanes.extend(
+            s.lanes[1..]
+                .iter()
+                .map(|slot| std::mem::take(&mut *relock(&slot.cold.lane))),
+        );
+        lanes
     }
 }
 

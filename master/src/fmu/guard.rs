@@ -73,6 +73,7 @@ impl Text {
 }
 
 /// What one thread is calling.
+#[repr(align(128))]
 struct Slot {
     claimed: AtomicBool,
     active: AtomicBool,
