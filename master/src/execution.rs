@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::coupling::placement::{self, PlaceError, Placement};
-use crate::coupling::{StepError, System};
+use crate::coupling::{Planned, StepError, System};
 use crate::layout::{Algorithm, Layout};
 use crate::observe::{HingeSummary, Observer, Progress, StoppedBy, Summary};
 use crate::resolved::{Column, Resolved, Value};
@@ -376,6 +376,7 @@ impl Execution {
             parallel: run.parallel && run.algorithm == Algorithm::Jacobi,
             threads: self.system.parallel_use().0,
             parallel_steps: self.system.parallel_use().1,
+            parallel_runs: self.system.parallel_use().2,
             start: run.start,
             end: tidy_time(end),
             steps,
@@ -441,6 +442,8 @@ impl Execution {
             error,
         };
         let decimation = run.record.every.decimation(h);
+        // a row follows the step that makes `done` steps
+        let row_after = |done: u64| done.is_multiple_of(decimation) || done == n_steps;
         let parallel = run.parallel && run.algorithm == Algorithm::Jacobi;
         let mut row = vec![0.0; self.names.len()];
         let mut rows = 0u64;
@@ -498,18 +501,23 @@ impl Execution {
                 }
                 let t = end;
                 let hn = step_len(n);
-                // the step after this one when nothing is recorded between
-                // (a run of parallel steps goes on without a hand-back)
+                let plan = |n: u64| Planned {
+                    t: time_after(n),
+                    h: step_len(n),
+                    row: row_after(n + 1),
+                };
+                // the step after this one, which the run takes right after
+                // (a run of parallel steps goes on without a hand-back,
+                // also over a row: the lanes read the recorded values)
                 let after = n + 1;
                 let next = (after < n_steps
-                    && !after.is_multiple_of(decimation)
                     && !options
                         .interrupt
                         .as_ref()
                         .is_some_and(|f| f.load(Ordering::Relaxed)))
-                .then(|| (time_after(after), step_len(after)));
+                .then(|| plan(after));
                 let stepped = match run.algorithm {
-                    Algorithm::Jacobi => self.system.step_jacobi(t, hn, parallel, next),
+                    Algorithm::Jacobi => self.system.step_jacobi(plan(n), parallel, next),
                     Algorithm::GaussSeidel => self.system.step_gauss_seidel(t, hn),
                 };
                 match stepped {
@@ -537,7 +545,7 @@ impl Execution {
                     progress.update(done);
                     break;
                 }
-                if (done.is_multiple_of(decimation) || done == n_steps)
+                if row_after(done)
                     && let Err(e) = record(self, end, observers, &mut rows)
                 {
                     error = Some(e);

@@ -270,7 +270,13 @@ fn parallel_jacobi_gives_the_same_numbers() {
                 // the threads are those of the CPUs, at most one per element
                 assert_eq!(p.threads, cpus.min(n), "{n} masses, {policy:?}");
                 match policy {
-                    Always => assert_eq!(p.parallel_steps, p.steps),
+                    // one run of parallel steps from the first to the last:
+                    // the rows are read by the lanes, not handed back for
+                    Always => assert_eq!(
+                        (p.parallel_steps, p.parallel_runs),
+                        (p.steps, 1),
+                        "{n} masses, every {every}"
+                    ),
                     // at least the first probe's parallel blocks (3 x 16
                     // steps, unless one ended early as lost)
                     Governed => assert!(p.parallel_steps >= 3, "{}", p.parallel_steps),
@@ -302,6 +308,42 @@ fn a_failure_on_a_worker_thread_names_its_element() {
             "{parallel}"
         );
         assert_eq!(rows_serial.rows, rows_parallel.rows);
+    }
+}
+
+/// A recorded value that is not finite (an output no hinge reads) fails
+/// the row after the step, in the middle of a run of parallel steps where
+/// the lanes read the rows: the same error, at the same time, and the same
+/// rows before it as serially.
+#[test]
+fn a_recorded_value_gone_nan_on_a_worker_thread_fails_its_row() {
+    use master::coupling::ParallelPolicy::Always;
+    for (bad, every) in [(0, 1), (3, 1), (0, 7), (3, 7)] {
+        let chain = |parallel: bool| {
+            mass_chain(4, parallel, None, every)
+                .replace(
+                    &format!(r#"<element name="m{bad}" fmu="mass.fmu">"#),
+                    &format!(
+                        r#"<element name="m{bad}" fmu="mass.fmu"><param name="nan_speed_at" value="0.5"/>"#
+                    ),
+                )
+                .replace(r#"variables="*.x"#, r#"variables="*.speed *.x"#)
+        };
+        assert!(chain(true).contains("nan_speed_at"));
+        let (serial, rows_serial) = simulate_with(&chain(false), Always);
+        let (parallel, rows_parallel) = simulate_with(&chain(true), Always);
+        let (serial, parallel) = (serial.unwrap_err(), parallel.unwrap_err());
+        assert_eq!(serial.to_string(), parallel.to_string());
+        assert!(
+            parallel.to_string().contains(&format!("m{bad}"))
+                && parallel.to_string().contains("speed"),
+            "{parallel}"
+        );
+        assert!(!rows_parallel.rows.is_empty());
+        assert_eq!(
+            rows_serial.rows, rows_parallel.rows,
+            "m{bad}, every {every}"
+        );
     }
 }
 

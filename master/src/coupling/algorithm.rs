@@ -28,7 +28,7 @@ use super::clock;
 use super::element::{ElementRt, Slot};
 use super::governor::{Governor, ParallelPolicy};
 use super::hinge::{HingeLaw, HingeWrench, PortState};
-use super::lane::{Board, Lane};
+use super::lane::{Board, Boards, Lane};
 use super::worker::{Pool, StepOrder, threads_available};
 use crate::layout::{HingeKind, HingeSpec, Shape};
 use crate::resolved::{Column, HingeEnd, HingeQuantity, Resolved};
@@ -277,10 +277,19 @@ struct Parallel {
     /// coupling, without elements; empty until the first run of parallel
     /// steps).
     lanes: Vec<Lane>,
-    /// The weight of the step the lanes are allowed to take, and its
-    /// start and length (the caller's next step must be that one).
+    /// The weight of the step the lanes are allowed to take, and what it
+    /// is (the caller's next step must be that one).
     weight: u32,
-    allowed: (f64, f64),
+    allowed: Planned,
+}
+
+/// A macro step as the run plans it: from `t` by `h`, and whether a
+/// recorded row follows it.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Planned {
+    pub t: f64,
+    pub h: f64,
+    pub row: bool,
 }
 
 /// Take the lanes of `par` back if they hold the elements: the elements
@@ -623,15 +632,17 @@ impl System {
         self.parallel = None;
     }
 
-    /// Threads the parallel steps used (1 when every step was serial), and
-    /// how many steps ran in parallel.
-    pub fn parallel_use(&self) -> (usize, u64) {
+    /// Threads the parallel steps used (1 when every step was serial), how
+    /// many steps ran in parallel, and in how many runs (the elements
+    /// handed to the lanes and back).
+    pub fn parallel_use(&self) -> (usize, u64, u64) {
         match &self.parallel {
             Some(p) if p.governor.parallel_steps > 0 => (
                 p.pool.as_ref().map_or(1, Pool::threads),
                 p.governor.parallel_steps,
+                p.pool.as_ref().map_or(0, Pool::lends),
             ),
-            _ => (1, 0),
+            _ => (1, 0, 0),
         }
     }
 
@@ -640,19 +651,20 @@ impl System {
         count_step(&mut self.steps)
     }
 
-    /// One Jacobi macro step from `t` (outputs at `t` already read).
-    /// `next`: the step after this one, `(t, h)`, when the run takes it
-    /// right after (nothing recorded between): a run of parallel steps
-    /// then goes on without the elements coming back to this thread.
+    /// One Jacobi macro step, `step` (outputs at its start already read).
+    /// `next`: the step after this one, when the run takes it right after
+    /// (a row between is taken from the lanes, [`Self::record`]): a run of
+    /// parallel steps then goes on without the elements coming back to
+    /// this thread.
     /// Returns the wall time of the stepping phase (of sampled steps, each
     /// counted [`SAMPLE_EVERY`] times; zero for the others).
     pub fn step_jacobi(
         &mut self,
-        t: f64,
-        h: f64,
+        step: Planned,
         parallel: bool,
-        next: Option<(f64, f64)>,
+        next: Option<Planned>,
     ) -> Result<Duration, StepError> {
+        let Planned { t, h, row } = step;
         if parallel && self.elements.len() > 1 || self.lent() {
             let mut par = self.parallel.take().unwrap_or_else(|| {
                 let threads = threads_available().min(self.elements.len());
@@ -663,17 +675,17 @@ impl System {
                     bounds: vec![0; threads],
                     lanes: Vec::new(),
                     weight: 0,
-                    allowed: (t, h),
+                    allowed: step,
                 }
             });
             let r = if par.pool.as_ref().is_some_and(Pool::lent) {
                 // the last step allowed this one on the lanes
-                debug_assert_eq!(par.allowed, (t, h), "the step the last one announced");
+                debug_assert_eq!(par.allowed, step, "the step the last one announced");
                 self.step_lanes(&mut par, next)
             } else if par.threads > 1 && par.governor.next_parallel() {
                 let weight = self.next_weight();
                 par.weight = weight;
-                self.lend(&mut par, StepOrder { t, h, weight });
+                self.lend(&mut par, StepOrder { t, h, weight, row });
                 self.step_lanes(&mut par, next)
             } else {
                 let r = self.couple_all(t).and_then(|()| {
@@ -715,9 +727,13 @@ impl System {
     /// cost, hand each lane its range, allow the first step, `order`.
     fn lend(&mut self, par: &mut Parallel, order: StepOrder) {
         let n = self.elements.len();
-        let pool = par
-            .pool
-            .get_or_insert_with(|| Pool::start(par.threads - 1, Board::new(&self.elements)));
+        let pool = par.pool.get_or_insert_with(|| {
+            let boards = Boards {
+                outputs: Board::new(&self.elements, |e| &e.outputs),
+                rows: Board::new(&self.elements, |e| &e.recorded),
+            };
+            Pool::start(par.threads - 1, boards)
+        });
         let threads = pool.threads();
         let cost = |i: usize| self.elements[i].cost;
         let mut bounds = vec![0; threads];
@@ -755,7 +771,7 @@ impl System {
     fn step_lanes(
         &mut self,
         par: &mut Parallel,
-        next: Option<(f64, f64)>,
+        next: Option<Planned>,
     ) -> Result<Duration, StepError> {
         // the clock only on sampled steps (a read costs ~30 ns here, on
         // the path every lane waits for)
@@ -767,14 +783,14 @@ impl System {
         let mut next_weight = 0;
         let done = pool.step(|running| {
             governor.parallel_step_done(running);
-            let (t, h) = next?;
+            let Planned { t, h, row } = next?;
             if !governor.next_parallel() {
                 return None;
             }
             goes_on = true;
             let weight = count_step(steps);
             next_weight = weight;
-            Some(StepOrder { t, h, weight })
+            Some(StepOrder { t, h, weight, row })
         });
         if goes_on {
             par.weight = next_weight;
@@ -783,7 +799,11 @@ impl System {
         if !goes_on || done.error.is_some() || done.stop.is_some() {
             settle(par, &mut self.elements, &mut self.hinges);
         }
-        if let Some(error) = done.error {
+        // a failure of the row after the step: the record, on the elements
+        // now back here, meets it again (as a serial run's record does)
+        if let Some(error) = done.error
+            && !done.row_failed
+        {
             return Err(error);
         }
         if let Some(stop) = done.stop {
@@ -863,50 +883,60 @@ impl System {
     /// Fill `row` with the recorded columns at the current state (hinge
     /// quantities from the current outputs; `t` is the row's time).
     pub fn record(&mut self, t: f64, row: &mut [f64]) -> Result<(), StepError> {
-        self.settle();
+        let lent = self
+            .parallel
+            .as_ref()
+            .and_then(|p| p.pool.as_ref())
+            .filter(|p| p.lent());
+        if let Some(pool) = lent {
+            // the lanes read the recorded values after the step (it was
+            // planned as one a row follows) and published them with the
+            // outputs; the hinges' wrenches at t are those the lanes work
+            // out, and note, as the next step starts
+            let (boards, parity) = pool.last_step();
+            let wrench = |k: usize| {
+                let h = &self.hinges[k];
+                let n = if h.law.kind == HingeKind::Rigid {
+                    13
+                } else {
+                    6
+                };
+                let (mut a, mut b) = ([0.0; 13], [0.0; 13]);
+                let from = boards.outputs.port(h.from, n, parity, &mut a);
+                let to = boards.outputs.port(h.to, n, parity, &mut b);
+                hinge_wrench(&h.law, from, to)
+            };
+            fill_row(
+                &self.columns,
+                row,
+                |e, from, out| {
+                    for (k, x) in out.iter_mut().enumerate() {
+                        *x = boards.rows.real(e, parity, from + k);
+                    }
+                },
+                |e, slot| boards.rows.get(e, parity, slot),
+                wrench,
+            );
+            return Ok(());
+        }
         let read = Instant::now();
         for e in &mut self.elements {
-            e.read_recorded()
-                .map_err(|error| StepError::slave(e, error))?;
-            if let Some(v) = e.non_finite_recorded() {
-                return Err(StepError::NonFinite {
-                    element: e.name.clone(),
-                    variable: v.to_string(),
-                });
-            }
+            recorded(e)?;
         }
         self.exchange_time += clock::less_readings(read.elapsed(), 1);
         for k in 0..self.hinges.len() {
             self.compute_hinge(k, t);
         }
-        let mut at = 0;
-        for run in &self.columns {
-            match *run {
-                ColumnRun::Reals { element, from, len } => {
-                    let values = &self.elements[element].recorded.real.values;
-                    row[at..at + len].copy_from_slice(&values[from..from + len]);
-                    at += len;
-                }
-                ColumnRun::One(c) => {
-                    row[at] = match c {
-                        ColumnRt::Var(e, slot) => self.elements[e].recorded.get(slot),
-                        ColumnRt::Hinge(k, q) => {
-                            let w = &self.hinges[k].last;
-                            match q {
-                                HingeQuantity::Fx => w.f[0],
-                                HingeQuantity::Fy => w.f[1],
-                                HingeQuantity::Fz => w.f[2],
-                                HingeQuantity::Mx => w.m[0],
-                                HingeQuantity::My => w.m[1],
-                                HingeQuantity::Mz => w.m[2],
-                                HingeQuantity::Gap => w.gap,
-                            }
-                        }
-                    };
-                    at += 1;
-                }
-            }
-        }
+        let elements = &self.elements;
+        fill_row(
+            &self.columns,
+            row,
+            |e, from, out| {
+                out.copy_from_slice(&elements[e].recorded.real.values[from..][..out.len()])
+            },
+            |e, slot| elements[e].recorded.get(slot),
+            |k| self.hinges[k].last,
+        );
         Ok(())
     }
 
@@ -916,6 +946,65 @@ impl System {
             .iter_mut()
             .map(|e| &mut *e.slave as &mut dyn Slave)
             .collect()
+    }
+}
+
+/// Fill `row` by `columns`: `reals(element, from, out)` copies a run of an
+/// element's recorded Reals into `out`, `var(element, slot)` gives one
+/// recorded value, `wrench(k)` hinge `k`'s wrench at the row's time (asked
+/// once for the consecutive quantities of one hinge).
+fn fill_row(
+    columns: &[ColumnRun],
+    row: &mut [f64],
+    reals: impl Fn(usize, usize, &mut [f64]),
+    var: impl Fn(usize, Slot) -> f64,
+    wrench: impl Fn(usize) -> HingeWrench,
+) {
+    let mut at = 0;
+    let mut last: Option<(usize, HingeWrench)> = None;
+    for run in columns {
+        match *run {
+            ColumnRun::Reals { element, from, len } => {
+                reals(element, from, &mut row[at..at + len]);
+                at += len;
+            }
+            ColumnRun::One(c) => {
+                row[at] = match c {
+                    ColumnRt::Var(e, slot) => var(e, slot),
+                    ColumnRt::Hinge(k, q) => {
+                        let w = match last {
+                            Some((j, w)) if j == k => w,
+                            _ => wrench(k),
+                        };
+                        last = Some((k, w));
+                        match q {
+                            HingeQuantity::Fx => w.f[0],
+                            HingeQuantity::Fy => w.f[1],
+                            HingeQuantity::Fz => w.f[2],
+                            HingeQuantity::Mx => w.m[0],
+                            HingeQuantity::My => w.m[1],
+                            HingeQuantity::Mz => w.m[2],
+                            HingeQuantity::Gap => w.gap,
+                        }
+                    }
+                };
+                at += 1;
+            }
+        }
+    }
+}
+
+/// Read `e`'s recorded values and check that they are finite, as a row
+/// does.
+pub(super) fn recorded(e: &mut ElementRt) -> Result<(), StepError> {
+    e.read_recorded()
+        .map_err(|error| StepError::slave(e, error))?;
+    match e.non_finite_recorded() {
+        None => Ok(()),
+        Some(v) => Err(StepError::NonFinite {
+            element: e.name.clone(),
+            variable: v.to_string(),
+        }),
     }
 }
 

@@ -21,12 +21,15 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::algorithm::{
     ConnRt, HingeRt, PortSlot, SignalRt, StepError, StopRequest, finite, hinge_wrench, put_wrench,
+    recorded,
 };
-use super::element::{ElementRt, Slot};
+use super::element::{ElementRt, Slot, Values};
+use super::worker::StepOrder;
 use crate::layout::HingeKind;
 
-/// Every element's coupling outputs, for even and odd steps, as bits of
-/// `f64` (Integers and Booleans as the numbers `Values::get` gives).
+/// Every element's coupling outputs (or, for the rows, its recorded
+/// values), for even and odd steps, as bits of `f64` (Integers and
+/// Booleans as the numbers `Values::get` gives).
 pub(super) struct Board {
     cells: Vec<[Vec<AtomicU64>; 2]>,
     /// Per element, where its Integer and its Boolean outputs start.
@@ -34,11 +37,26 @@ pub(super) struct Board {
 }
 
 impl Board {
-    pub(super) fn new(elements: &[Box<ElementRt>]) -> Board {
+    /// Port `p`'s `n` outputs in set `parity`, copied into `buf`.
+    pub(super) fn port<'b>(
+        &self,
+        p: PortSlot,
+        n: usize,
+        parity: usize,
+        buf: &'b mut [f64; 13],
+    ) -> &'b [f64] {
+        for (k, x) in buf[..n].iter_mut().enumerate() {
+            *x = self.real(p.elem, parity, p.out + k);
+        }
+        &buf[..n]
+    }
+
+    /// The board of each element's `which` values.
+    pub(super) fn new(elements: &[Box<ElementRt>], which: fn(&ElementRt) -> &Values) -> Board {
         let mut cells = Vec::with_capacity(elements.len());
         let mut offsets = Vec::with_capacity(elements.len());
         for e in elements {
-            let o = &e.outputs;
+            let o = which(e);
             let (nr, ni, nb) = (
                 o.real.values.len(),
                 o.int.values.len(),
@@ -51,10 +69,9 @@ impl Board {
         Board { cells, offsets }
     }
 
-    /// Write element `i`'s outputs into set `parity`.
-    pub(super) fn publish(&self, i: usize, parity: usize, e: &ElementRt) {
+    /// Write element `i`'s values `o` into set `parity`.
+    pub(super) fn publish(&self, i: usize, parity: usize, o: &Values) {
         let cell = &self.cells[i][parity];
-        let o = &e.outputs;
         let values = o
             .real
             .values
@@ -67,11 +84,11 @@ impl Board {
         }
     }
 
-    fn real(&self, i: usize, parity: usize, at: usize) -> f64 {
+    pub(super) fn real(&self, i: usize, parity: usize, at: usize) -> f64 {
         f64::from_bits(self.cells[i][parity][at].load(Ordering::Relaxed))
     }
 
-    fn get(&self, i: usize, parity: usize, slot: Slot) -> f64 {
+    pub(super) fn get(&self, i: usize, parity: usize, slot: Slot) -> f64 {
         let (ints, bools) = self.offsets[i];
         let at = match slot {
             Slot::Real(k) => k,
@@ -110,8 +127,20 @@ pub(super) enum LaneOutcome {
 /// Which of several failures in one step a serial step would have met
 /// first: a hinge gap (found before any element steps), then a failing
 /// element (in element order), then a non-finite output (checked once all
-/// have stepped).
+/// have stepped), then, at a row, a recorded value that could not be read
+/// or is not finite ([`ROW_RANK`], in element order).
 pub(super) type Rank = (u8, usize);
+
+/// The rank of a failure of the row after a step: the record that follows
+/// meets it again, in the main thread, as a serial run would.
+pub(super) const ROW_RANK: u8 = 3;
+
+/// The boards of a pool: the coupling outputs of every step, and the
+/// recorded values of the steps that end at a row.
+pub(super) struct Boards {
+    pub(super) outputs: Board,
+    pub(super) rows: Board,
+}
 
 /// One thread's share of the elements and of the coupling.
 #[derive(Default)]
@@ -148,12 +177,7 @@ impl Outputs<'_> {
     fn port<'b>(&'b self, p: PortSlot, n: usize, buf: &'b mut [f64; 13]) -> &'b [f64] {
         match self.own(p.elem) {
             Some(e) => &e.outputs.real.values[p.out..p.out + n],
-            None => {
-                for (k, x) in buf[..n].iter_mut().enumerate() {
-                    *x = self.board.real(p.elem, self.parity, p.out + k);
-                }
-                &buf[..n]
-            }
+            None => self.board.port(p, n, self.parity, buf),
         }
     }
 
@@ -228,13 +252,15 @@ impl Lane {
             .map(|h| (h.index, &h.hinge))
     }
 
-    /// Step `k` from `t` by `h`: set the lane's inputs from the outputs in
-    /// set `k % 2` of the board (and its own), step its elements, check
-    /// their outputs and publish them into set `(k + 1) % 2`. Failures
-    /// rank as a serial step would meet them ([`Rank`]); the lane stops at
-    /// its first.
-    pub(super) fn step(&mut self, board: &Board, k: u64, t: f64, h: f64, weight: u32) {
-        self.outcome = Some(self.run(board, k, t, h, weight));
+    /// Step `k` (`order`): set the lane's inputs from the outputs in set
+    /// `k % 2` of `boards.outputs` (and its own), step its elements, check
+    /// their outputs and publish them into set `(k + 1) % 2`; at a row
+    /// (`order.row`) also read, check and publish the elements' recorded
+    /// values into `boards.rows`, for the main thread to record. Failures
+    /// rank as a serial step and the row after it would meet them
+    /// ([`Rank`]); the lane stops at its first.
+    pub(super) fn step(&mut self, boards: &Boards, k: u64, order: StepOrder) {
+        self.outcome = Some(self.run(boards, k, order));
     }
 
     /// The outputs at the start of a step reading set `parity`.
@@ -247,7 +273,9 @@ impl Lane {
         }
     }
 
-    fn run(&mut self, board: &Board, k: u64, t: f64, h: f64, weight: u32) -> LaneOutcome {
+    fn run(&mut self, boards: &Boards, k: u64, order: StepOrder) -> LaneOutcome {
+        let StepOrder { t, h, weight, row } = order;
+        let board = &boards.outputs;
         let parity = (k % 2) as usize;
         for j in 0..self.hinges.len() {
             // the wrench from the outputs (borrowed), then into the inputs
@@ -319,9 +347,19 @@ impl Lane {
                 return LaneOutcome::Failed((2, self.first + k), error);
             }
         }
+        if row {
+            for (k, e) in self.elements.iter_mut().enumerate() {
+                if let Err(error) = recorded(e) {
+                    return LaneOutcome::Failed((ROW_RANK, self.first + k), error);
+                }
+            }
+        }
         let next = 1 - parity;
         for (k, e) in self.elements.iter().enumerate() {
-            board.publish(self.first + k, next, e);
+            board.publish(self.first + k, next, &e.outputs);
+            if row {
+                boards.rows.publish(self.first + k, next, &e.recorded);
+            }
         }
         match stop {
             Some(s) => LaneOutcome::Stopped(s),

@@ -17,7 +17,7 @@ pub mod placement;
 pub mod stability;
 pub mod worker;
 
-pub use algorithm::{SAMPLE_EVERY, StepError, StopRequest, System};
+pub use algorithm::{Planned, SAMPLE_EVERY, StepError, StopRequest, System};
 pub use element::ElementRt;
 pub use governor::ParallelPolicy;
 pub use hinge::{HingeLaw, HingeWrench, PortState};

@@ -45,7 +45,7 @@ use std::time::{Duration, Instant};
 use crossbeam_utils::CachePadded;
 
 use super::algorithm::{StepError, StopRequest};
-use super::lane::{Board, Lane, LaneOutcome, Rank};
+use super::lane::{Boards, Lane, LaneOutcome, ROW_RANK, Rank};
 use crate::slave::SlaveError;
 
 /// How long a waiting thread spins before it blocks.
@@ -108,8 +108,10 @@ struct Hot {
     go: AtomicU64,
     /// How the last done step ended ([`OK`], [`HALTED`], [`DEAD`]).
     status: AtomicU32,
-    /// Lane 0's: steps `k` (even, odd) are from `t` by `h`, with `weight`.
+    /// Lane 0's: steps `k` (even, odd) are from `t` by `h`, with `weight`,
+    /// and end at a row or not.
     weight: [AtomicU32; 2],
+    row: [AtomicBool; 2],
     t: [AtomicU64; 2],
     h: [AtomicU64; 2],
 }
@@ -162,18 +164,21 @@ enum Wake {
 }
 
 /// What a step is: from `t` by `h`, timed with `weight` (see
-/// [`ElementRt::exchange_and_step`](super::element::ElementRt)).
+/// [`ElementRt::exchange_and_step`](super::element::ElementRt)); `row`: a
+/// recorded row follows it, so the lanes read their elements' recorded
+/// values after it.
 #[derive(Debug, Clone, Copy)]
 pub struct StepOrder {
     pub t: f64,
     pub h: f64,
     pub weight: u32,
+    pub row: bool,
 }
 
 /// What the main thread and the workers share.
 struct Shared {
     lanes: Vec<LaneSlot>,
-    board: Board,
+    boards: Boards,
     /// How the main thread blocks.
     main_sleep: CachePadded<Sleep>,
     exit: AtomicBool,
@@ -208,6 +213,7 @@ impl Shared {
             t: f64::from_bits(o.t[i].load(Ordering::Relaxed)),
             h: f64::from_bits(o.h[i].load(Ordering::Relaxed)),
             weight: o.weight[i].load(Ordering::Relaxed),
+            row: o.row[i].load(Ordering::Relaxed),
         }
     }
 
@@ -225,6 +231,7 @@ impl Shared {
         o.t[i].store(order.t.to_bits(), Ordering::Relaxed);
         o.h[i].store(order.h.to_bits(), Ordering::Relaxed);
         o.weight[i].store(order.weight, Ordering::Relaxed);
+        o.row[i].store(order.row, Ordering::Relaxed);
         o.go.store(k + 1, Ordering::Release);
     }
 
@@ -239,8 +246,7 @@ impl Shared {
     /// progress for the others, stored as [`Shared::allow_quietly`]
     /// stores: the wake comes with the allowance of the next step.
     fn run_own(&self, lane: &mut Lane, k: u64) {
-        let order = self.order(k);
-        lane.step(&self.board, k, order.t, order.h, order.weight);
+        lane.step(&self.boards, k, self.order(k));
         let status = match lane.outcome {
             Some(LaneOutcome::Done) => OK,
             _ => HALTED,
@@ -268,7 +274,7 @@ impl Shared {
         let order = self.order(k);
         let status = {
             let mut lane = relock(&slot.cold.lane);
-            lane.step(&self.board, k, order.t, order.h, order.weight);
+            lane.step(&self.boards, k, order);
             match lane.outcome {
                 Some(LaneOutcome::Done) => OK,
                 _ => HALTED,
@@ -430,6 +436,8 @@ pub struct Pool {
     lent: bool,
     /// Every worker has taken a step of its own since the lend.
     running: bool,
+    /// Runs of parallel steps so far (lends).
+    lends: u64,
     /// Lane 0, the main thread's, while the lanes are lent (only the main
     /// thread runs it; its slot's `cold.lane` stays empty).
     own: Lane,
@@ -442,13 +450,16 @@ pub struct PoolStep {
     pub error: Option<StepError>,
     /// The earliest stop request (FMI 2.0).
     pub stop: Option<StopRequest>,
+    /// The failure is one of the row after the step (its recorded values),
+    /// which the record then meets again.
+    pub row_failed: bool,
 }
 
 impl Pool {
     /// Start up to `workers` threads (fewer if the system will not start
-    /// more) for a system whose elements have the coupling outputs of
-    /// `board`.
-    pub(super) fn start(workers: usize, board: Board) -> Pool {
+    /// more) for a system whose elements have the coupling outputs and
+    /// recorded values of `boards`.
+    pub(super) fn start(workers: usize, boards: Boards) -> Pool {
         let lane = || LaneSlot {
             hot: CachePadded::new(Hot::default()),
             cold: CachePadded::new(Cold {
@@ -460,7 +471,7 @@ impl Pool {
         };
         let shared = Arc::new(Shared {
             lanes: (0..=workers).map(|_| lane()).collect(),
-            board,
+            boards,
             main_sleep: CachePadded::new(Sleep::new()),
             exit: AtomicBool::new(false),
         });
@@ -483,6 +494,7 @@ impl Pool {
             next: 0,
             lent: false,
             running: false,
+            lends: 0,
             own: Lane::default(),
         }
     }
@@ -490,6 +502,12 @@ impl Pool {
     /// The threads of a step: the workers and the main thread.
     pub fn threads(&self) -> usize {
         self.shared.lanes.len()
+    }
+
+    /// Runs of parallel steps so far: the times the lanes were handed the
+    /// elements.
+    pub fn lends(&self) -> u64 {
+        self.lends
     }
 
     /// The lanes hold the elements (a run of parallel steps is on).
@@ -504,7 +522,10 @@ impl Pool {
         let parity = (self.next % 2) as usize;
         for (j, (slot, lane)) in self.shared.lanes.iter().zip(lanes).enumerate() {
             for (k, e) in lane.elements.iter().enumerate() {
-                self.shared.board.publish(lane.first + k, parity, e);
+                self.shared
+                    .boards
+                    .outputs
+                    .publish(lane.first + k, parity, &e.outputs);
             }
             if j == 0 {
                 self.own = lane;
@@ -515,6 +536,7 @@ impl Pool {
             slot.hot.status.store(OK, Ordering::SeqCst);
         }
         self.lent = true;
+        self.lends += 1;
         self.running = false;
         self.shared.allow(self.next, order);
     }
@@ -607,8 +629,18 @@ impl Pool {
                 first = Some((rank, error));
             }
         }
+        done.row_failed = first.as_ref().is_some_and(|(r, _)| r.0 == ROW_RANK);
         done.error = first.map(|(_, e)| e);
         done
+    }
+
+    /// The boards, and the set that holds the outputs and recorded values
+    /// of the last step done: a row taken while the lanes hold the elements
+    /// reads them there (the next step, which may be running, writes the
+    /// other set, and the one after it is not allowed before the main
+    /// thread's next [`Pool::step`]).
+    pub(super) fn last_step(&self) -> (&Boards, usize) {
+        (&self.shared.boards, (self.next % 2) as usize)
     }
 
     /// End the run of parallel steps: no lane takes another step; the

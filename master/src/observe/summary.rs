@@ -36,6 +36,10 @@ pub struct Summary {
     pub threads: usize,
     /// Macro steps that ran on `threads` threads.
     pub parallel_steps: u64,
+    /// Runs of parallel steps they came in: each hands the elements to the
+    /// threads and back (a recorded row does not end one; a serial block of
+    /// the governor, a failure, a stop request or the end does).
+    pub parallel_runs: u64,
     pub start: f64,
     /// Time reached (the stop time, or where the run ended early).
     pub end: f64,

@@ -38,6 +38,7 @@ fn point_mass_vars() -> Vec<VarDecl> {
         ("D_hr.px", "parameter", "fixed", "Real", "0", "m"),
         ("fail_at", "parameter", "fixed", "Real", "1e300", "s"),
         ("nan_at", "parameter", "fixed", "Real", "1e300", "s"),
+        ("nan_speed_at", "parameter", "fixed", "Real", "1e300", "s"),
         ("x", "output", "continuous", "Real", "", "m"),
         ("y", "output", "continuous", "Real", "", "m"),
         ("z", "output", "continuous", "Real", "", "m"),
@@ -269,7 +270,13 @@ impl PointMass {
         for (i, n) in ["vx", "vy", "vz"].iter().enumerate() {
             self.set(n, v[i]);
         }
-        self.set("speed", v[0] * c + v[1] * s);
+        // a recorded output that is no port's goes NaN alone
+        let speed = if t >= self.r("nan_speed_at") {
+            f64::NAN
+        } else {
+            v[0] * c + v[1] * s
+        };
+        self.set("speed", speed);
         let u = self.r("u");
         self.set("echo_u", u);
         if let (Some(&a), Some(&b)) = (self.vr.get("count"), self.vr.get("count_out")) {
