@@ -254,8 +254,9 @@ pub struct System {
     steps: u64,
     policy: ParallelPolicy,
     /// Parallel Jacobi steps: set up on the first step asked for in
-    /// parallel.
-    parallel: Option<Parallel>,
+    /// parallel. Boxed: each step takes it out and puts it back (it and
+    /// the system are borrowed apart), a pointer instead of ~600 bytes.
+    parallel: Option<Box<Parallel>>,
 }
 
 /// One Jacobi step in this many is timed, element by element, and counts
@@ -668,7 +669,7 @@ impl System {
         if parallel && self.elements.len() > 1 || self.lent() {
             let mut par = self.parallel.take().unwrap_or_else(|| {
                 let threads = threads_available().min(self.elements.len());
-                Parallel {
+                Box::new(Parallel {
                     governor: Governor::new(self.policy),
                     threads,
                     pool: None,
@@ -676,7 +677,7 @@ impl System {
                     lanes: Vec::new(),
                     weight: 0,
                     allowed: step,
-                }
+                })
             });
             let r = if par.pool.as_ref().is_some_and(Pool::lent) {
                 // the last step allowed this one on the lanes
