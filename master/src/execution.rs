@@ -491,6 +491,14 @@ impl Execution {
         let mut phase = Duration::ZERO;
         let mut done = 0u64;
         let mut end = t0;
+        // step n as the loop plans it (the parallel steps' lanes are told
+        // a step ahead)
+        let plan = |n: u64| Planned {
+            t: time_after(n),
+            h: step_len(n),
+            row: row_after(n + 1),
+        };
+        let mut planned = plan(0);
         if error.is_none() {
             for n in 0..n_steps {
                 if let Some(flag) = &options.interrupt
@@ -501,23 +509,22 @@ impl Execution {
                 }
                 let t = end;
                 let hn = step_len(n);
-                let plan = |n: u64| Planned {
-                    t: time_after(n),
-                    h: step_len(n),
-                    row: row_after(n + 1),
-                };
                 // the step after this one, which the run takes right after
                 // (a run of parallel steps goes on without a hand-back,
                 // also over a row: the lanes read the recorded values)
+                let this = planned;
                 let after = n + 1;
+                if after < n_steps {
+                    planned = plan(after);
+                }
                 let next = (after < n_steps
                     && !options
                         .interrupt
                         .as_ref()
                         .is_some_and(|f| f.load(Ordering::Relaxed)))
-                .then(|| plan(after));
+                .then_some(planned);
                 let stepped = match run.algorithm {
-                    Algorithm::Jacobi => self.system.step_jacobi(plan(n), parallel, next),
+                    Algorithm::Jacobi => self.system.step_jacobi(this, parallel, next),
                     Algorithm::GaussSeidel => self.system.step_gauss_seidel(t, hn),
                 };
                 match stepped {
