@@ -16,6 +16,12 @@
 //! The board holds two sets of outputs, for even and odd steps: step `k`
 //! reads set `k % 2` and writes set `(k + 1) % 2`, which nobody reads
 //! until every lane is past step `k`.
+//!
+//! A step that a recorded row follows is planned as one ([`StepOrder`]'s
+//! `row`): each lane then also reads its elements' recorded values and
+//! publishes them on a second board of the same shape, from which the
+//! main thread fills the row while the lanes take the next step (which
+//! writes the other set), so a row does not hand the elements back.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
