@@ -25,6 +25,8 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use crossbeam_utils::CachePadded;
+
 use super::algorithm::{
     ConnRt, HingeRt, PortSlot, SignalRt, StepError, StopRequest, finite, hinge_wrench, put_wrench,
     recorded,
@@ -37,10 +39,18 @@ use crate::layout::HingeKind;
 /// values), for even and odd steps, as bits of `f64` (Integers and
 /// Booleans as the numbers `Values::get` gives).
 pub(super) struct Board {
-    cells: Vec<[Vec<AtomicU64>; 2]>,
+    /// Per element, its two sets, each in lines of its own: the sets one
+    /// lane writes in a step never share a line with another lane's (as
+    /// separate allocations side by side on the heap would at their ends),
+    /// which would cost a crossing each way and step.
+    cells: Vec<[Vec<Line>; 2]>,
     /// Per element, where its Integer and its Boolean outputs start.
     offsets: Vec<(usize, usize)>,
 }
+
+/// 16 values, 128 bytes: the pair of cache lines a CPU fetches together.
+type Line = CachePadded<[AtomicU64; LINE]>;
+const LINE: usize = 16;
 
 impl Board {
     /// Port `p`'s `n` outputs in set `parity`, copied into `buf`.
@@ -68,7 +78,12 @@ impl Board {
                 o.int.values.len(),
                 o.boolean.values.len(),
             );
-            let set = || (0..nr + ni + nb).map(|_| AtomicU64::new(0)).collect();
+            let lines = (nr + ni + nb).div_ceil(LINE);
+            let set = || {
+                (0..lines)
+                    .map(|_| CachePadded::new(std::array::from_fn(|_| AtomicU64::new(0))))
+                    .collect()
+            };
             cells.push([set(), set()]);
             offsets.push((nr, nr + ni));
         }
@@ -85,13 +100,14 @@ impl Board {
             .copied()
             .chain(o.int.values.iter().map(|&v| f64::from(v)))
             .chain(o.boolean.values.iter().map(|&b| f64::from(u8::from(b))));
-        for (c, v) in cell.iter().zip(values) {
+        for (c, v) in cell.iter().flat_map(|line| line.iter()).zip(values) {
             c.store(v.to_bits(), Ordering::Relaxed);
         }
     }
 
     pub(super) fn real(&self, i: usize, parity: usize, at: usize) -> f64 {
-        f64::from_bits(self.cells[i][parity][at].load(Ordering::Relaxed))
+        let line = &self.cells[i][parity][at / LINE];
+        f64::from_bits(line[at % LINE].load(Ordering::Relaxed))
     }
 
     pub(super) fn get(&self, i: usize, parity: usize, slot: Slot) -> f64 {
