@@ -897,11 +897,7 @@ impl System {
             let (boards, parity) = pool.last_step();
             let wrench = |k: usize| {
                 let h = &self.hinges[k];
-                let n = if h.law.kind == HingeKind::Rigid {
-                    13
-                } else {
-                    6
-                };
+                let n = h.law.port_len();
                 let (mut a, mut b) = ([0.0; 13], [0.0; 13]);
                 let from = boards.outputs.port(h.from, n, parity, &mut a);
                 let to = boards.outputs.port(h.to, n, parity, &mut b);

@@ -101,6 +101,12 @@ pub fn yaw_of(q: [f64; 4]) -> f64 {
 }
 
 impl HingeLaw {
+    /// The port outputs the law reads: `x y z vx vy vz`, and for a rigid
+    /// mount `qw qx qy qz wx wy wz` after them.
+    pub fn port_len(&self) -> usize {
+        if self.kind == HingeKind::Rigid { 13 } else { 6 }
+    }
+
     /// `F = k (p_to - p_from) + c (v_to - v_from)` on the `from` port; a
     /// rigid mount adds `M = k_rot theta + c_rot (w_to - w_from)`, `theta`
     /// the rotation vector of `q_to q_from^-1`. The `to` port gets `-F`, `-M`.

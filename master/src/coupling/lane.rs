@@ -304,7 +304,7 @@ impl Lane {
             let w = {
                 let src = self.outputs(board, parity);
                 let law = &self.hinges[j].hinge.law;
-                let n = if law.kind == HingeKind::Rigid { 13 } else { 6 };
+                let n = law.port_len();
                 let (mut a, mut b) = ([0.0; 13], [0.0; 13]);
                 let from = src.port(self.hinges[j].hinge.from, n, &mut a);
                 let to = src.port(self.hinges[j].hinge.to, n, &mut b);

@@ -652,9 +652,6 @@ impl Pool {
         // that ends while a step is allowed (it was stopped from outside,
         // or halted) has such steps
         let allowed = s.head().go.load(Ordering::SeqCst);
-        // lane 0 is the main thread's, here: what was allowed of it is
-        // claimed and never run
-        s.head().done.store(allowed, Ordering::SeqCst);
         loop {
             let mut settled = true;
             for l in &s.lanes[1..] {
@@ -681,6 +678,11 @@ impl Pool {
             }
             std::thread::yield_now();
         }
+        // lane 0 is the main thread's, here: what was allowed of it is
+        // never run; its progress moves on only now, so no worker takes
+        // such a step as soon as lane 0 seems past it (after a halt of lane
+        // 0 a worker would otherwise step once more)
+        s.head().done.store(allowed, Ordering::SeqCst);
         self.next = allowed;
         self.lent = false;
         let mut lanes = vec![std::mem::take(&mut self.own)];
