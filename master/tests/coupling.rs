@@ -393,6 +393,42 @@ fn signals_and_connections_in_jacobi_and_gauss_seidel() {
     }
 }
 
+/// Integers and Booleans cross between the lanes (connections read from
+/// the outputs' board) and are recorded from the rows' board: every step
+/// parallel gives the rows of serial Jacobi, bit for bit, in one run of
+/// parallel steps.
+#[test]
+fn integers_and_booleans_cross_the_lanes_and_their_rows() {
+    use master::coupling::ParallelPolicy::Always;
+    let text = |parallel: bool| {
+        format!(
+            r#"<layout>
+  <element name="a" fmu="mass.fmu"/>
+  <element name="b" fmu="mass.fmu"/>
+  <signal to="a.u" kind="sine" amplitude="2" frequency="1" phase="0.5" offset="1"/>
+  <signal to="a.count" kind="ramp" t0="0" t1="1" v0="0" v1="100"/>
+  <signal to="a.flag" kind="step" t0="0.5" v1="1"/>
+  <connect from="a.echo_u" to="b.u"/>
+  <connect from="a.count_out" to="b.count"/>
+  <connect from="a.flag_out" to="b.flag"/>
+  <run stop="1" step="0.01" algorithm="jacobi" parallel="{parallel}"><record variables="*.echo_u *.count_out *.flag_out" every="3"/></run>
+</layout>"#
+        )
+    };
+    let (s, serial) = simulate_with(&text(false), Always);
+    let (p, parallel) = simulate_with(&text(true), Always);
+    let (s, p) = (s.unwrap(), p.unwrap());
+    assert_eq!(serial.rows, parallel.rows);
+    // the flag and the count change within the run, on both elements
+    let flags = serial.col("b.flag_out");
+    assert!(flags.first() == Some(&0.0) && flags.last() == Some(&1.0));
+    assert!(serial.col("b.count_out").iter().any(|&c| c > 50.0));
+    assert_eq!(s.parallel_steps, 0);
+    if master::coupling::worker::cpus() > 1 {
+        assert_eq!((p.parallel_steps, p.parallel_runs), (p.steps, 1));
+    }
+}
+
 /// a (root) -> b -> c, listed in `order`, with ports away from the centres
 /// of mass and the root turned by 0.3 rad.
 fn chain(order: &[&str], reversed_first: bool, c_yaw: Option<f64>) -> String {
