@@ -347,11 +347,11 @@ fn a_recorded_value_gone_nan_on_a_worker_thread_fails_its_row() {
     }
 }
 
-#[test]
-fn signals_and_connections_in_jacobi_and_gauss_seidel() {
-    let text = |alg: &str| {
-        format!(
-            r#"<layout>
+/// Two masses: signals (a Real, an Integer, a Boolean) into `a`, its
+/// echoes connected on to `b`, all three recorded every `every` steps.
+fn signals_layout(alg: &str, parallel: bool, every: u32) -> String {
+    format!(
+        r#"<layout>
   <element name="a" fmu="mass.fmu"/>
   <element name="b" fmu="mass.fmu"/>
   <signal to="a.u" kind="sine" amplitude="2" frequency="1" phase="0.5" offset="1"/>
@@ -360,10 +360,14 @@ fn signals_and_connections_in_jacobi_and_gauss_seidel() {
   <connect from="a.echo_u" to="b.u"/>
   <connect from="a.count_out" to="b.count"/>
   <connect from="a.flag_out" to="b.flag"/>
-  <run stop="1" step="0.01" algorithm="{alg}"><record variables="*.echo_u *.count_out *.flag_out" every="1"/></run>
+  <run stop="1" step="0.01" algorithm="{alg}" parallel="{parallel}"><record variables="*.echo_u *.count_out *.flag_out" every="{every}"/></run>
 </layout>"#
-        )
-    };
+    )
+}
+
+#[test]
+fn signals_and_connections_in_jacobi_and_gauss_seidel() {
+    let text = |alg: &str| signals_layout(alg, false, 1);
     let sine = |t: f64| 1.0 + 2.0 * (2.0 * PI * t + 0.5).sin();
     for (alg, lag_b) in [("jacobi", 2), ("gauss-seidel", 1)] {
         let obs = simulate(&text(alg));
@@ -400,21 +404,7 @@ fn signals_and_connections_in_jacobi_and_gauss_seidel() {
 #[test]
 fn integers_and_booleans_cross_the_lanes_and_their_rows() {
     use master::coupling::ParallelPolicy::Always;
-    let text = |parallel: bool| {
-        format!(
-            r#"<layout>
-  <element name="a" fmu="mass.fmu"/>
-  <element name="b" fmu="mass.fmu"/>
-  <signal to="a.u" kind="sine" amplitude="2" frequency="1" phase="0.5" offset="1"/>
-  <signal to="a.count" kind="ramp" t0="0" t1="1" v0="0" v1="100"/>
-  <signal to="a.flag" kind="step" t0="0.5" v1="1"/>
-  <connect from="a.echo_u" to="b.u"/>
-  <connect from="a.count_out" to="b.count"/>
-  <connect from="a.flag_out" to="b.flag"/>
-  <run stop="1" step="0.01" algorithm="jacobi" parallel="{parallel}"><record variables="*.echo_u *.count_out *.flag_out" every="3"/></run>
-</layout>"#
-        )
-    };
+    let text = |parallel: bool| signals_layout("jacobi", parallel, 3);
     let (s, serial) = simulate_with(&text(false), Always);
     let (p, parallel) = simulate_with(&text(true), Always);
     let (s, p) = (s.unwrap(), p.unwrap());
