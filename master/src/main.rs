@@ -15,7 +15,7 @@ use cli::animate::{AnimateArgs, cmd_animate, print_page};
 use cli::bench::{BenchArgs, cmd_bench};
 use master::analysis::AnalysisError;
 use master::animate::{AnimateObserver, RecordPlan, Scene};
-use master::coupling::worker::threads_available;
+use master::coupling::worker::{step_threads, threads_available};
 use master::execution::{Execution, RunOptions};
 use master::fmu;
 use master::import::FmuSet;
@@ -438,13 +438,12 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     let mut csv =
         CsvObserver::create(&out, Some(n_recorded)).map_err(|e| Failure::new(e.to_string()))?;
     csv.note_in_fault_reports();
-    // parallel steps take a thread per element, up to the CPUs
-    let step_threads = if resolved.layout.run.parallel {
-        threads_available().min(resolved.layout.elements.len())
+    let stepping = if resolved.layout.run.parallel {
+        step_threads(resolved.layout.elements.len())
     } else {
         1
     };
-    let on_thread = writer::thread_wanted(threads_available(), step_threads);
+    let on_thread = writer::thread_wanted(threads_available(), stepping);
     let mut csv = Decimate::new(CsvWriter::new(csv, on_thread), csv_keep);
     let mut exec = Execution::new(resolved, slaves, &extra);
 

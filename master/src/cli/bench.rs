@@ -1,8 +1,8 @@
 //! `master bench`: the default layout (or another), serial and parallel
 //! Jacobi, wall time, real-time factor and the master's overhead; what a
 //! recorded row costs, and the CSV's writer thread against formatting in
-//! the run's thread (free and beside a CPU-bound process); the throughput of `master sweep` and `master
-//! freqresp` on one and on two threads.
+//! the run's thread (free and beside a CPU-bound process); the throughput
+//! of `master sweep` and `master freqresp` on one and on two threads.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

@@ -29,7 +29,7 @@ use super::element::{ElementRt, Slot};
 use super::governor::{Governor, ParallelPolicy};
 use super::hinge::{HingeLaw, HingeWrench, PortState};
 use super::lane::{Board, Boards, Lane};
-use super::worker::{Pool, StepOrder, threads_available};
+use super::worker::{Pool, StepOrder, step_threads};
 use crate::layout::{HingeKind, HingeSpec, Shape};
 use crate::resolved::{Column, HingeEnd, HingeQuantity, Resolved};
 use crate::slave::{Slave, SlaveError};
@@ -668,7 +668,7 @@ impl System {
         let Planned { t, h, row } = step;
         if parallel && self.elements.len() > 1 || self.lent() {
             let mut par = self.parallel.take().unwrap_or_else(|| {
-                let threads = threads_available().min(self.elements.len());
+                let threads = step_threads(self.elements.len());
                 Box::new(Parallel {
                     governor: Governor::new(self.policy),
                     threads,

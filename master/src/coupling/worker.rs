@@ -88,6 +88,12 @@ pub fn threads_available() -> usize {
     }
 }
 
+/// The threads parallel steps of `elements` elements take: one per
+/// element, up to [`threads_available`].
+pub fn step_threads(elements: usize) -> usize {
+    threads_available().min(elements)
+}
+
 /// A lane's last step went through.
 const OK: u32 = 0;
 /// It failed or an element asked to stop: no lane takes the next step.
