@@ -12,7 +12,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, statSync, mkdirSync } from 'node:fs';
+import { mkdtempSync, readFileSync, statSync, mkdirSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
@@ -64,6 +64,9 @@ before(async () => {
 
 after(async () => {
   await browser?.close();
+  // the runs' CSVs and pages (25 MB) are the test's own; the screenshots
+  // it keeps are written to docs/seed000
+  rmSync(out, { recursive: true, force: true });
 });
 
 // open a page; collect console errors and uncaught exceptions
