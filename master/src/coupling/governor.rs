@@ -7,14 +7,15 @@
 //!
 //! - **probe**: blocks of at least [`PROBE_BLOCK`] steps and
 //!   [`PROBE_MIN`] s, serial and parallel in turn, [`PROBE_PAIRS`] of
-//!   each; a block's cost is its wall time per step (everything between
+//!   each, or fewer when the blocks still to come could not change the
+//!   choice (two pairs that agree by more than the margin); a block's cost is its wall time per step (everything between
 //!   steps included: coupling, recording). A block's first step is not
 //!   counted, and a parallel block counts only once every worker has
 //!   taken a step of its own, at most [`WAKE_LIMIT`] after it starts
 //!   (workers wake slowly from their block during the serial steps). A
 //!   parallel block whose steps already cost [`ABORT`] times those of the
-//!   serial block before it ends at once (it has lost), and ends the
-//!   probe, so a probe where parallel is hopeless costs little.
+//!   serial block before it ends at once (it has lost); two such blocks
+//!   (of serial blocks alike) end the probe, so a probe where parallel is hopeless costs little.
 //! - **run** the faster by the median of its blocks (one stall does not
 //!   decide; parallel only when it is at least [`MARGIN`] faster, since it
 //!   also takes a core from everyone else), timing blocks of
@@ -111,6 +112,9 @@ pub struct Governor {
     block_start: Option<Instant>,
     serial_costs: [f64; PROBE_PAIRS],
     parallel_costs: [f64; PROBE_PAIRS],
+    /// The pairs of blocks the last probe ran before its choice was
+    /// certain.
+    probe_pairs: usize,
     /// Cost per step of the choice when it was made, and of serial steps
     /// at the last probe, s.
     chosen_cost: f64,
@@ -137,10 +141,41 @@ pub struct Governor {
 /// (a worker preempted by another process) or a preemption of the main
 /// thread does not decide; stalls frequent enough to matter show in the
 /// mean of the run that follows, which then gives way to serial steps.
-fn median(x: &[f64; PROBE_PAIRS]) -> f64 {
-    let mut v = *x;
+/// Of the blocks measured so far when a probe ends early (the middle
+/// two's mean for an even count).
+fn median(x: &[f64]) -> f64 {
+    let mut v = x.to_vec();
     v.sort_by(f64::total_cmp);
-    v[PROBE_PAIRS / 2]
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// The least and the greatest value the median of all [`PROBE_PAIRS`]
+/// blocks can take, whatever the blocks still to come measure, given
+/// those measured so far (`x`, at least one).
+fn median_bounds(x: &[f64]) -> (f64, f64) {
+    let mut v = x.to_vec();
+    v.sort_by(f64::total_cmp);
+    let (middle, unknown) = (PROBE_PAIRS / 2, PROBE_PAIRS - v.len());
+    let low = middle
+        .checked_sub(unknown)
+        .map_or(f64::NEG_INFINITY, |i| v[i]);
+    let high = v.get(middle).copied().unwrap_or(f64::INFINITY);
+    (low, high)
+}
+
+/// After `pairs` pairs of blocks, whether the probe's choice is already
+/// the one all its pairs would make: the blocks to come cannot move
+/// the medians across the margin, so they are not run (their serial
+/// blocks are what a probe costs when parallel steps win).
+fn decided(serial: &[f64], parallel: &[f64]) -> bool {
+    let (serial_low, serial_high) = median_bounds(serial);
+    let (parallel_low, parallel_high) = median_bounds(parallel);
+    parallel_high < MARGIN * serial_low || parallel_low >= MARGIN * serial_high
 }
 
 impl Governor {
@@ -155,6 +190,7 @@ impl Governor {
             block_start: None,
             serial_costs: [0.0; PROBE_PAIRS],
             parallel_costs: [0.0; PROBE_PAIRS],
+            probe_pairs: 0,
             chosen_cost: 0.0,
             serial_cost: 0.0,
             run_time: 0.0,
@@ -261,10 +297,14 @@ impl Governor {
                 self.block_start = Some(now);
                 self.block_steps = 0;
                 self.warmed = false;
-                if k + 1 < 2 * PROBE_PAIRS {
-                    self.phase = Phase::Probe(k + 1);
+                let pairs = k / 2 + 1; // with this block's, if it ends a pair
+                let done = k % 2 == 1
+                    && (pairs == PROBE_PAIRS
+                        || decided(&self.serial_costs[..pairs], &self.parallel_costs[..pairs]));
+                if done {
+                    self.decide(now, pairs);
                 } else {
-                    self.decide(now);
+                    self.phase = Phase::Probe(k + 1);
                 }
             }
             Phase::Run => {
@@ -318,14 +358,16 @@ impl Governor {
         }
     }
 
-    fn decide(&mut self, now: Instant) {
+    /// The probe's choice from its first `pairs` pairs of blocks.
+    fn decide(&mut self, now: Instant, pairs: usize) {
         self.probes += 1;
+        self.probe_pairs = pairs;
         if self.chosen_parallel && !self.gave_way {
             // parallel steps ran their whole period: stalls, if any, went
             self.pause = GIVE_WAY_PAUSE;
         }
-        let serial = median(&self.serial_costs);
-        let parallel = median(&self.parallel_costs);
+        let serial = median(&self.serial_costs[..pairs]);
+        let parallel = median(&self.parallel_costs[..pairs]);
         let choose_parallel = parallel < MARGIN * serial;
         let changed = self.probes > 1 && choose_parallel != self.chosen_parallel;
         if changed && !(self.gave_way && choose_parallel) {
@@ -352,7 +394,11 @@ impl Governor {
 
     /// The costs per step measured by the last probe (serial, parallel), s.
     pub fn last_probe(&self) -> (f64, f64) {
-        (median(&self.serial_costs), median(&self.parallel_costs))
+        let pairs = self.probe_pairs.max(1);
+        (
+            median(&self.serial_costs[..pairs]),
+            median(&self.parallel_costs[..pairs]),
+        )
     }
 }
 
@@ -427,6 +473,49 @@ mod tests {
         // the same costs with the workers said to run at once: serial
         let (_, blind) = simulate_waking(400_000, 4.0, |k, since| (waking(k, since).0, true));
         assert!(blind < 0.1, "{:.0} % parallel", 100.0 * blind);
+    }
+
+    /// A probe that ends after two pairs of blocks makes the choice that
+    /// all three would have made, whatever the third pair measures
+    /// (costs drawn at random over two orders of magnitude, each third
+    /// pair tried from far below to far above the first two); and it
+    /// does end early when both pairs agree by more than the margin.
+    #[test]
+    fn a_probe_ends_only_when_its_choice_is_certain() {
+        // splitmix64: `noise` of consecutive k is nearly a lattice
+        let draw = |k: u64| {
+            let mut z = k.wrapping_add(1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let cost = |k: u64| 0.1 * 100f64.powf(draw(k));
+        let mut early = 0;
+        for trial in 0..20_000u64 {
+            let s = [cost(4 * trial), cost(4 * trial + 1)];
+            let p = [cost(4 * trial + 2), cost(4 * trial + 3)];
+            if !decided(&s, &p) {
+                continue;
+            }
+            early += 1;
+            let choice = median(&p) < MARGIN * median(&s);
+            for third_s in [0.0, 0.05, 0.5, 1.0, 5.0, 20.0, f64::MAX] {
+                for third_p in [0.0, 0.05, 0.5, 1.0, 5.0, 20.0, f64::MAX] {
+                    let full_s = [s[0], s[1], third_s];
+                    let full_p = [p[0], p[1], third_p];
+                    assert_eq!(
+                        median(&full_p) < MARGIN * median(&full_s),
+                        choice,
+                        "serial {full_s:?}, parallel {full_p:?}"
+                    );
+                }
+            }
+        }
+        assert!(early > 5_000, "only {early} of 20000 probes decided early");
+        // free cores: parallel blocks at half the serial ones' cost
+        assert!(decided(&[4.0, 4.1], &[2.2, 2.3]));
+        // one pair each way: the third decides
+        assert!(!decided(&[4.0, 4.0], &[2.2, 4.5]));
     }
 
     /// A deterministic "random" number in [0, 1) for step `k`.
