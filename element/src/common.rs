@@ -4,7 +4,7 @@ use crate::ElementError;
 use fmi2::{Values, Variable, VariableTable, Vr};
 use mechanics::chassis::WHEELS;
 use mechanics::math::{Mat3, Vec3};
-use mechanics::{Chassis, ChassisParams, Ground, SpinMap, Tire, WheelSpec, Wrench};
+use mechanics::{Chassis, ChassisParams, Ground, Kinematics, SpinMap, Tire, WheelSpec, Wrench};
 
 /// One axle: position, track and tire.
 #[derive(Debug, Clone)]
@@ -299,6 +299,32 @@ fn vrs<const N: usize>(f: impl FnMut(usize) -> Vr) -> [Vr; N] {
     std::array::from_fn(f)
 }
 
+/// The groups an element's outputs are written in when read
+/// (`fmi2::Variable::in_group`): a master that reads the hinge ports every
+/// step and the rest at its record interval has the body's, the wheels'
+/// and the element's own outputs worked out only at that interval. The
+/// hinge ports' outputs, which a coupling reads every step, are the
+/// step's own (group 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum OutputGroup {
+    /// Position, velocity, attitude and speeds of the body.
+    Body = 1,
+    Wheels = 2,
+    /// The element's own outputs ([`crate::Physics::outputs`]).
+    Own = 3,
+}
+
+impl OutputGroup {
+    /// Every group.
+    pub const ALL: u32 = u32::MAX;
+
+    #[inline]
+    pub fn is_in(self, groups: u32) -> bool {
+        groups & fmi2::group_bit(self as u8) != 0
+    }
+}
+
 /// Adds variables to a table, letting the element reword the description of
 /// a common variable whose meaning it refines (the hopper's `mass` is its
 /// empty mass).
@@ -502,7 +528,7 @@ impl ChassisVars {
         });
         let body = Group::new(vrs(|k| {
             let (name, unit, desc) = BODY_OUTPUTS[k];
-            t.add(Variable::output(name, unit, desc))
+            t.add(Variable::output(name, unit, desc).in_group(OutputGroup::Body as u8))
         }));
         let port_outputs = std::array::from_fn(|p| {
             Group::new(vrs(|k| {
@@ -517,11 +543,14 @@ impl ChassisVars {
         let wheel_outputs = std::array::from_fn(|w| {
             Group::new(vrs(|k| {
                 let (suffix, unit, desc) = WHEEL_OUTPUTS[k];
-                t.add(Variable::output(
-                    &format!("wheel[{}].{suffix}", w + 1),
-                    unit,
-                    &format!("{} wheel: {desc}", WHEEL_NAMES[w]),
-                ))
+                t.add(
+                    Variable::output(
+                        &format!("wheel[{}].{suffix}", w + 1),
+                        unit,
+                        &format!("{} wheel: {desc}", WHEEL_NAMES[w]),
+                    )
+                    .in_group(OutputGroup::Wheels as u8),
+                )
             }))
         });
         ChassisVars {
@@ -628,9 +657,40 @@ impl ChassisVars {
         v.bool(self.axle_present[axle])
     }
 
-    /// Write the common outputs; `steer` is each wheel's steer angle.
-    pub fn write_outputs(&self, chassis: &Chassis, steer: &[f64; WHEELS], v: &mut Values) {
+    /// Write the common outputs of `groups` (bits of [`OutputGroup`]);
+    /// `steer` is each wheel's steer angle. The ports' are written by
+    /// [`Self::write_ports`], after every step.
+    pub fn write_outputs(
+        &self,
+        chassis: &Chassis,
+        steer: &[f64; WHEELS],
+        v: &mut Values,
+        groups: u32,
+    ) {
+        if OutputGroup::Body.is_in(groups) {
+            self.write_body(chassis, &chassis.kinematics(), v);
+        }
+        if OutputGroup::Wheels.is_in(groups) {
+            self.write_wheels(chassis, steer, v);
+        }
+    }
+
+    /// Write the hinge ports' outputs (group 0: every step).
+    pub fn write_ports(&self, chassis: &Chassis, v: &mut Values) {
         let kin = chassis.kinematics();
+        let q = kin.rotation;
+        for (p, outputs) in self.port_outputs.iter().enumerate() {
+            let r = &chassis.params().ports[p];
+            let (pos, vel) = kin.point_state(r);
+            let w = kin.angular_velocity;
+            let values = [
+                pos.x, pos.y, pos.z, vel.x, vel.y, vel.z, q.w, q.i, q.j, q.k, w.x, w.y, w.z,
+            ];
+            outputs.write(v, values);
+        }
+    }
+
+    fn write_body(&self, chassis: &Chassis, kin: &Kinematics, v: &mut Values) {
         let (roll, pitch, yaw) = chassis.euler();
         let (sin, cos) = yaw.sin_cos();
         let heading = Vec3::new(cos, sin, 0.0);
@@ -650,16 +710,9 @@ impl ChassisVars {
             kin.velocity.dot(&left),
         ];
         self.body.write(v, body);
-        let q = kin.rotation;
-        for (p, outputs) in self.port_outputs.iter().enumerate() {
-            let r = &chassis.params().ports[p];
-            let (pos, vel) = kin.point_state(r);
-            let w = kin.angular_velocity;
-            let values = [
-                pos.x, pos.y, pos.z, vel.x, vel.y, vel.z, q.w, q.i, q.j, q.k, w.x, w.y, w.z,
-            ];
-            outputs.write(v, values);
-        }
+    }
+
+    fn write_wheels(&self, chassis: &Chassis, steer: &[f64; WHEELS], v: &mut Values) {
         for ((wheel, outputs), steer) in chassis.wheels().iter().zip(&self.wheel_outputs).zip(steer)
         {
             let values = [

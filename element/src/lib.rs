@@ -11,7 +11,7 @@ mod common;
 #[cfg(feature = "testing")]
 pub mod testing;
 
-pub use common::{AxleDefaults, ChassisVars, Defaults};
+pub use common::{AxleDefaults, ChassisVars, Defaults, OutputGroup};
 
 use fmi2::{
     CoSimModel, Experiment, Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr,
@@ -158,7 +158,10 @@ impl<P: Physics> CoSimModel for Element<P> {
 
     fn declare(table: &mut VariableTable) -> Self::Vars {
         let common = ChassisVars::declare(table, &P::defaults(), P::describe);
-        (common, P::declare(table))
+        let own_from = table.len();
+        let own = P::declare(table);
+        table.group_outputs_from(own_from, OutputGroup::Own as u8);
+        (common, own)
     }
 
     fn initialize(
@@ -182,9 +185,19 @@ impl<P: Physics> CoSimModel for Element<P> {
     }
 
     fn outputs(&self, vars: &Self::Vars, values: &mut Values) {
+        vars.0.write_ports(&self.chassis, values);
+        self.write_outputs(vars, values, OutputGroup::ALL);
+    }
+
+    // The grouped outputs follow from the chassis's state, the wheel
+    // outputs it keeps from the step's last ground contact, the steer
+    // angles held for the step and the physics' own state.
+    fn write_outputs(&self, vars: &Self::Vars, values: &mut Values, groups: u32) {
         vars.0
-            .write_outputs(&self.chassis, &self.inputs.steer, values);
-        self.physics.outputs(&vars.1, &self.chassis, values);
+            .write_outputs(&self.chassis, &self.inputs.steer, values, groups);
+        if OutputGroup::Own.is_in(groups) {
+            self.physics.outputs(&vars.1, &self.chassis, values);
+        }
     }
 
     fn do_step(
@@ -202,7 +215,9 @@ impl<P: Physics> CoSimModel for Element<P> {
         let physics = &self.physics;
         self.chassis
             .step(step, &self.inputs, |kin| physics.body_wrench(kin))?;
-        self.outputs(vars, values);
+        // the hinge ports' outputs, which a coupling reads after every
+        // step; the rest when read
+        common.write_ports(&self.chassis, values);
         Ok(())
     }
 }

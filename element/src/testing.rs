@@ -78,6 +78,9 @@ impl<P: Physics> Harness<P> {
             .do_step(&self.def.vars, &mut self.values, self.time, h, &mut log);
         self.events.extend(log.events().iter().cloned());
         result?;
+        // every output, as a tool reading them all after each step has
+        // them written (the instance writes them when read)
+        self.model.outputs(&self.def.vars, &mut self.values);
         self.time += h;
         Ok(())
     }

@@ -72,6 +72,8 @@ pub enum CallError {
     },
     #[error("step from t = {t} diverged: output {name} is not finite")]
     NotFinite { t: f64, name: String },
+    #[error("output {name} is not finite at t = {t} (the model diverged)")]
+    OutputNotFinite { t: f64, name: String },
     #[error("the FMU state belongs to another model")]
     ForeignState,
     #[error(

@@ -54,6 +54,9 @@ pub struct Instance<M: CoSimModel> {
     outbox: Vec<Message>,
     /// The messages of the step under way (kept: no new one each step).
     log: Log,
+    /// The output groups written since the last step (bits of
+    /// [`crate::group_bit`]); a getter has the others written first.
+    fresh: u32,
 }
 
 #[inline]
@@ -100,6 +103,7 @@ impl<M: CoSimModel> Instance<M> {
             categories: [logging_on; LOG_CATEGORIES.len()],
             outbox: Vec::new(),
             log: Log::default(),
+            fresh: 0,
         }
     }
 
@@ -189,6 +193,7 @@ impl<M: CoSimModel> Instance<M> {
             .map_err(CallError::Parameters)?;
         model.outputs(&self.def.vars, &mut self.values);
         self.model = Some(model);
+        self.fresh = u32::MAX;
         self.dirty = false;
         Ok(())
     }
@@ -244,9 +249,13 @@ impl<M: CoSimModel> Instance<M> {
         }
         let access = &self.def.access;
         let values = &self.values.0;
-        for (&vr, out) in vrs.iter().zip(out) {
+        let mut groups = 0;
+        for (&vr, out) in vrs.iter().zip(out.iter_mut()) {
             match (access.get(vr as usize), values.get(vr as usize)) {
-                (Some(a), Some(&v)) if a.ty == T::TYPE => *out = T::from_f64(v),
+                (Some(a), Some(&v)) if a.ty == T::TYPE => {
+                    *out = T::from_f64(v);
+                    groups |= a.groups;
+                }
                 // the error that names it
                 _ => {
                     return Err(self
@@ -256,7 +265,52 @@ impl<M: CoSimModel> Instance<M> {
                 }
             }
         }
+        let stale = groups & !self.fresh;
+        if stale != 0 {
+            // outputs of groups not written since the step: write them,
+            // and read again (every reference was checked above)
+            self.write_groups(stale)?;
+            let values = &self.values.0;
+            for (&vr, out) in vrs.iter().zip(out) {
+                *out = T::from_f64(values[vr as usize]);
+            }
+        }
         Ok(Status::Ok)
+    }
+
+    /// Have the model write the outputs of `groups` and check them: an
+    /// output that is not finite is an error naming it.
+    #[inline(never)]
+    fn write_groups(&mut self, groups: u32) -> Result<(), CallError> {
+        let Some(model) = &self.model else {
+            return Ok(());
+        };
+        model.write_outputs(&self.def.vars, &mut self.values, groups);
+        self.fresh |= groups;
+        let values = &self.values.0;
+        let finite = self
+            .def
+            .group_runs
+            .iter()
+            .filter(|(bit, _)| bit & groups != 0)
+            .all(|(_, run)| crate::table::all_finite(&values[run.clone()]));
+        if finite {
+            return Ok(());
+        }
+        let access = &self.def.access;
+        let name = self
+            .def
+            .outputs
+            .iter()
+            .find(|vr| {
+                access[vr.0 as usize].groups & groups != 0 && !values[vr.0 as usize].is_finite()
+            })
+            .and_then(|vr| self.def.table.get(vr.0))
+            .map_or("?", |v| v.name.as_str());
+        Err(CallError::OutputNotFinite {
+            t: self.time,
+            name: name.to_string(),
+        })
     }
 
     /// Write variables of `T`'s type from `values` (as long as `vrs`).
@@ -349,19 +403,22 @@ impl<M: CoSimModel> Instance<M> {
             self.take_log();
         }
         result.map_err(|source| CallError::Step { t, source })?;
-        // a branch-free pass over the outputs' runs of the values; only if
-        // that finds a value that is not finite, look for its output
+        // the grouped outputs are written when read
+        self.fresh = 0;
+        // a branch-free pass over the runs of the outputs written by the
+        // step; only if that finds a value that is not finite, look for its
+        // output
         let values = &self.values.0;
+        let access = &self.def.access;
         if !self
             .def
             .output_runs
             .iter()
             .all(|run| crate::table::all_finite(&values[run.clone()]))
-            && let Some(vr) = self
-                .def
-                .outputs
-                .iter()
-                .find(|vr| !self.values[**vr].is_finite())
+            && let Some(vr) =
+                self.def.outputs.iter().find(|vr| {
+                    access[vr.0 as usize].groups == 0 && !values[vr.0 as usize].is_finite()
+                })
         {
             return Err(CallError::NotFinite {
                 t,
@@ -450,6 +507,8 @@ impl<M: CoSimModel> Instance<M> {
         self.experiment = snap.experiment;
         self.time = snap.time;
         self.dirty = snap.dirty;
+        // the grouped outputs are written from the restored model when read
+        self.fresh = 0;
         Ok(Status::Ok)
     }
 

@@ -15,4 +15,4 @@ pub mod table;
 pub use error::{CallError, CallResult, ModelError, RangeError};
 pub use instance::{Instance, State, Status};
 pub use model::{CoSimModel, Definition, Experiment, Log, ModelInfo};
-pub use table::{Values, VarType, Variable, VariableTable, Vr};
+pub use table::{MAX_GROUP, Values, VarType, Variable, VariableTable, Vr, group_bit};

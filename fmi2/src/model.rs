@@ -97,8 +97,23 @@ pub trait CoSimModel: Clone + Send + Serialize + DeserializeOwned + 'static {
     /// Write the outputs for the current state.
     fn outputs(&self, vars: &Self::Vars, values: &mut Values);
 
+    /// Write the outputs of the groups in `groups` (bits of
+    /// [`crate::group_bit`], of the groups of [`crate::Variable::in_group`])
+    /// for the current state; writing more than those is allowed. The
+    /// instance calls it when a getter reads an output of a group not
+    /// written since the last step, and checks the group's values then.
+    /// Those outputs must follow from the model's state alone: inputs set
+    /// after a step must not change them. The default writes them all.
+    fn write_outputs(&self, vars: &Self::Vars, values: &mut Values, groups: u32) {
+        let _ = groups;
+        self.outputs(vars, values);
+    }
+
     /// Advance the state from `time` by `step` with the inputs in `values`, then
-    /// write the outputs. An error (e.g. a state that diverged) fails the step.
+    /// write the outputs of group 0 (those of other groups are written when
+    /// read, by [`CoSimModel::write_outputs`]). An error (e.g. a state that
+    /// diverged) fails the step; the outputs then read are those of the
+    /// model's state as the step left it.
     fn do_step(
         &mut self,
         vars: &Self::Vars,
@@ -117,11 +132,16 @@ pub struct Definition<M: CoSimModel> {
     pub vars: M::Vars,
     pub guid: String,
     pub description: ModelDescription,
-    /// Value references of the outputs, checked for finiteness after each step.
+    /// Value references of the outputs, checked for finiteness after each
+    /// step (group 0) or when their group is written (the others).
     pub outputs: Vec<crate::Vr>,
-    /// The outputs as runs of consecutive value references (the check
-    /// after each step scans these slices of the values).
+    /// The outputs of group 0 as runs of consecutive value references (the
+    /// check after each step scans these slices of the values).
     pub output_runs: Vec<std::ops::Range<usize>>,
+    /// The outputs of the other groups as runs of consecutive value
+    /// references of one group, with the group's bit (the check when a
+    /// getter has a group written scans the runs of that group).
+    pub group_runs: Vec<(u32, std::ops::Range<usize>)>,
     /// Each variable's [`Access`], by value reference.
     pub access: Vec<crate::table::Access>,
 }
@@ -142,7 +162,18 @@ impl<M: CoSimModel> Definition<M> {
             .filter(|(_, v)| v.causality == fmi2_schema::Causality::Output)
             .map(|(vr, _)| vr)
             .collect();
-        let output_runs = runs(&outputs);
+        let group_of = |vr: &crate::Vr| table.get(vr.0).map_or(0, |v| v.group);
+        let (each_step, grouped): (Vec<crate::Vr>, Vec<crate::Vr>) =
+            outputs.iter().partition(|vr| group_of(vr) == 0);
+        let output_runs = runs(&each_step);
+        let mut group_runs: Vec<(u32, std::ops::Range<usize>)> = Vec::new();
+        for vr in &grouped {
+            let (bit, i) = (crate::group_bit(group_of(vr)), vr.0 as usize);
+            match group_runs.last_mut() {
+                Some((b, run)) if *b == bit && run.end == i => run.end += 1,
+                _ => group_runs.push((bit, i..i + 1)),
+            }
+        }
         let access = table
             .iter()
             .map(|(_, v)| crate::table::Access::of(v))
@@ -150,6 +181,7 @@ impl<M: CoSimModel> Definition<M> {
         Definition {
             access,
             output_runs,
+            group_runs,
             outputs,
             guid: description.guid.clone(),
             info,

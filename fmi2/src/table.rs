@@ -30,6 +30,9 @@ pub struct Variable {
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub description: String,
+    /// An output's group (see [`Variable::in_group`]): 0, the default,
+    /// for outputs the model writes at every step.
+    pub group: u8,
 }
 
 impl Variable {
@@ -45,6 +48,7 @@ impl Variable {
             min: None,
             max: None,
             description: String::new(),
+            group: 0,
         }
     }
 
@@ -127,6 +131,22 @@ impl Variable {
     /// Upper bound, checked on every set.
     pub fn max(mut self, max: f64) -> Self {
         self.max = Some(max);
+        self
+    }
+
+    /// Put an output in group `group` (1 to [`MAX_GROUP`]): the outputs of
+    /// a group are written together by [`crate::CoSimModel::write_outputs`]
+    /// when a getter first reads one of them after a step, not by every
+    /// step (a master that reads the hinge ports every step and the rest
+    /// at its record interval pays for the rest at that interval). Group 0
+    /// is the default: written by the step itself.
+    pub fn in_group(mut self, group: u8) -> Self {
+        assert!(
+            group <= MAX_GROUP,
+            "{}: output group {group} is above {MAX_GROUP}",
+            self.name
+        );
+        self.group = group;
         self
     }
 
@@ -231,6 +251,9 @@ pub struct Access {
     /// [`Variable::settable`] in each [`SetPhase`], in declaration order.
     pub settable: [bool; 3],
     pub parameter: bool,
+    /// The bit of the output's group ([`group_bit`]): 0 for every other
+    /// variable and for outputs of group 0.
+    pub groups: u32,
     /// The bounds, -f64::MAX / f64::MAX where there is none.
     pub min: f64,
     pub max: f64,
@@ -246,6 +269,11 @@ impl Access {
                 v.settable(SetPhase::Stepping),
             ],
             parameter: v.causality == Causality::Parameter,
+            groups: if v.causality == Causality::Output {
+                group_bit(v.group)
+            } else {
+                0
+            },
             min: v.min.unwrap_or(f64::NEG_INFINITY).max(-f64::MAX),
             max: v.max.unwrap_or(f64::INFINITY).min(f64::MAX),
         }
@@ -258,6 +286,16 @@ impl Access {
     pub fn accepts(&self, value: f64) -> bool {
         value >= self.min && value <= self.max
     }
+}
+
+/// The highest output group ([`Variable::in_group`]): a group is a bit of
+/// a `u32`.
+pub const MAX_GROUP: u8 = 31;
+
+/// The bit of output group `group` in a mask of groups (0 for group 0,
+/// which is never written on demand).
+pub fn group_bit(group: u8) -> u32 {
+    if group == 0 { 0 } else { 1 << group }
 }
 
 /// All variables of one model, in value-reference order.
@@ -292,6 +330,20 @@ impl VariableTable {
 
     pub fn len(&self) -> usize {
         self.vars.len()
+    }
+
+    /// Put the outputs registered from value reference `from` on in
+    /// `group` (see [`Variable::in_group`]).
+    pub fn group_outputs_from(&mut self, from: usize, group: u8) {
+        assert!(
+            group <= MAX_GROUP,
+            "output group {group} is above {MAX_GROUP}"
+        );
+        for v in self.vars.iter_mut().skip(from) {
+            if v.causality == Causality::Output {
+                v.group = group;
+            }
+        }
     }
 
     pub fn is_empty(&self) -> bool {

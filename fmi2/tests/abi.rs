@@ -51,6 +51,18 @@ pub struct OscVars {
     explode: Vr,
     x: Vr,
     v: Vr,
+    energy: Vr,
+    momentum: Vr,
+}
+
+/// Groups of the outputs written when read (`Variable::in_group`).
+const ENERGY_GROUP: u8 = 1;
+const MOMENTUM_GROUP: u8 = 2;
+
+thread_local! {
+    /// Calls of `write_outputs` on this thread (each test drives its
+    /// instances from its own thread).
+    static GROUP_WRITES: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
 }
 
 /// m x'' = gain F - k x, integrated with symplectic Euler substeps of 1 ms.
@@ -90,6 +102,12 @@ impl CoSimModel for Oscillator {
             explode: t.add(Variable::bool_input("explode", false, "panic in do_step")),
             x: t.add(Variable::output("x", "m", "position")),
             v: t.add(Variable::output("v", "m/s", "velocity")),
+            energy: t.add(
+                Variable::output("energy", "N.m", "kinetic and spring energy")
+                    .in_group(ENERGY_GROUP),
+            ),
+            momentum: t
+                .add(Variable::output("momentum", "", "momentum, N.s").in_group(MOMENTUM_GROUP)),
         }
     }
 
@@ -105,6 +123,19 @@ impl CoSimModel for Oscillator {
     fn outputs(&self, v: &OscVars, values: &mut Values) {
         values[v.x] = self.x;
         values[v.v] = self.v;
+        self.write_outputs(v, values, u32::MAX);
+    }
+
+    // only the groups asked for, so the tests see which were
+    fn write_outputs(&self, v: &OscVars, values: &mut Values, groups: u32) {
+        GROUP_WRITES.set(GROUP_WRITES.get() + 1);
+        if groups & fmi2::group_bit(ENERGY_GROUP) != 0 {
+            values[v.energy] =
+                0.5 * self.mass * self.v * self.v + 0.5 * self.stiffness * self.x * self.x;
+        }
+        if groups & fmi2::group_bit(MOMENTUM_GROUP) != 0 {
+            values[v.momentum] = self.mass * self.v;
+        }
     }
 
     fn do_step(
@@ -129,7 +160,9 @@ impl CoSimModel for Oscillator {
             self.v += (f - self.stiffness * self.x) / self.mass * dt;
             self.x += self.v * dt;
         }
-        self.outputs(v, values);
+        // group 0; the others are written when read
+        values[v.x] = self.x;
+        values[v.v] = self.v;
         Ok(())
     }
 }
@@ -767,6 +800,93 @@ fn a_step_to_an_output_that_is_not_finite_is_an_error_naming_it() {
     let f = Fmu::ready("finite", None);
     assert_eq!(f.set_reals(&[vr("force")], &[1e3]), OK);
     assert_eq!(f.step(0.0, 0.01), WARNING);
+}
+
+/// Outputs in a group are written when a getter first reads one of them
+/// after a step, once per step and group, for the state after the step
+/// (here the energy and momentum of x and v as the getters read them);
+/// outputs of group 0 are the step's own and ask for no write.
+#[test]
+fn grouped_outputs_are_written_when_first_read_after_a_step() {
+    let writes = || GROUP_WRITES.get();
+    let f = Fmu::ready("grouped", None);
+    assert_eq!(f.set_real(vr("force"), 2.0), OK);
+    let (mass, stiffness) = (2.0, 50.0);
+    let energy = |x: f64, v: f64| 0.5 * mass * v * v + 0.5 * stiffness * x * x;
+    for k in 0..3 {
+        assert_eq!(f.step(k as f64 * 0.1, 0.1), OK);
+        let before = writes();
+        let (status, xv) = f.get_reals(&[vr("x"), vr("v")]);
+        assert_eq!(status, OK);
+        assert_eq!(writes(), before, "x and v are the step's own");
+        // energy and momentum in one call: both groups in one write
+        let (status, em) = f.get_reals(&[vr("energy"), vr("x"), vr("momentum")]);
+        assert_eq!(status, OK);
+        assert_eq!(writes(), before + 1);
+        assert_eq!(em[0].to_bits(), energy(xv[0], xv[1]).to_bits());
+        assert_eq!(em[1], xv[0]);
+        assert_eq!(em[2].to_bits(), (mass * xv[1]).to_bits());
+        // read again: nothing written
+        assert_eq!(f.get_real(vr("energy")), (OK, em[0]));
+        assert_eq!(f.get_real(vr("momentum")), (OK, em[2]));
+        assert_eq!(writes(), before + 1);
+    }
+    // a step after which only one group is read writes only that one
+    assert_eq!(f.step(0.3, 0.1), OK);
+    let before = writes();
+    let (_, x) = f.get_real(vr("x"));
+    let (_, v) = f.get_real(vr("v"));
+    assert_eq!(f.get_real(vr("momentum")), (OK, mass * v));
+    assert_eq!(writes(), before + 1);
+    assert_eq!(f.get_real(vr("energy")), (OK, energy(x, v)));
+    assert_eq!(writes(), before + 2);
+}
+
+/// A restored FMU state has its grouped outputs written again from the
+/// restored model, not left as they were before the restore.
+#[test]
+fn grouped_outputs_after_a_restored_state_are_the_restored_ones() {
+    let f = Fmu::ready("grouped-state", None);
+    assert_eq!(f.set_real(vr("force"), 2.0), OK);
+    f.run(0.0, 0.1, 5);
+    // taken while the energy of the last step is not written yet
+    let mut s: Fmi2FmuState = std::ptr::null_mut();
+    assert_eq!(f.get_state(&mut s), OK);
+    let (_, xv) = f.get_reals(&[vr("x"), vr("v")]);
+    let saved_energy = 0.5 * 2.0 * xv[1] * xv[1] + 0.5 * 50.0 * xv[0] * xv[0];
+    f.run(0.5, 0.1, 5);
+    let later = f.get_real(vr("energy")).1;
+    assert_ne!(later, saved_energy);
+    assert_eq!(f.set_state(s), OK);
+    assert_eq!(f.get_real(vr("energy")), (OK, saved_energy));
+    assert_eq!(f.free_state(&mut s), OK);
+}
+
+/// A grouped output that is not finite is an error naming it when it is
+/// read (the step wrote only group 0, which is finite here: x = 1e200 m,
+/// but the spring energy 0.5 k x^2 overflows); the getters of the error
+/// state still answer for the rest.
+#[test]
+fn a_grouped_output_that_is_not_finite_is_an_error_when_read() {
+    let f = Fmu::new("grouped-inf");
+    assert_eq!(f.set_real(vr("x0"), 1e200), OK);
+    assert_eq!(f.setup(0.0, None), OK);
+    assert_eq!(f.enter_init(), OK);
+    assert_eq!(f.exit_init(), OK);
+    assert_eq!(f.step(0.0, 0.01), OK, "{}", f.last_error());
+    let (status, x) = f.get_real(vr("x"));
+    assert_eq!(status, OK);
+    assert!(x.is_finite() && x > 1e199);
+    assert_error_naming(
+        &f,
+        f.get_reals(&[vr("x"), vr("energy")]).0,
+        "output energy is not finite",
+    );
+    assert_eq!(
+        f.get_real(vr("x")).0,
+        OK,
+        "getters answer in the error state"
+    );
 }
 
 #[test]

@@ -557,7 +557,7 @@ impl Chassis {
         // the points the tire exponentials expand about
         let mut memo = self.tire_memo;
         for _ in 0..n {
-            let next = rk4_step(&self.y, dt, |y| {
+            let mut next = rk4_step(&self.y, dt, |y| {
                 let contact = if reuse {
                     &self.contact
                 } else {
@@ -577,17 +577,20 @@ impl Chassis {
                 reuse = false;
                 dy
             });
+            Self::normalize(&mut next);
+            // v - v is 0 for a finite v and NaN otherwise, and a NaN stays
+            // in the sum: a pass of vector subtractions, not a test per
+            // entry. A state that is not finite is not kept: the chassis
+            // stays where the last finite one left it (its outputs, read
+            // after the failed step, are those)
+            #[allow(clippy::eq_op)]
+            let nonfinite = (next - next).sum() != 0.0;
+            if nonfinite {
+                return Err(ChassisError::Diverged);
+            }
             self.y = next;
-            self.normalize();
         }
         self.tire_memo = memo;
-        // v - v is 0 for a finite v and NaN otherwise, and a NaN stays in
-        // the sum: a pass of vector subtractions, not a test per entry
-        #[allow(clippy::eq_op)]
-        let nonfinite = (self.y - self.y).sum() != 0.0;
-        if nonfinite {
-            return Err(ChassisError::Diverged);
-        }
         self.refresh_outputs(&steer, inputs.steer);
         if let Some(why) = self.absurd() {
             return Err(ChassisError::Absurd(why));
@@ -664,10 +667,11 @@ impl Chassis {
         }
     }
 
+    /// The attitude quaternion of `y` back to unit length.
     #[inline]
-    fn normalize(&mut self) {
-        let n = self.y.fixed_rows::<4>(QUAT).norm();
-        self.y.fixed_rows_mut::<4>(QUAT).unscale_mut(n);
+    fn normalize(y: &mut State) {
+        let n = y.fixed_rows::<4>(QUAT).norm();
+        y.fixed_rows_mut::<4>(QUAT).unscale_mut(n);
     }
 
     /// Evaluate the ground contact at the current state: wheel outputs, and
