@@ -311,13 +311,19 @@ pub enum OutputGroup {
     /// Position, velocity, attitude and speeds of the body.
     Body = 1,
     Wheels = 2,
-    /// The element's own outputs ([`crate::Physics::outputs`]).
+    /// The element's own outputs ([`crate::Physics::outputs`]) that it
+    /// put in no group of its own.
     Own = 3,
 }
 
 impl OutputGroup {
     /// Every group.
     pub const ALL: u32 = u32::MAX;
+    /// The first group an element may give some of its own outputs (those
+    /// that cost more than the rest to work out: the seeder's soil forces).
+    pub const FIRST_OWN: u8 = 4;
+    /// The groups of the common outputs.
+    pub const COMMON: u32 = (1 << OutputGroup::Body as u8) | (1 << OutputGroup::Wheels as u8);
 
     #[inline]
     pub fn is_in(self, groups: u32) -> bool {

@@ -113,8 +113,11 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
         Wrench::default()
     }
 
-    /// Write the element's own outputs.
-    fn outputs(&self, vars: &Self::Vars, chassis: &Chassis, values: &mut Values);
+    /// Write the element's own outputs of `groups` (bits of
+    /// `fmi2::group_bit`: [`OutputGroup::Own`], and the groups it gave
+    /// some of them, from [`OutputGroup::FIRST_OWN`] on); writing more is
+    /// allowed.
+    fn outputs(&self, vars: &Self::Vars, chassis: &Chassis, values: &mut Values, groups: u32);
 }
 
 /// An element FMU: chassis plus the element's own physics.
@@ -195,8 +198,8 @@ impl<P: Physics> CoSimModel for Element<P> {
     fn write_outputs(&self, vars: &Self::Vars, values: &mut Values, groups: u32) {
         vars.0
             .write_outputs(&self.chassis, &self.inputs.steer, values, groups);
-        if OutputGroup::Own.is_in(groups) {
-            self.physics.outputs(&vars.1, &self.chassis, values);
+        if groups & !OutputGroup::COMMON != 0 {
+            self.physics.outputs(&vars.1, &self.chassis, values, groups);
         }
     }
 

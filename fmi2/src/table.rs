@@ -332,18 +332,34 @@ impl VariableTable {
         self.vars.len()
     }
 
-    /// Put the outputs registered from value reference `from` on in
-    /// `group` (see [`Variable::in_group`]).
+    /// Put the outputs registered from value reference `from` on that are
+    /// in no group yet (group 0) in `group` (see [`Variable::in_group`]).
     pub fn group_outputs_from(&mut self, from: usize, group: u8) {
         assert!(
             group <= MAX_GROUP,
             "output group {group} is above {MAX_GROUP}"
         );
         for v in self.vars.iter_mut().skip(from) {
-            if v.causality == Causality::Output {
+            if v.causality == Causality::Output && v.group == 0 {
                 v.group = group;
             }
         }
+    }
+
+    /// Put output `vr` in `group` (see [`Variable::in_group`]).
+    pub fn put_in_group(&mut self, vr: Vr, group: u8) {
+        let v = &mut self.vars[vr.0 as usize];
+        assert!(
+            v.causality == Causality::Output,
+            "{} is not an output",
+            v.name
+        );
+        assert!(
+            group <= MAX_GROUP,
+            "{}: output group {group} is above {MAX_GROUP}",
+            v.name
+        );
+        v.group = group;
     }
 
     pub fn is_empty(&self) -> bool {

@@ -336,7 +336,7 @@ impl Physics for Hopper {
         Ok(())
     }
 
-    fn outputs(&self, v: &HopperVars, _chassis: &Chassis, values: &mut Values) {
+    fn outputs(&self, v: &HopperVars, _chassis: &Chassis, values: &mut Values, _groups: u32) {
         let [product, total] = v.outputs;
         values[product] = self.product;
         values[total] = self.empty_mass + self.product;

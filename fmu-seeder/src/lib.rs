@@ -45,7 +45,9 @@
 
 #![forbid(unsafe_code)]
 
-use element::{AxleDefaults, Defaults, Element, Param, Physics, declare_outputs, declare_params};
+use element::{
+    AxleDefaults, Defaults, Element, OutputGroup, Param, Physics, declare_outputs, declare_params,
+};
 use fmi2::{Log, ModelError, ModelInfo, Values, Variable, VariableTable, Vr};
 use mechanics::math::Vec3;
 use mechanics::tire::tanh;
@@ -288,7 +290,7 @@ impl Physics for Seeder {
     }
 
     fn declare(t: &mut VariableTable) -> SeederVars {
-        SeederVars {
+        let vars = SeederVars {
             lowered: t.add(Variable::bool_input(
                 "lowered",
                 false,
@@ -330,7 +332,12 @@ impl Physics for Seeder {
                     ),
                 ],
             ),
-        }
+        };
+        // draft and soil_lateral, a group of their own (see `outputs`)
+        let [_, draft, lateral] = vars.outputs;
+        t.put_in_group(draft, SOIL_GROUP);
+        t.put_in_group(lateral, SOIL_GROUP);
+        vars
     }
 
     fn configure(
@@ -380,15 +387,25 @@ impl Physics for Seeder {
         self.soil(kin).wrench
     }
 
-    fn outputs(&self, v: &SeederVars, chassis: &Chassis, values: &mut Values) {
+    fn outputs(&self, v: &SeederVars, chassis: &Chassis, values: &mut Values, groups: u32) {
         let kin = chassis.kinematics();
-        let soil = self.soil(&kin);
         let [demand, draft, lateral] = v.outputs;
-        values[demand] = self.seed_demand(kin.forward_speed());
-        values[draft] = soil.draft;
-        values[lateral] = soil.lateral;
+        if OutputGroup::Own.is_in(groups) {
+            values[demand] = self.seed_demand(kin.forward_speed());
+        }
+        // the soil forces at the state (the opener's kinematics, two tanh)
+        // only when read: a layout that connects the seed demand reads that
+        // every step
+        if groups & fmi2::group_bit(SOIL_GROUP) != 0 {
+            let soil = self.soil(&kin);
+            values[draft] = soil.draft;
+            values[lateral] = soil.lateral;
+        }
     }
 }
+
+/// The output group of the soil forces (`draft`, `soil_lateral`).
+const SOIL_GROUP: u8 = OutputGroup::FIRST_OWN;
 
 pub type SeederModel = Element<Seeder>;
 

@@ -395,7 +395,7 @@ impl Physics for Tractor {
         Ok(())
     }
 
-    fn outputs(&self, v: &TractorVars, _chassis: &Chassis, values: &mut Values) {
+    fn outputs(&self, v: &TractorVars, _chassis: &Chassis, values: &mut Values, _groups: u32) {
         values[v.drive_force] = self.drive_force;
         values[v.drive_power] = self.drive_power;
     }
