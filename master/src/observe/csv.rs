@@ -529,17 +529,59 @@ const MAX_F64_TEXT: usize = 24;
 /// zmij (Schubfach, about half of ryu's instructions per value) writes the
 /// same digits; it writes a positive exponent (|v| >= 1e16) as `e+16`, so
 /// the `+` is dropped: the files stay byte for byte what they were.
+#[inline]
 fn put_f64(text: &mut [u8], at: usize, buf: &mut zmij::Buffer, v: f64) -> usize {
+    if !v.is_finite() || v.abs() >= 1e16 {
+        return put_rare_f64(text, at, buf, v);
+    }
+    let s = buf.format_finite(v).as_bytes();
+    // "1.0" -> "1": shorter files, same value
+    let n = match s {
+        [.., b'.', b'0'] => s.len() - 2,
+        _ => s.len(),
+    };
+    let window: &mut [u8; MAX_F64_TEXT] = (&mut text[at..at + MAX_F64_TEXT])
+        .try_into()
+        .expect("MAX_F64_TEXT bytes");
+    copy_short(window, &s[..n]);
+    at + n
+}
+
+/// `src` (at most [`MAX_F64_TEXT`] bytes) to the start of `dst` as two
+/// fixed-size copies that overlap, not a call of `memcpy` for a few bytes
+/// (that call was a third of the formatting's own instructions a value).
+#[inline(always)]
+fn copy_short(dst: &mut [u8; MAX_F64_TEXT], src: &[u8]) {
+    let n = src.len();
+    if n >= 16 {
+        dst[..16].copy_from_slice(&src[..16]);
+        dst[n - 8..n].copy_from_slice(&src[n - 8..]);
+    } else if n >= 8 {
+        dst[..8].copy_from_slice(&src[..8]);
+        dst[n - 8..n].copy_from_slice(&src[n - 8..]);
+    } else if n >= 4 {
+        dst[..4].copy_from_slice(&src[..4]);
+        dst[n - 4..n].copy_from_slice(&src[n - 4..]);
+    } else if n >= 2 {
+        dst[..2].copy_from_slice(&src[..2]);
+        dst[n - 2..n].copy_from_slice(&src[n - 2..]);
+    } else if n == 1 {
+        dst[0] = src[0];
+    }
+}
+
+/// [`put_f64`] of the values that are not finite or have a positive
+/// exponent (|v| >= 1e16), out of line.
+#[cold]
+#[inline(never)]
+fn put_rare_f64(text: &mut [u8], at: usize, buf: &mut zmij::Buffer, v: f64) -> usize {
     let s: &[u8] = if v.is_finite() {
         let s = buf.format_finite(v).as_bytes();
-        if v.abs() >= 1e16
-            && let Some(p) = s.iter().position(|&b| b == b'+')
-        {
+        if let Some(p) = s.iter().position(|&b| b == b'+') {
             text[at..at + p].copy_from_slice(&s[..p]);
             text[at + p..at + s.len() - 1].copy_from_slice(&s[p + 1..]);
             return at + s.len() - 1;
         }
-        // "1.0" -> "1": shorter files, same value
         s.strip_suffix(b".0").unwrap_or(s)
     } else if v.is_nan() {
         b"NaN"
