@@ -247,22 +247,21 @@ impl<M: CoSimModel> Instance<M> {
         if self.dirty && self.state == State::InitializationMode {
             self.rebuild_model()?;
         }
-        let access = &self.def.access;
-        let values = &self.values.0;
+        // one length for both (the same, as made): one bounds check a value
+        let n = self.def.access.len().min(self.values.0.len());
+        let (access, values) = (&self.def.access[..n], &self.values.0[..n]);
         let mut groups = 0;
         for (&vr, out) in vrs.iter().zip(out.iter_mut()) {
-            match (access.get(vr as usize), values.get(vr as usize)) {
-                (Some(a), Some(&v)) if a.ty == T::TYPE => {
-                    *out = T::from_f64(v);
-                    groups |= a.groups;
-                }
+            let i = vr as usize;
+            if i < n && access[i].ty == T::TYPE {
+                *out = T::from_f64(values[i]);
+                groups |= access[i].groups;
+            } else {
                 // the error that names it
-                _ => {
-                    return Err(self
-                        .variable(vr, T::TYPE)
-                        .err()
-                        .unwrap_or(CallError::UnknownVr(vr)));
-                }
+                return Err(self
+                    .variable(vr, T::TYPE)
+                    .err()
+                    .unwrap_or(CallError::UnknownVr(vr)));
             }
         }
         let stale = groups & !self.fresh;
