@@ -292,10 +292,15 @@ impl Access {
 /// a `u32`.
 pub const MAX_GROUP: u8 = 31;
 
-/// The bit of output group `group` in a mask of groups (0 for group 0,
-/// which is never written on demand).
+/// The bit of output group `group` in a mask of groups: 0 for group 0,
+/// which is never written on demand, and for a number above
+/// [`MAX_GROUP`], which [`Variable::in_group`] refuses.
 pub fn group_bit(group: u8) -> u32 {
-    if group == 0 { 0 } else { 1 << group }
+    if group == 0 || group > MAX_GROUP {
+        0
+    } else {
+        1 << group
+    }
 }
 
 /// All variables of one model, in value-reference order.
