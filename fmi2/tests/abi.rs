@@ -802,6 +802,12 @@ fn a_step_to_an_output_that_is_not_finite_is_an_error_naming_it() {
     assert_eq!(f.step(0.0, 0.01), WARNING);
 }
 
+/// The oscillator's energy at `x`, `v` with the default mass (2 kg) and
+/// stiffness (50 N/m), in the model's own order of operations.
+fn energy(x: f64, v: f64) -> f64 {
+    0.5 * 2.0 * v * v + 0.5 * 50.0 * x * x
+}
+
 /// Outputs in a group are written when a getter first reads one of them
 /// after a step, once per step and group, for the state after the step
 /// (here the energy and momentum of x and v as the getters read them);
@@ -811,8 +817,7 @@ fn grouped_outputs_are_written_when_first_read_after_a_step() {
     let writes = || GROUP_WRITES.get();
     let f = Fmu::ready("grouped", None);
     assert_eq!(f.set_real(vr("force"), 2.0), OK);
-    let (mass, stiffness) = (2.0, 50.0);
-    let energy = |x: f64, v: f64| 0.5 * mass * v * v + 0.5 * stiffness * x * x;
+    let mass = 2.0;
     for k in 0..3 {
         assert_eq!(f.step(k as f64 * 0.1, 0.1), OK);
         let before = writes();
@@ -853,7 +858,7 @@ fn grouped_outputs_after_a_restored_state_are_the_restored_ones() {
     let mut s: Fmi2FmuState = std::ptr::null_mut();
     assert_eq!(f.get_state(&mut s), OK);
     let (_, xv) = f.get_reals(&[vr("x"), vr("v")]);
-    let saved_energy = 0.5 * 2.0 * xv[1] * xv[1] + 0.5 * 50.0 * xv[0] * xv[0];
+    let saved_energy = energy(xv[0], xv[1]);
     f.run(0.5, 0.1, 5);
     let later = f.get_real(vr("energy")).1;
     assert_ne!(later, saved_energy);
