@@ -323,7 +323,8 @@ impl OutputGroup {
     /// that cost more than the rest to work out: the seeder's soil forces).
     pub const FIRST_OWN: u8 = 4;
     /// The groups of the common outputs.
-    pub const COMMON: u32 = (1 << OutputGroup::Body as u8) | (1 << OutputGroup::Wheels as u8);
+    pub const COMMON: u32 =
+        fmi2::group_bit(OutputGroup::Body as u8) | fmi2::group_bit(OutputGroup::Wheels as u8);
 
     #[inline]
     pub fn is_in(self, groups: u32) -> bool {

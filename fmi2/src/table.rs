@@ -141,13 +141,19 @@ impl Variable {
     /// at its record interval pays for the rest at that interval). Group 0
     /// is the default: written by the step itself.
     pub fn in_group(mut self, group: u8) -> Self {
+        self.set_group(group);
+        self
+    }
+
+    /// [`Variable::in_group`] in place; panics on a group above
+    /// [`MAX_GROUP`] (a programming error in the model's table).
+    fn set_group(&mut self, group: u8) {
         assert!(
             group <= MAX_GROUP,
             "{}: output group {group} is above {MAX_GROUP}",
             self.name
         );
         self.group = group;
-        self
     }
 
     /// Whether fmi2Set* may change this variable in the given phase.
@@ -295,7 +301,7 @@ pub const MAX_GROUP: u8 = 31;
 /// The bit of output group `group` in a mask of groups: 0 for group 0,
 /// which is never written on demand, and for a number above
 /// [`MAX_GROUP`], which [`Variable::in_group`] refuses.
-pub fn group_bit(group: u8) -> u32 {
+pub const fn group_bit(group: u8) -> u32 {
     if group == 0 || group > MAX_GROUP {
         0
     } else {
@@ -340,13 +346,9 @@ impl VariableTable {
     /// Put the outputs registered from value reference `from` on that are
     /// in no group yet (group 0) in `group` (see [`Variable::in_group`]).
     pub fn group_outputs_from(&mut self, from: usize, group: u8) {
-        assert!(
-            group <= MAX_GROUP,
-            "output group {group} is above {MAX_GROUP}"
-        );
         for v in self.vars.iter_mut().skip(from) {
             if v.causality == Causality::Output && v.group == 0 {
-                v.group = group;
+                v.set_group(group);
             }
         }
     }
@@ -359,12 +361,7 @@ impl VariableTable {
             "{} is not an output",
             v.name
         );
-        assert!(
-            group <= MAX_GROUP,
-            "{}: output group {group} is above {MAX_GROUP}",
-            v.name
-        );
-        v.group = group;
+        v.set_group(group);
     }
 
     pub fn is_empty(&self) -> bool {

@@ -8,14 +8,16 @@
 //! - **probe**: blocks of at least [`PROBE_BLOCK`] steps and
 //!   [`PROBE_MIN`] s, serial and parallel in turn, [`PROBE_PAIRS`] of
 //!   each, or fewer when the blocks still to come could not change the
-//!   choice (two pairs that agree by more than the margin); a block's cost is its wall time per step (everything between
-//!   steps included: coupling, recording). A block's first step is not
+//!   choice (two pairs that agree by more than the margin); a block's
+//!   cost is its wall time per step (everything between steps included:
+//!   coupling, recording). A block's first step is not
 //!   counted, and a parallel block counts only once every worker has
 //!   taken a step of its own, at most [`WAKE_LIMIT`] after it starts
 //!   (workers wake slowly from their block during the serial steps). A
 //!   parallel block whose steps already cost [`ABORT`] times those of the
 //!   serial block before it ends at once (it has lost); two such blocks
-//!   (of serial blocks alike) end the probe, so a probe where parallel is hopeless costs little.
+//!   (of serial blocks alike) end the probe, so a probe where parallel is
+//!   hopeless costs little.
 //! - **run** the faster by the median of its blocks (one stall does not
 //!   decide; parallel only when it is at least [`MARGIN`] faster, since it
 //!   also takes a core from everyone else), timing blocks of
