@@ -225,10 +225,10 @@ pub struct Chassis {
     port_arms: [Vec3; 2],
     /// Each wheel's tire on this ground, constants worked out, side by side.
     tires: TireLanes,
-    /// Yaw without jumps of 2 pi, rad.
-    yaw: f64,
-    /// Roll and pitch (Z-Y-X) of the current state, rad.
-    roll_pitch: (f64, f64),
+    /// The whole turns of the heading, which unwrap the yaw of any state.
+    turns: YawTurns,
+    /// Roll, pitch and yaw as placed, until the first step.
+    placed: Option<(f64, f64, f64)>,
     wheels: [WheelOutput; WHEELS],
     /// Ground contact at the current state (the first RK4 stage of the
     /// next step while the steer holds), kept in place: it is worked out
@@ -245,6 +245,55 @@ pub struct Chassis {
     /// The points the tire laws' exponentials are expanded about (kept
     /// with the state, so that a restored state steps as the original).
     tire_memo: ExpMemo,
+}
+
+/// The whole turns of a body's heading, counted step by step, so that the
+/// yaw of any state is its wrapped yaw, in [-pi, pi], plus 2 pi turns. A
+/// step compares the sign of one entry of the rotation matrix; only when
+/// the heading crosses the x axis does it take two arctangents. Unwrapping
+/// the yaw itself would take the Euler angles of every step.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+struct YawTurns {
+    turns: f64,
+    /// The heading's x and y at the last step (the rotation matrix's m00 and
+    /// m10: cos and sin of the yaw, times the cosine of the pitch).
+    heading: [f64; 2],
+}
+
+impl YawTurns {
+    /// The turns of a body at `yaw` whose rotation matrix is `m`.
+    fn new(yaw: f64, m: &Mat3) -> Self {
+        let heading = [m[(0, 0)], m[(1, 0)]];
+        let wrapped = heading[1].atan2(heading[0]);
+        let turns = ((yaw - wrapped) / std::f64::consts::TAU).round();
+        YawTurns { turns, heading }
+    }
+
+    /// Count the turn the heading made, if any, since the last step: its
+    /// wrapped yaw jumps by more than pi (a step turns it by less).
+    #[inline]
+    fn advance(&mut self, m: &Mat3) {
+        let heading = [m[(0, 0)], m[(1, 0)]];
+        if heading[1].is_sign_negative() != self.heading[1].is_sign_negative() {
+            self.cross(heading);
+        }
+        self.heading = heading;
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn cross(&mut self, heading: [f64; 2]) {
+        let jump = heading[1].atan2(heading[0]) - self.heading[1].atan2(self.heading[0]);
+        if jump > std::f64::consts::PI {
+            self.turns -= 1.0;
+        } else if jump < -std::f64::consts::PI {
+            self.turns += 1.0;
+        }
+    }
+
+    fn unwrap(&self, wrapped: f64) -> f64 {
+        wrapped + std::f64::consts::TAU * self.turns
+    }
 }
 
 /// Parameters a chassis cannot be built from, or a step it cannot take.
@@ -344,8 +393,8 @@ impl Chassis {
             free_wheels,
             wheel_arms,
             port_arms,
-            yaw: 0.0,
-            roll_pitch: (0.0, 0.0),
+            turns: YawTurns::new(0.0, &Mat3::identity()),
+            placed: Some((0.0, 0.0, 0.0)),
             wheels: [WheelOutput::default(); WHEELS],
             contact: Contact::default(),
             contact_steer: None,
@@ -380,8 +429,8 @@ impl Chassis {
         s.fixed_rows_mut::<3>(VEL)
             .copy_from(&(Vec3::new(yaw.cos(), yaw.sin(), 0.0) * speed));
         self.y = s;
-        self.yaw = yaw;
-        self.roll_pitch = (roll, pitch);
+        self.turns = YawTurns::new(yaw, &q.to_rotation_matrix().into_inner());
+        self.placed = Some((roll, pitch, yaw));
         if speed != 0.0 {
             // wheels rolling without slip: solve G q = v / r_dyn in the least-squares sense
             let omega = Vector4::from_fn(|i, _| {
@@ -504,10 +553,15 @@ impl Chassis {
         }
     }
 
-    /// Roll, pitch (Z-Y-X) and continuous yaw, rad.
-    #[inline]
+    /// Roll, pitch (Z-Y-X) and continuous yaw, rad: worked out when asked
+    /// (an arcsine, a cosine and two arctangents), not by every step.
     pub fn euler(&self) -> (f64, f64, f64) {
-        (self.roll_pitch.0, self.roll_pitch.1, self.yaw)
+        if let Some(placed) = self.placed {
+            return placed;
+        }
+        let (roll, pitch, wrapped) =
+            Rotation3::from_matrix_unchecked(self.kinematics().matrix).euler_angles();
+        (roll, pitch, self.turns.unwrap(wrapped))
     }
 
     #[inline]
@@ -589,26 +643,14 @@ impl Chassis {
                 return Err(ChassisError::Diverged);
             }
             self.y = next;
+            self.placed = None;
         }
         self.tire_memo = memo;
         self.refresh_outputs(&steer, inputs.steer);
+        self.turns.advance(&self.contact.kin.matrix);
         if let Some(why) = self.absurd() {
             return Err(ChassisError::Absurd(why));
         }
-        // the Euler angles of the rotation matrix the contact has built
-        // (the quaternion's own `euler_angles` builds it again)
-        let (roll, pitch, wrapped) =
-            Rotation3::from_matrix_unchecked(self.contact.kin.matrix).euler_angles();
-        self.roll_pitch = (roll, pitch);
-        // unwrap: add the change of yaw, taken in (-pi, pi] (the remainder
-        // is the shifted change itself while that is in [0, 2 pi))
-        let pi = std::f64::consts::PI;
-        let shifted = wrapped - self.yaw + pi;
-        self.yaw += if (0.0..2.0 * pi).contains(&shifted) {
-            shifted
-        } else {
-            shifted.rem_euclid(2.0 * pi)
-        } - pi;
         Ok(())
     }
 
@@ -986,4 +1028,33 @@ fn arms(p: &ChassisParams) -> (Arms, [Vec3; 2]) {
         std::array::from_fn(|k| p.wheels.each_ref().map(|w| w.position[k] - p.com[k])),
         p.ports.map(|r| r - p.com),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn heading(x: f64, y: f64) -> Mat3 {
+        Mat3::new(x, 0.0, 0.0, y, 0.0, 0.0, 0.0, 0.0, 1.0)
+    }
+
+    #[test]
+    fn a_heading_on_the_cut_counts_its_turn_as_an_unwrapped_yaw_does() {
+        // On the negative x axis the wrapped yaw is pi or -pi by the sign of
+        // a zero: the heading (-1, +0) going to (-1, -0) has not turned, so
+        // the yaw stays pi, as the old step-by-step unwrap (the increment
+        // taken in (-pi, pi]) kept it; and back again.
+        let pi = std::f64::consts::PI;
+        let mut t = YawTurns::new(pi, &heading(-1.0, 0.0));
+        assert_eq!(t.unwrap(pi), pi);
+        t.advance(&heading(-1.0, -0.0));
+        assert_eq!(t.unwrap((-0.0f64).atan2(-1.0)), pi);
+        t.advance(&heading(-1.0, 0.0));
+        assert_eq!(t.unwrap(pi), pi);
+        // through zero: no turn either way
+        let mut t = YawTurns::new(0.0, &heading(1.0, 0.0));
+        t.advance(&heading(1.0, -1e-3));
+        t.advance(&heading(1.0, 1e-3));
+        assert_eq!(t.turns, 0.0);
+    }
 }

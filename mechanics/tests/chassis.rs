@@ -288,3 +288,52 @@ fn free_wheels_step_as_the_general_spin_map_does() {
     assert_eq!(free.angular_velocity, swapped.angular_velocity);
     assert_eq!(free_wheels, swapped_wheels);
 }
+
+#[test]
+fn yaw_stays_continuous_over_whole_turns_either_way() {
+    // A body without ground contact spun about its vertical principal axis
+    // turns at a constant rate once the spin-up moment is gone (w x I w = 0
+    // about a principal axis): its yaw must be the placed yaw plus the
+    // angle turned, through three and more turns either way and from a
+    // placed yaw beyond pi. The angle turned is the RK4 integral of a
+    // quaternion's kinematics at 1 ms and 2 rad/s, whose truncation error is
+    // ~1e-15 rad a step; 1e-9 rad over 12 s is far above it and far below
+    // the 2 pi a missed or extra turn would give.
+    for (yaw0, moment) in [(0.3, 680_000.0), (7.0, -680_000.0), (-3.0, 680_000.0)] {
+        let mut c = Chassis::new(box_body(false, 0.0)).unwrap();
+        c.place(0.0, 0.0, yaw0, 0.0, 5.0);
+        assert_eq!(c.euler().2, yaw0);
+        let (h, spin_up, izz) = (1e-3, 100, 34_000.0);
+        let rate = moment * (spin_up as f64 * h) / izz; // +-2 rad/s
+        let mut last = yaw0;
+        for k in 1..=12_000 {
+            let m = if k <= spin_up { moment } else { 0.0 };
+            // held up against gravity (it would pass the absurd speed)
+            let spin = Wrench {
+                force: Vec3::new(0.0, 0.0, 12_000.0 * 9.81),
+                moment: Vec3::new(0.0, 0.0, m),
+            };
+            c.step(h, &Inputs::default(), |_| spin).unwrap();
+            let yaw = c.euler().2;
+            assert!(
+                (yaw - last).abs() < 0.01,
+                "yaw jumped from {last} to {yaw} at step {k}"
+            );
+            last = yaw;
+        }
+        // constant angular acceleration for 0.1 s, then the rate it reached
+        let t_spin = spin_up as f64 * h;
+        let turned = 0.5 * rate * t_spin + rate * (12.0 - t_spin);
+        assert!(turned.abs() > 3.0 * std::f64::consts::TAU);
+        let (roll, pitch, yaw) = c.euler();
+        assert!(
+            (yaw - (yaw0 + turned)).abs() < 1e-9,
+            "yaw {yaw} vs {}",
+            yaw0 + turned
+        );
+        assert!(
+            roll.abs() < 1e-12 && pitch.abs() < 1e-12,
+            "roll {roll}, pitch {pitch}"
+        );
+    }
+}
