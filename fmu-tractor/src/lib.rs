@@ -349,8 +349,7 @@ impl Physics for Tractor {
         // and by engine power.
         let speed_ref = values[v.speed_ref];
         let speed = chassis.kinematics().forward_speed();
-        let wheels = chassis.wheels();
-        let r_rear = 0.5 * (wheels[2].r_dyn + wheels[3].r_dyn);
+        let r_rear = 0.5 * (chassis.wheel(2).r_dyn + chassis.wheel(3).r_dyn);
         let omega_axle = chassis.spin()[0];
         let rim_speed = omega_axle * r_rear;
         // the set point follows speed_ref at most at max_accel (the

@@ -188,6 +188,21 @@ impl Kinematics {
     }
 }
 
+/// What the wheels report, one lane each, as the ground contact leaves
+/// them; a [`WheelOutput`] is made of them when read.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+struct WheelLanes {
+    omega: [f64; WHEELS],
+    deflection: [f64; WHEELS],
+    r_dyn: [f64; WHEELS],
+    hub_height: [f64; WHEELS],
+    hub: [[f64; WHEELS]; 3],
+    along: [f64; WHEELS],
+    lateral: [f64; WHEELS],
+    normal: [f64; WHEELS],
+    slip: [f64; WHEELS],
+}
+
 /// What a wheel reports after a step.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct WheelOutput {
@@ -229,7 +244,8 @@ pub struct Chassis {
     turns: YawTurns,
     /// Roll, pitch and yaw as placed, until the first step.
     placed: Option<(f64, f64, f64)>,
-    wheels: [WheelOutput; WHEELS],
+    /// What the wheels report at the current state, lane by lane.
+    wheels: WheelLanes,
     /// Ground contact at the current state (the first RK4 stage of the
     /// next step while the steer holds), kept in place: it is worked out
     /// into this field and read from it, never moved.
@@ -395,7 +411,7 @@ impl Chassis {
             port_arms,
             turns: YawTurns::new(0.0, &Mat3::identity()),
             placed: Some((0.0, 0.0, 0.0)),
-            wheels: [WheelOutput::default(); WHEELS],
+            wheels: WheelLanes::default(),
             contact: Contact::default(),
             contact_steer: None,
             steer_trig: None,
@@ -564,9 +580,39 @@ impl Chassis {
         (roll, pitch, self.turns.unwrap(wrapped))
     }
 
-    #[inline]
-    pub fn wheels(&self) -> &[WheelOutput; WHEELS] {
-        &self.wheels
+    /// What each wheel reports at the current state.
+    pub fn wheels(&self) -> [WheelOutput; WHEELS] {
+        std::array::from_fn(|i| self.wheel(i))
+    }
+
+    /// What wheel `i` reports at the current state: assembled when read
+    /// from the lanes the step's last ground contact left.
+    pub fn wheel(&self, i: usize) -> WheelOutput {
+        let (l, spec) = (&self.wheels, &self.params.wheels[i]);
+        let hub = Vec3::new(l.hub[0][i], l.hub[1][i], l.hub[2][i]);
+        if !spec.present {
+            WheelOutput::default()
+        } else if !self.params.ground_contact {
+            WheelOutput {
+                omega: l.omega[i],
+                r_dyn: spec.tire.radius,
+                hub_height: l.hub_height[i],
+                hub,
+                ..WheelOutput::default()
+            }
+        } else {
+            WheelOutput {
+                omega: l.omega[i],
+                deflection: l.deflection[i].max(0.0),
+                r_dyn: l.r_dyn[i],
+                hub_height: l.hub_height[i],
+                hub,
+                fx: l.along[i],
+                fy: l.lateral[i],
+                fz: l.normal[i],
+                slip: l.slip[i],
+            }
+        }
     }
 
     /// Spin coordinates q.
@@ -622,7 +668,7 @@ impl Chassis {
                         y,
                         &steer,
                         &mut stage,
-                        &mut [],
+                        &mut WheelLanes::default(),
                         &mut memo,
                     );
                     &stage
@@ -676,11 +722,11 @@ impl Chassis {
         // (no allocation: this runs after every step)
         let mut lowest = f64::INFINITY;
         let mut wheels = 0;
-        for (spec, out) in self.params.wheels.iter().zip(&self.wheels) {
+        for (spec, hub_height) in self.params.wheels.iter().zip(self.wheels.hub_height) {
             if !spec.present {
                 continue;
             }
-            let clearance = out.hub_height - spec.tire.radius;
+            let clearance = hub_height - spec.tire.radius;
             if clearance <= 2.0 * spec.tire.radius {
                 return None;
             }
@@ -839,7 +885,7 @@ fn ground_contact<const OUTPUTS: bool>(
     y: &State,
     steer: &SteerTrig,
     c: &mut Contact,
-    wheels: &mut [WheelOutput],
+    wheels: &mut WheelLanes,
     memo: &mut ExpMemo,
 ) {
     c.kin = kinematics(y, p.com);
@@ -967,40 +1013,17 @@ fn ground_contact<const OUTPUTS: bool>(
         }
     }
     if OUTPUTS {
-        let slip = kinematic_slip(tires.radius(), &ck).to_array();
-        let (deflection, r_dyn, hub_height) = (
-            deflection.to_array(),
-            tf.r_dyn.to_array(),
-            hub_height.to_array(),
-        );
-        let (along, lateral) = (along.to_array(), tf.lateral.to_array());
-        let hub = [hub[0].to_array(), hub[1].to_array(), hub[2].to_array()];
-        for (i, (out, wheel)) in wheels.iter_mut().zip(&p.wheels).enumerate() {
-            let hub = Vec3::new(hub[0][i], hub[1][i], hub[2][i]);
-            *out = if !wheel.present {
-                WheelOutput::default()
-            } else if !on_ground[i] {
-                WheelOutput {
-                    omega: omega_wheels[i],
-                    r_dyn: wheel.tire.radius,
-                    hub_height: hub_height[i],
-                    hub,
-                    ..WheelOutput::default()
-                }
-            } else {
-                WheelOutput {
-                    omega: omega_wheels[i],
-                    deflection: deflection[i].max(0.0),
-                    r_dyn: r_dyn[i],
-                    hub_height: hub_height[i],
-                    hub,
-                    fx: along[i],
-                    fy: lateral[i],
-                    fz: normal[i],
-                    slip: slip[i],
-                }
-            };
-        }
+        *wheels = WheelLanes {
+            omega: omega_wheels.into(),
+            deflection: deflection.to_array(),
+            r_dyn: tf.r_dyn.to_array(),
+            hub_height: hub_height.to_array(),
+            hub: hub.map(|h| h.to_array()),
+            along: along.to_array(),
+            lateral: tf.lateral.to_array(),
+            normal,
+            slip: kinematic_slip(tires.radius(), &ck).to_array(),
+        };
     }
 }
 

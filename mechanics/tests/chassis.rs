@@ -280,7 +280,7 @@ fn free_wheels_step_as_the_general_spin_map_does() {
         for _ in 0..1000 {
             c.step(1e-3, &inputs, |_| Wrench::default()).unwrap();
         }
-        (c.kinematics(), *c.wheels())
+        (c.kinematics(), c.wheels())
     };
     let ((free, free_wheels), (swapped, swapped_wheels)) = (run(Matrix4::identity()), run(swap));
     assert_eq!(free.position, swapped.position);
