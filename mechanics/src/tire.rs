@@ -429,9 +429,14 @@ impl TireLanes {
         // Friction ellipse on the horizontal force.
         let limit = mu.fast_max(Lanes::new(self.mu_y)) * normal;
         let total_sq = traction * traction + lateral * lateral;
-        let scale = total_sq
-            .cmp_gt(limit * limit)
-            .blend(limit / total_sq.sqrt(), Lanes::ONE);
+        let over = total_sq.cmp_gt(limit * limit);
+        // Mostly no tire is at its limit: then no square root and division
+        // (a long wait at the end of the law), and a scale of 1 changes no bit.
+        let scale = if over.any() {
+            over.blend(limit / total_sq.sqrt(), Lanes::ONE)
+        } else {
+            Lanes::ONE
+        };
         // tanh is exactly +-1 in f64 beyond |x| = 19.1: no call at working
         // speeds (and the library's below, no polynomial: reach 0)
         let fade = tanh_lanes(c.vx * (1.0 / ROLLING_FADE_SPEED), 0.0);
