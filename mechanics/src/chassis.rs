@@ -1029,10 +1029,27 @@ fn ground_contact<const OUTPUTS: bool>(
 
 #[inline]
 fn kinematics(y: &State, com: Vec3) -> Kinematics {
-    // RK4's intermediate stages leave the quaternion slightly off unit length
-    let raw = Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
+    // RK4's intermediate stages leave the quaternion slightly off unit
+    // length. The matrix of a quaternion of any length (its rotation) takes
+    // one division by its squared length, which runs beside the products;
+    // the unit quaternion's square root and division are off that path.
+    let (w, x, yy, z) = (y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
+    let raw = Quaternion::new(w, x, yy, z);
     let q = Quat::new_unchecked(raw * (1.0 / raw.norm()));
-    let matrix = *q.to_rotation_matrix().matrix();
+    let s = 2.0 / (w * w + x * x + yy * yy + z * z);
+    let (xx, y2, zz) = (x * x, yy * yy, z * z);
+    let (xy, xz, yz, wx, wy, wz) = (x * yy, x * z, yy * z, w * x, w * yy, w * z);
+    let matrix = Mat3::new(
+        1.0 - s * (y2 + zz),
+        s * (xy - wz),
+        s * (xz + wy),
+        s * (xy + wz),
+        1.0 - s * (xx + zz),
+        s * (yz - wx),
+        s * (xz - wy),
+        s * (yz + wx),
+        1.0 - s * (xx + y2),
+    );
     let w_body = Vec3::new(y[OMEGA], y[OMEGA + 1], y[OMEGA + 2]);
     Kinematics {
         position: Vec3::new(y[POS], y[POS + 1], y[POS + 2]),
@@ -1059,6 +1076,39 @@ mod tests {
 
     fn heading(x: f64, y: f64) -> Mat3 {
         Mat3::new(x, 0.0, 0.0, y, 0.0, 0.0, 0.0, 0.0, 1.0)
+    }
+
+    #[test]
+    fn the_matrix_of_a_quaternion_off_unit_length_is_its_rotation() {
+        // RK4's stages hand kinematics() quaternions a little off unit
+        // length (1 +- 1e-9 at 1 ms; here up to 1e-2). Their matrix, from
+        // one division by the squared length, must be the rotation matrix
+        // of the normalised quaternion (nalgebra's, by another formula) to
+        // rounding: each entry within 1e-15 of it (4.5 ulps of 1; the two
+        // formulas round differently, by up to 3.5 ulps in 10 000 draws).
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut draw = || {
+            // splitmix64, in [-1, 1)
+            seed = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = seed;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let mut worst: f64 = 0.0;
+        for _ in 0..10_000 {
+            let raw = Quaternion::new(draw(), draw(), draw(), draw());
+            let stretch = 1.0 + 1e-2 * draw();
+            let q = raw * (stretch / raw.norm());
+            let mut y = State::zeros();
+            for (i, c) in [q.w, q.i, q.j, q.k].into_iter().enumerate() {
+                y[QUAT + i] = c;
+            }
+            let got = kinematics(&y, Vec3::zeros()).matrix;
+            let want = *Quat::new_normalize(q).to_rotation_matrix().matrix();
+            worst = worst.max((got - want).abs().max());
+        }
+        assert!(worst < 1e-15, "largest difference {worst}");
     }
 
     #[test]
