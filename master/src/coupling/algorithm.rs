@@ -262,8 +262,11 @@ pub struct System {
 /// One Jacobi step in this many is timed, element by element, and counts
 /// for all of them in the elements' `step_time` and the stepping phase: a
 /// clock reading costs about as much as the master's own work for an
-/// element, so reading it around every call would double that work.
-pub const SAMPLE_EVERY: u32 = 8;
+/// element, so reading it around every call would double that work. A
+/// sampled step of the default layout reads it 12 times (~30 ns each): one
+/// step in 32 costs 0.35 % of the run, one in 8 cost 1.4 %, and a 100 s
+/// run at 1 ms still times 3 125 steps of each element.
+pub const SAMPLE_EVERY: u32 = 32;
 
 /// The threads of parallel Jacobi steps and who chooses them.
 struct Parallel {
