@@ -491,8 +491,9 @@ fn summary_ms(stderr: &str, label: &str) -> f64 {
 #[test]
 fn time_inside_get_and_set_is_booked_to_the_fmus_not_the_master() {
     // fmi2GetReal of y spins 2 ms: recorded every step and read as a
-    // connection source, 10 steps hold at least 10 such reads (a lower
-    // bound: a busy machine only makes the calls longer)
+    // connection source, 40 steps hold at least 40 such reads (a lower
+    // bound: a busy machine only makes the calls longer); the steps' split
+    // is timed on one step in 32, from the 17th
     let dir = scratch("get-set-time");
     let p = passthrough().display();
     let l = layout(
@@ -501,13 +502,13 @@ fn time_inside_get_and_set_is_booked_to_the_fmus_not_the_master() {
             r#"<element name="a" fmu="{p}"><param name="get_delay" value="0.002"/></element>
 <element name="b" fmu="{p}"/>
 <connect from="a.y" to="b.u"/>
-<run stop="0.01" step="0.001"><record variables="a.y" every="1"/></run>"#
+<run stop="0.04" step="0.001"><record variables="a.y" every="1"/></run>"#
         ),
     );
     let (code, stderr, _) = run(&dir, &l, &[]);
     assert_eq!(code, Some(0), "{stderr}");
     let getset = summary_ms(&stderr, "fmu get/set");
-    assert!(getset >= 20.0, "{getset} ms\n{stderr}");
+    assert!(getset >= 80.0, "{getset} ms\n{stderr}");
     let master = summary_ms(&stderr, "master");
     assert!(master < getset, "master {master} ms vs get/set {getset} ms");
 }

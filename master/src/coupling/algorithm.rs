@@ -265,7 +265,10 @@ pub struct System {
 /// element, so reading it around every call would double that work. A
 /// sampled step of the default layout reads it 12 times (~30 ns each): one
 /// step in 32 costs 0.35 % of the run, one in 8 cost 1.4 %, and a 100 s
-/// run at 1 ms still times 3 125 steps of each element.
+/// run at 1 ms still times 3 125 steps of each element. The timed step is
+/// the middle one of each block of 32 (the 17th, the 49th, ...): the first
+/// step of a run, with its cold caches and first-call work, took up to 15
+/// times a later one, and stood for 32 steps.
 pub const SAMPLE_EVERY: u32 = 32;
 
 /// The threads of parallel Jacobi steps and who chooses them.
@@ -314,9 +317,10 @@ fn settle(par: &mut Parallel, elements: &mut Vec<Box<ElementRt>>, hinges: &mut [
 }
 
 /// The weight of the next of `steps` Jacobi steps, counted: [`SAMPLE_EVERY`]
-/// for the sampled ones, 0 for the others.
+/// for the sampled ones (the middle of each block), 0 for the others.
 fn count_step(steps: &mut u64) -> u32 {
-    let sampled = steps.is_multiple_of(u64::from(SAMPLE_EVERY));
+    let period = u64::from(SAMPLE_EVERY);
+    let sampled = *steps % period == period / 2;
     *steps += 1;
     if sampled { SAMPLE_EVERY } else { 0 }
 }
@@ -1021,7 +1025,28 @@ pub(super) fn finite(e: &ElementRt) -> Result<(), StepError> {
 
 #[cfg(test)]
 mod tests {
-    use super::split;
+    use super::{SAMPLE_EVERY, count_step, split};
+
+    /// The timed steps are the middles of the blocks of [`SAMPLE_EVERY`]:
+    /// never the first step of a run (its cold start stood for 32 steps),
+    /// and their weights add up to the steps run within half a block.
+    #[test]
+    fn the_timed_steps_stand_for_the_steps_run() {
+        let mut steps = 0;
+        let mut counted = 0u64;
+        for n in 1..=100_000u64 {
+            let weight = count_step(&mut steps);
+            assert_eq!(
+                weight > 0,
+                n == 17 || (n > 17 && (n - 17) % 32 == 0),
+                "step {n}"
+            );
+            counted += u64::from(weight);
+            let half = u64::from(SAMPLE_EVERY / 2);
+            assert!(counted.abs_diff(n) <= half, "{counted} for {n} steps");
+        }
+        assert_eq!(counted, 100_000);
+    }
     use super::{ColumnRt, ColumnRun, HingeQuantity, Slot, column_runs};
 
     /// Consecutive Real slots of one element make one run; anything else

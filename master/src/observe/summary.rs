@@ -148,6 +148,26 @@ impl fmt::Display for Summary {
             ms(self.init_wall),
             self.real_time_factor()
         )?;
+        if self.step_phase.is_zero() && self.steps > 0 {
+            // a Jacobi run shorter than the first timed step
+            writeln!(
+                f,
+                "doStep      not timed: one Jacobi step in {} is timed, the first being step {}; \
+                 this run took {}",
+                crate::coupling::SAMPLE_EVERY,
+                crate::coupling::SAMPLE_EVERY / 2 + 1,
+                self.steps
+            )?;
+            if !self.exchange.is_zero() {
+                writeln!(
+                    f,
+                    "fmu get/set {} ({:.1}%): the recorded rows' fmi2Get* calls",
+                    ms(self.exchange),
+                    100.0 * self.exchange.as_secs_f64() / wall
+                )?;
+            }
+            return self.write_rest(f);
+        }
         let per: Vec<String> = self
             .per_element
             .iter()
@@ -175,6 +195,13 @@ impl fmt::Display for Summary {
             100.0 * self.overhead_fraction(),
             self.overhead_per_step().as_secs_f64() * 1e6
         )?;
+        self.write_rest(f)
+    }
+}
+
+impl Summary {
+    /// The rows, the stop, the hinges' gaps and the notes.
+    fn write_rest(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "recorded    {} rows", self.rows)?;
         if let Some(s) = &self.stopped_by {
             writeln!(
