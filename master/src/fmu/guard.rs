@@ -167,8 +167,35 @@ pub struct InCall {
 #[derive(Debug, Clone, Copy)]
 pub struct Callee {
     pub label: &'static str,
-    pub limit: Option<Duration>,
+    limit: Option<Duration>,
+    /// `limit` in milliseconds (u64::MAX: none), as the watchdog reads it:
+    /// worked out once, not at every call.
+    limit_ms: u64,
     pub child: u32,
+}
+
+impl Callee {
+    pub fn new(label: &'static str, limit: Option<Duration>, child: u32) -> Callee {
+        let mut callee = Callee {
+            label,
+            limit: None,
+            limit_ms: u64::MAX,
+            child,
+        };
+        callee.set_limit(limit);
+        callee
+    }
+
+    /// The longest one call may take (`None`: no limit).
+    pub fn limit(&self) -> Option<Duration> {
+        self.limit
+    }
+
+    /// The longest one call may take (`None`: no limit).
+    pub fn set_limit(&mut self, limit: Option<Duration>) {
+        self.limit = limit;
+        self.limit_ms = limit.map_or(u64::MAX, |d| d.as_millis().min(u64::MAX as u128) as u64);
+    }
 }
 
 /// Record that this thread enters `call` of `callee` at simulated time
@@ -180,10 +207,7 @@ pub fn enter(callee: &Callee, call: &'static str, time: f64) -> InCall {
         s.element.set(callee.label);
         s.call.set(call);
         s.time.store(time.to_bits(), Ordering::Relaxed);
-        let ms = callee
-            .limit
-            .map_or(u64::MAX, |d| d.as_millis().min(u64::MAX as u128) as u64);
-        s.limit_ms.store(ms, Ordering::Relaxed);
+        s.limit_ms.store(callee.limit_ms, Ordering::Relaxed);
         s.child.store(callee.child as i32, Ordering::Relaxed);
         s.timed_out.store(false, Ordering::Relaxed);
         // only this thread writes its slot: a load and a store, not a

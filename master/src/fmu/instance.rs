@@ -128,11 +128,7 @@ impl FmuSlave {
         });
         let callbacks = CallbacksPtr(NonNull::from(Box::leak(callbacks)));
 
-        let callee = Callee {
-            label: guard::label(instance_name),
-            limit: Some(DEFAULT_CALL_LIMIT),
-            child: 0,
-        };
+        let callee = Callee::new(guard::label(instance_name), Some(DEFAULT_CALL_LIMIT), 0);
         let in_call = guard::enter(&callee, "fmi2Instantiate", 0.0);
         // SAFETY: all strings are NUL-terminated and live across the call;
         // the callbacks struct and the sink it points to stay alive until
@@ -192,7 +188,7 @@ impl FmuSlave {
     /// The longest any one call may take before the watchdog (when
     /// installed, [`guard::install`]) reports it hung; `None`: no limit.
     pub fn set_call_limit(&mut self, limit: Option<std::time::Duration>) {
-        self.callee.limit = limit;
+        self.callee.set_limit(limit);
     }
 
     /// The `noSetFMUStatePriorToCurrentPoint` argument of fmi2DoStep; false

@@ -364,11 +364,7 @@ impl HostedSlave {
             from,
             out: Vec::with_capacity(1 << 12),
             pending: VecDeque::new(),
-            callee: Callee {
-                label: guard::label(name),
-                limit,
-                child: 0,
-            },
+            callee: Callee::new(guard::label(name), limit, 0),
             time: 0.0,
             gone: None,
         };
@@ -393,7 +389,7 @@ impl HostedSlave {
     /// How the child ended (waiting for it), for messages.
     fn ended(&mut self, timed_out: bool) -> String {
         if timed_out {
-            let limit = self.callee.limit.map_or(0.0, |d| d.as_secs_f64());
+            let limit = self.callee.limit().map_or(0.0, |d| d.as_secs_f64());
             return format!(
                 "did not return within {limit} s (the call time limit, --call-timeout): its host \
                  process was killed"
