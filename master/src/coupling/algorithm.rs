@@ -830,8 +830,11 @@ impl System {
             let stepped = e
                 .exchange_and_step(t, h, weight)
                 .map_err(|error| StepError::slave(e, error))?;
-            phase += stepped.step;
-            self.exchange_time += stepped.exchange;
+            // (zero but on the timed steps: no sums of durations then)
+            if weight > 0 {
+                phase += stepped.step;
+                self.exchange_time += stepped.exchange;
+            }
             if let Some(ts) = stepped.stop {
                 StopRequest::keep_earliest(&mut self.stop_request, i, ts);
             }
