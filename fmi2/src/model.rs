@@ -166,14 +166,7 @@ impl<M: CoSimModel> Definition<M> {
         let (each_step, grouped): (Vec<crate::Vr>, Vec<crate::Vr>) =
             outputs.iter().partition(|vr| group_of(vr) == 0);
         let output_runs = runs(&each_step);
-        let mut group_runs: Vec<(u32, std::ops::Range<usize>)> = Vec::new();
-        for vr in &grouped {
-            let (bit, i) = (crate::group_bit(group_of(vr)), vr.0 as usize);
-            match group_runs.last_mut() {
-                Some((b, run)) if *b == bit && run.end == i => run.end += 1,
-                _ => group_runs.push((bit, i..i + 1)),
-            }
-        }
+        let group_runs = keyed_runs(&grouped, |vr| crate::group_bit(group_of(vr)));
         let access = table
             .iter()
             .map(|(_, v)| crate::table::Access::of(v))
@@ -280,12 +273,23 @@ fn model_description(info: &ModelInfo, table: &VariableTable) -> ModelDescriptio
 
 /// Runs of consecutive value references, in order.
 fn runs(vrs: &[crate::Vr]) -> Vec<std::ops::Range<usize>> {
-    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    keyed_runs(vrs, |_| ())
+        .into_iter()
+        .map(|(_, run)| run)
+        .collect()
+}
+
+/// As [`runs`], a run also ending where `key` changes, each with its key.
+fn keyed_runs<K: PartialEq>(
+    vrs: &[crate::Vr],
+    key: impl Fn(&crate::Vr) -> K,
+) -> Vec<(K, std::ops::Range<usize>)> {
+    let mut runs: Vec<(K, std::ops::Range<usize>)> = Vec::new();
     for vr in vrs {
-        let i = vr.0 as usize;
+        let (k, i) = (key(vr), vr.0 as usize);
         match runs.last_mut() {
-            Some(run) if run.end == i => run.end += 1,
-            _ => runs.push(i..i + 1),
+            Some((last, run)) if *last == k && run.end == i => run.end += 1,
+            _ => runs.push((k, i..i + 1)),
         }
     }
     runs
@@ -301,5 +305,8 @@ mod run_tests {
         let vrs = [3, 4, 5, 9, 11, 12, 2].map(Vr);
         assert_eq!(runs(&vrs), vec![3..6, 9..10, 11..13, 2..3]);
         assert!(runs(&[]).is_empty());
+        // consecutive, but two keys: two runs
+        let keyed = keyed_runs(&vrs[..3], |vr| vr.0 < 5);
+        assert_eq!(keyed, vec![(true, 3..5), (false, 5..6)]);
     }
 }

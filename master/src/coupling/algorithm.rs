@@ -1028,6 +1028,7 @@ pub(super) fn finite(e: &ElementRt) -> Result<(), StepError> {
 
 #[cfg(test)]
 mod tests {
+    use super::{ColumnRt, ColumnRun, HingeQuantity, Slot, column_runs};
     use super::{SAMPLE_EVERY, count_step, split};
 
     /// The timed steps are the middles of the blocks of [`SAMPLE_EVERY`]:
@@ -1050,7 +1051,6 @@ mod tests {
         }
         assert_eq!(counted, 100_000);
     }
-    use super::{ColumnRt, ColumnRun, HingeQuantity, Slot, column_runs};
 
     /// Consecutive Real slots of one element make one run; anything else
     /// (another element, a gap, a hinge, an Integer) starts a new one, and
