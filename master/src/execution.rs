@@ -402,7 +402,7 @@ impl Execution {
                 .enumerate()
                 .map(|(k, h)| HingeSummary {
                     name: h.name.clone(),
-                    max_gap: h.max_gap,
+                    max_gap: h.max_gap(),
                     max_gap_time: tidy_time(h.max_gap_time),
                     initial_gap: self.placement.gaps.get(k).copied().unwrap_or(0.0),
                 })

@@ -71,8 +71,9 @@ pub struct HingeRt {
     pub(super) to: PortSlot,
     /// The wrench computed last (on the `from` port).
     pub last: HingeWrench,
-    /// Largest gap so far, and when.
-    pub max_gap: f64,
+    /// Largest gap so far, squared (see [`HingeWrench::gap_sq`]; the root
+    /// of the largest square is the largest root), and when.
+    max_gap_sq: f64,
     pub max_gap_time: f64,
 }
 
@@ -96,7 +97,7 @@ impl HingeRt {
     /// hinge's, kept elsewhere meanwhile.
     pub(super) fn take_record(&mut self, other: &HingeRt) {
         self.last = other.last;
-        self.max_gap = other.max_gap;
+        self.max_gap_sq = other.max_gap_sq;
         self.max_gap_time = other.max_gap_time;
     }
 
@@ -104,15 +105,25 @@ impl HingeRt {
     /// the largest so far.
     pub(super) fn note(&mut self, w: HingeWrench, t: f64) {
         self.last = w;
-        if w.gap > self.max_gap || w.gap.is_nan() {
-            self.max_gap = w.gap;
+        if w.gap_sq > self.max_gap_sq || w.gap_sq.is_nan() {
+            self.max_gap_sq = w.gap_sq;
             self.max_gap_time = t;
         }
     }
 
+    /// The largest gap so far, m.
+    pub fn max_gap(&self) -> f64 {
+        self.max_gap_sq.sqrt()
+    }
+
     /// The error of a gap beyond `max_gap` (or NaN) in the last wrench.
     pub(super) fn gap_error(&self, elements: [&str; 2], max_gap: f64) -> Option<StepError> {
-        let g = self.last.gap;
+        // a square this far below max_gap^2 has its root below max_gap
+        // whatever the roundings: no root taken (NaN goes on)
+        if self.last.gap_sq < 0.999_999 * max_gap * max_gap {
+            return None;
+        }
+        let g = self.last.gap();
         (g.is_nan() || g > max_gap).then(|| StepError::Gap {
             hinge: self.name.clone(),
             ports: format!("{}.port - {}.port", elements[0], elements[1]),
@@ -432,7 +443,7 @@ impl System {
                 from,
                 to,
                 last: HingeWrench::default(),
-                max_gap: 0.0,
+                max_gap_sq: 0.0,
                 max_gap_time: resolved.layout.run.start,
             });
         }
@@ -991,7 +1002,7 @@ fn fill_row(
                             HingeQuantity::Mx => w.m[0],
                             HingeQuantity::My => w.m[1],
                             HingeQuantity::Mz => w.m[2],
-                            HingeQuantity::Gap => w.gap,
+                            HingeQuantity::Gap => w.gap(),
                         }
                     }
                 };
@@ -1029,7 +1040,86 @@ pub(super) fn finite(e: &ElementRt) -> Result<(), StepError> {
 #[cfg(test)]
 mod tests {
     use super::{ColumnRt, ColumnRun, HingeQuantity, Slot, column_runs};
-    use super::{SAMPLE_EVERY, count_step, split};
+    use super::{HingeRt, HingeWrench, PortSlot, SAMPLE_EVERY, count_step, split};
+    use crate::coupling::hinge::HingeLaw;
+    use crate::layout::HingeKind;
+
+    /// The gap check compares squares and takes the root only near the
+    /// limit: it must say what `gap > max_gap` (or a NaN gap) says of the
+    /// root itself, also for squares within an ulp or two of max_gap^2, for
+    /// limits from a micrometre to a kilometre; and the largest gap kept is
+    /// the root of the largest square.
+    #[test]
+    fn the_gap_check_on_squares_is_the_check_on_the_gap() {
+        let port = PortSlot {
+            elem: 0,
+            out: 0,
+            inp: 0,
+        };
+        let mut hinge = HingeRt {
+            name: "h".into(),
+            law: HingeLaw {
+                kind: HingeKind::Ball,
+                k: 1.0,
+                c: 1.0,
+                k_rot: 0.0,
+                c_rot: 0.0,
+            },
+            from: port,
+            to: port,
+            last: HingeWrench::default(),
+            max_gap_sq: 0.0,
+            max_gap_time: 0.0,
+        };
+        let mut checked = 0;
+        for max_gap in [1e-6_f64, 3e-3, 0.05, 0.1, 1.0, 7.3, 1e3] {
+            let m2 = max_gap * max_gap;
+            let mut squares = vec![0.0, 0.5 * m2, 0.999_998 * m2, 1.000_002 * m2, 4.0 * m2];
+            // every double from 64 ulps below max_gap^2 to 64 above
+            let mut s = m2;
+            for _ in 0..64 {
+                s = s.next_down();
+            }
+            for _ in 0..129 {
+                squares.push(s);
+                s = s.next_up();
+            }
+            squares.push(f64::NAN);
+            squares.push(f64::INFINITY);
+            for (i, &gap_sq) in squares.iter().enumerate() {
+                hinge.note(
+                    HingeWrench {
+                        gap_sq,
+                        ..HingeWrench::default()
+                    },
+                    i as f64,
+                );
+                let g = gap_sq.sqrt();
+                let beyond = g.is_nan() || g > max_gap;
+                assert_eq!(
+                    hinge.gap_error(["a", "b"], max_gap).is_some(),
+                    beyond,
+                    "max_gap {max_gap}, gap^2 {gap_sq:e}"
+                );
+                checked += usize::from(beyond);
+            }
+        }
+        // the near ones were on both sides
+        assert!(checked > 7 * 64, "{checked}");
+        // NaN, once seen, stays the largest (as a NaN root did)
+        assert!(hinge.max_gap().is_nan());
+        hinge.max_gap_sq = 0.0;
+        for (i, g) in [0.3, 2.0, 1.5].into_iter().enumerate() {
+            hinge.note(
+                HingeWrench {
+                    gap_sq: g * g,
+                    ..HingeWrench::default()
+                },
+                i as f64,
+            );
+        }
+        assert_eq!((hinge.max_gap(), hinge.max_gap_time), (2.0, 1.0));
+    }
 
     /// The timed steps are the middles of the blocks of [`SAMPLE_EVERY`]:
     /// never the first step of a run (its cold start stood for 32 steps),

@@ -163,6 +163,7 @@ impl Values {
     /// Get every value from the slave. At least one getter is called, even
     /// with no variables: a slave in another process answers its pending
     /// calls there (so a failed step is found in that step).
+    #[inline]
     fn read(&mut self, s: &mut dyn Slave) -> SlaveResult<()> {
         let none = self.int.vrs.is_empty() && self.boolean.vrs.is_empty();
         if !self.real.vrs.is_empty() || none {
@@ -182,6 +183,7 @@ impl Values {
     /// (an FMU keeps an input until it is set again; a signal like
     /// `seeder.lowered` changes a few times a run, so this saves a call per
     /// step).
+    #[inline]
     fn write(&mut self, s: &mut dyn Slave) -> SlaveResult<()> {
         if !self.real.vrs.is_empty() {
             s.set_real(&self.real.vrs, &self.real.values)?;
@@ -264,11 +266,13 @@ impl ElementRt {
     }
 
     /// Read the outputs the coupling needs.
+    #[inline]
     pub fn read_outputs(&mut self) -> Result<(), SlaveError> {
         self.outputs.read(self.slave.as_mut())
     }
 
     /// Set the inputs the coupling computed.
+    #[inline]
     pub fn write_inputs(&mut self) -> Result<(), SlaveError> {
         self.inputs.write(self.slave.as_mut())
     }
@@ -329,6 +333,7 @@ impl ElementRt {
     /// reached, its outputs read at that time. A hosted FMU's step replies with the
     /// next getter (`supervise::host`), so its fmi2Discard comes from
     /// reading the outputs; the outputs are read again then.
+    #[inline]
     pub(super) fn after_step(
         &mut self,
         stepped: SlaveResult<()>,

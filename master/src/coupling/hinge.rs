@@ -82,7 +82,17 @@ pub struct HingeLaw {
 pub struct HingeWrench {
     pub f: [f64; 3],
     pub m: [f64; 3],
-    pub gap: f64,
+    /// The gap squared, m^2: a step compares it and takes no square root
+    /// (a wait of some 20 cycles on each hinge's path); [`Self::gap`] when
+    /// the gap itself is read.
+    pub gap_sq: f64,
+}
+
+impl HingeWrench {
+    /// The gap between the ports, m.
+    pub fn gap(&self) -> f64 {
+        self.gap_sq.sqrt()
+    }
 }
 
 /// The rotation vector (axis times angle, shortest way) of `q_to * q_from^-1`.
@@ -125,7 +135,7 @@ impl HingeLaw {
         HingeWrench {
             f: f.into(),
             m: m.into(),
-            gap: dp.norm(),
+            gap_sq: dp.norm_squared(),
         }
     }
 }
@@ -147,7 +157,7 @@ impl HingeLaw {
                 dp[2] * self.k + dv[2] * self.c,
             ],
             m: [0.0; 3],
-            gap: (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt(),
+            gap_sq: dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2],
         }
     }
 }
@@ -179,7 +189,7 @@ mod tests {
         assert_relative_eq!(w.f[1], 5.0);
         assert_relative_eq!(w.f[2], -2.0);
         assert_relative_eq!(w.m[2], 50.0 * 0.1 + 5.0, epsilon = 1e-12);
-        assert_relative_eq!(w.gap, (0.01f64.powi(2) + 0.02f64.powi(2)).sqrt());
+        assert_relative_eq!(w.gap(), (0.01f64.powi(2) + 0.02f64.powi(2)).sqrt());
         assert_relative_eq!(yaw_of(to.q), 0.1, epsilon = 1e-12);
     }
 
@@ -211,7 +221,7 @@ mod tests {
             let fast = law.ball_wrench(&a, &b);
             assert_eq!(general.f.map(f64::to_bits), fast.f.map(f64::to_bits));
             assert_eq!(general.m.map(f64::to_bits), fast.m.map(f64::to_bits));
-            assert_eq!(general.gap.to_bits(), fast.gap.to_bits());
+            assert_eq!(general.gap_sq.to_bits(), fast.gap_sq.to_bits());
         }
     }
 
