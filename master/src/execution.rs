@@ -187,6 +187,10 @@ impl Execution {
         &self.system
     }
 
+    pub fn system_mut(&mut self) -> &mut System {
+        &mut self.system
+    }
+
     /// Set up, place and initialize every element.
     pub fn initialize(&mut self) -> Result<(), RunError> {
         let started = Instant::now();

@@ -296,6 +296,37 @@ fn run_for(
     })
 }
 
+/// What one step's exchange costs at best, us: the inputs set and the
+/// outputs read (with the master's check that they are finite), then the
+/// inputs worked out from the outputs, each `N` times back to back on the
+/// initialized layout; the fastest of three blocks of each.
+fn coupling_floor(path: &Path) -> Result<(f64, f64), Failure> {
+    const N: u32 = 20_000;
+    let (resolved, fmus) = load(path, |_| {})?;
+    let slaves = instantiate(&resolved, &fmus, false)?;
+    let mut exec = Execution::new(resolved, slaves, &[]);
+    let fail = |e: &dyn std::fmt::Display| Failure::new(format!("bench: {e}"));
+    exec.initialize().map_err(|e| fail(&e))?;
+    let t = exec.layout().run.start;
+    let system = exec.system_mut();
+    let (mut calls, mut coupling) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        let started = Instant::now();
+        for _ in 0..N {
+            system.write_all().map_err(|e| fail(&e))?;
+            system.read_all().map_err(|e| fail(&e))?;
+        }
+        calls = calls.min(started.elapsed().as_secs_f64());
+        let started = Instant::now();
+        for _ in 0..N {
+            system.couple_all(t).map_err(|e| fail(&e))?;
+        }
+        coupling = coupling.min(started.elapsed().as_secs_f64());
+    }
+    let us = |s: f64| s * 1e6 / f64::from(N);
+    Ok((us(calls), us(coupling)))
+}
+
 /// An observer that times another's `sample` calls.
 struct Timed<'a> {
     inner: &'a mut dyn Observer,
@@ -473,6 +504,15 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
         outln!(
             "clock reading     {:.1} ns, taken off each interval the split above times (the readings themselves are the master's)",
             master::coupling::clock::reading().as_secs_f64() * 1e9
+        )?;
+    }
+    if mode == Mode::Serial {
+        let (calls, coupling) = coupling_floor(path)?;
+        outln!(
+            "at best           {calls:.3} us per step in the get/set calls, {coupling:.3} us in the \
+             coupling's arithmetic (hinges, connections, signals): each done back to back after \
+             initialization, no doStep between (code and data in cache, no output written on \
+             demand); a floor for the two lines above"
         )?;
     }
     if no_record {
