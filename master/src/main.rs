@@ -102,7 +102,10 @@ enum Command {
     /// (wall time outside the FMUs' calls) per step and as a share of the
     /// total, for serial Jacobi steps, parallel ones (`--parallel`: the
     /// threads used and the share of the steps that used them) and isolated
-    /// ones; what a recorded row costs (per row and per value); then the
+    /// ones; for serial steps also what the get/set calls and the
+    /// coupling's arithmetic cost at best (back to back on the initialized
+    /// layout, no doStep between); what a recorded row costs (per row and
+    /// per value); then the
     /// throughput of `master sweep` and `master freqresp` on 1 and 2
     /// threads (`--analyses`: only that). `--chains`: serial against
     /// parallel steps on chains of 2-16 tractor-cost elements, CPUs free,
