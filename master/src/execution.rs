@@ -187,6 +187,8 @@ impl Execution {
         &self.system
     }
 
+    /// The coupled elements, for measuring the parts of a step (`master
+    /// bench`).
     pub fn system_mut(&mut self) -> &mut System {
         &mut self.system
     }

@@ -512,7 +512,7 @@ fn bench(path: &Path, a: &BenchArgs, mode: Mode) -> Result<Summary, Failure> {
             "at best           {calls:.3} us per step in the get/set calls, {coupling:.3} us in the \
              coupling's arithmetic (hinges, connections, signals): each done back to back after \
              initialization, no doStep between (code and data in cache, no output written on \
-             demand); a floor for the two lines above"
+             demand); floors for the get/set and master overhead lines"
         )?;
     }
     if no_record {
