@@ -574,6 +574,17 @@ fn bench_without_recording_says_so() {
         out.contains("recorded          nothing (--no-record)"),
         "{out}"
     );
+    // the floors of a serial bench: two figures in us, whatever they are
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("at best "))
+        .unwrap_or_else(|| panic!("no floor line:\n{out}"));
+    let figures: Vec<f64> = line
+        .split(" us ")
+        .filter_map(|part| part.rsplit(' ').next()?.parse().ok())
+        .collect();
+    assert_eq!(figures.len(), 2, "{line}");
+    assert!(figures.iter().all(|f| f.is_finite() && *f >= 0.0), "{line}");
 }
 
 /// `bench --chains` runs its tables end to end (what it prints, not how
