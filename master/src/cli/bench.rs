@@ -298,10 +298,11 @@ fn run_for(
 
 /// What one step's exchange costs at best, us: the inputs set and the
 /// outputs read (with the master's check that they are finite), then the
-/// inputs worked out from the outputs, each `N` times back to back on the
-/// initialized layout; the fastest of three blocks of each.
+/// inputs worked out from the outputs, each back to back on the initialized
+/// layout; the fastest of three blocks of each. A block is 20 000 passes,
+/// fewer where a pass is slow (elements hosted in child processes): about
+/// 20 ms a block at most.
 fn coupling_floor(path: &Path) -> Result<(f64, f64), Failure> {
-    const N: u32 = 20_000;
     let (resolved, fmus) = load(path, |_| {})?;
     let slaves = instantiate(&resolved, &fmus, false)?;
     let mut exec = Execution::new(resolved, slaves, &[]);
@@ -309,21 +310,28 @@ fn coupling_floor(path: &Path) -> Result<(f64, f64), Failure> {
     exec.initialize().map_err(|e| fail(&e))?;
     let t = exec.layout().run.start;
     let system = exec.system_mut();
-    let (mut calls, mut coupling) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..3 {
+    // `passes` of each, wall seconds
+    let mut time = |passes: u32| -> Result<(f64, f64), Failure> {
         let started = Instant::now();
-        for _ in 0..N {
+        for _ in 0..passes {
             system.write_all().map_err(|e| fail(&e))?;
             system.read_all().map_err(|e| fail(&e))?;
         }
-        calls = calls.min(started.elapsed().as_secs_f64());
+        let calls = started.elapsed().as_secs_f64();
         let started = Instant::now();
-        for _ in 0..N {
+        for _ in 0..passes {
             system.couple_all(t).map_err(|e| fail(&e))?;
         }
-        coupling = coupling.min(started.elapsed().as_secs_f64());
+        Ok((calls, started.elapsed().as_secs_f64()))
+    };
+    let (probe, _) = time(100)?;
+    let passes = (0.02 / (probe / 100.0).max(1e-9)).clamp(100.0, 20_000.0) as u32;
+    let (mut calls, mut coupling) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        let (a, b) = time(passes)?;
+        (calls, coupling) = (calls.min(a), coupling.min(b));
     }
-    let us = |s: f64| s * 1e6 / f64::from(N);
+    let us = |s: f64| s * 1e6 / f64::from(passes);
     Ok((us(calls), us(coupling)))
 }
 
