@@ -191,7 +191,8 @@ impl Callee {
         self.limit
     }
 
-    /// The longest one call may take (`None`: no limit).
+    /// Set the longest one call may take (`None`: no limit), and the
+    /// milliseconds the watchdog compares.
     pub fn set_limit(&mut self, limit: Option<Duration>) {
         self.limit = limit;
         self.limit_ms = limit.map_or(u64::MAX, |d| d.as_millis().min(u64::MAX as u128) as u64);
